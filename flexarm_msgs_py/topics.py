@@ -1,0 +1,115 @@
+"""Topic names, message types and QoS classes of the flexarm graph (DESIGN §2).
+
+Names are relative: nodes run in a namespace (``/flexarm`` by default), so a second arm is a
+second namespace. Use :func:`topic` to look a topic up by key; nothing else in flexarm spells a
+topic name.
+
+QoS classes (see :mod:`flexarm_msgs_py.qos`):
+
+``stream``
+    control-loop streams (sensors, commands, estimates): RELIABLE, KEEP_LAST 100, VOLATILE.
+    Reliable so that lockstep simulation never loses a step; depth 100 so bursts at 2 kHz are
+    not dropped (DESIGN §8).
+``event``
+    operator commands (goal, trajectory, disturbance): RELIABLE, KEEP_LAST 10, VOLATILE.
+``latched``
+    robot_description: RELIABLE, KEEP_LAST 1, TRANSIENT_LOCAL.
+``status``
+    diagnostics: RELIABLE, KEEP_LAST 50, VOLATILE.
+``view``
+    visualisation (markers, planned trajectory): BEST_EFFORT, KEEP_LAST 5.
+``clock``
+    /clock: RELIABLE, KEEP_LAST 100 (rclpy's best-effort clock subscription accepts it).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from flexarm_msgs_py.errors import UnknownTopicError
+
+DEFAULT_NAMESPACE = '/flexarm'
+
+
+@dataclass(frozen=True)
+class TopicSpec:
+    """One topic of the contract.
+
+    name: relative topic name (absolute only for ``/clock``).
+    type: ROS interface name, ``pkg/msg/Type``.
+    qos: QoS class key (see module docstring).
+    unit: what the payload means, with units.
+    """
+
+    key: str
+    name: str
+    type: str
+    qos: str
+    unit: str
+
+    @property
+    def module_class(self) -> tuple[str, str]:
+        """(python module, class name), e.g. ('sensor_msgs.msg', 'JointState')."""
+        pkg, _, cls = self.type.split('/')
+        return f'{pkg}.msg', cls
+
+    def msg_class(self):
+        """The rclpy message class (imports the message package)."""
+        import importlib
+
+        mod, cls = self.module_class
+        return getattr(importlib.import_module(mod), cls)
+
+
+_SPECS = (
+    TopicSpec('joint_states', 'joint_states', 'sensor_msgs/msg/JointState', 'stream',
+              'position [rad], velocity [rad/s], effort = applied joint torque [N·m]'),
+    TopicSpec('strain', 'strain', 'sensor_msgs/msg/JointState', 'stream',
+              'name = gauge ids; position = measured strain [µε]'),
+    TopicSpec('tip_accel', 'tip_accel', 'sensor_msgs/msg/Imu', 'stream',
+              'linear_acceleration [m/s²] in the sensor frame (specific force); '
+              'orientation_covariance[0] = -1'),
+    TopicSpec('motor_effort', 'motor_effort', 'sensor_msgs/msg/JointState', 'stream',
+              'effort = motor torque command [N·m]'),
+    TopicSpec('velocity_reference', 'velocity_reference', 'sensor_msgs/msg/JointState',
+              'stream', 'velocity = μ [rad/s]'),
+    TopicSpec('velocity_commands', 'velocity_controller/commands',
+              'std_msgs/msg/Float64MultiArray', 'stream',
+              'data = μ [rad/s] in joint order (ros2_control JointGroupVelocityController)'),
+    TopicSpec('damping_velocity', 'damping_velocity', 'sensor_msgs/msg/JointState', 'stream',
+              'velocity = ξ [rad/s]'),
+    TopicSpec('pzt_voltage', 'pzt_voltage', 'sensor_msgs/msg/JointState', 'stream',
+              'name = PZT ids; effort = voltage [V]'),
+    TopicSpec('estimate', 'estimate', 'sensor_msgs/msg/JointState', 'stream',
+              'name = modal coordinates then disturbances; position/velocity = modal '
+              'displacement/velocity; effort = estimated disturbance torque [N·m]'),
+    TopicSpec('goal', 'goal', 'sensor_msgs/msg/JointState', 'event',
+              'position = target joint configuration [rad]; names optional'),
+    TopicSpec('trajectory_command', 'trajectory_command',
+              'trajectory_msgs/msg/JointTrajectory', 'event',
+              'timed joint trajectory: positions [rad], velocities [rad/s], '
+              'accelerations [rad/s²]'),
+    TopicSpec('planned_trajectory', 'planned_trajectory',
+              'trajectory_msgs/msg/JointTrajectory', 'view',
+              'current optimal x_0..x_K [rad] and u_k [rad/s]'),
+    TopicSpec('disturbance', 'disturbance', 'geometry_msgs/msg/WrenchStamped', 'event',
+              'force [N] / torque [N·m] pulse on link header.frame_id, expressed in the '
+              'world frame'),
+    TopicSpec('status', 'status', 'diagnostic_msgs/msg/DiagnosticArray', 'status',
+              'health, events, timings'),
+    TopicSpec('arm_markers', 'arm_markers', 'visualization_msgs/msg/MarkerArray', 'view',
+              'the deflected arm [m], deflection exaggerated by a parameter'),
+    TopicSpec('robot_description', 'robot_description', 'std_msgs/msg/String', 'latched',
+              'URDF of the arm'),
+    TopicSpec('clock', '/clock', 'rosgraph_msgs/msg/Clock', 'clock', 'simulated time [s]'),
+)
+
+TOPICS: dict[str, TopicSpec] = {spec.key: spec for spec in _SPECS}
+
+
+def topic(key: str) -> TopicSpec:
+    """Look a topic up by key; raises UnknownTopicError naming the accepted keys."""
+    try:
+        return TOPICS[key]
+    except KeyError:
+        raise UnknownTopicError(
+            f'unknown topic key {key!r}; known: {", ".join(sorted(TOPICS))}') from None

@@ -1,0 +1,52 @@
+"""Plain value types carried on the wire, independent of rclpy."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import IntEnum
+
+import numpy as np
+
+
+class Level(IntEnum):
+    """diagnostic_msgs/DiagnosticStatus levels."""
+
+    OK = 0
+    WARN = 1
+    ERROR = 2
+    STALE = 3
+
+
+@dataclass(frozen=True)
+class StatusEntry:
+    """One diagnostic status: a node's health or an event, with key/value details."""
+
+    name: str
+    level: Level = Level.OK
+    message: str = ''
+    hardware_id: str = ''
+    values: dict[str, str] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """A timed joint trajectory.
+
+    times: (N,) seconds from start, strictly increasing.
+    positions: (N, n) [rad]; velocities/accelerations: (N, n) or None.
+    """
+
+    joint_names: tuple[str, ...]
+    times: np.ndarray
+    positions: np.ndarray
+    velocities: np.ndarray | None = None
+    accelerations: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class Wrench:
+    """An external force [N] and torque [N·m] on a link, in the world frame."""
+
+    link: str
+    force: np.ndarray
+    torque: np.ndarray
+    stamp_ns: int = 0

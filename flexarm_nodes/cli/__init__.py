@@ -1,0 +1,1 @@
+"""The `flexarm` command line."""

@@ -1,0 +1,1 @@
+"""Plant models of flexible arms (ROS-free): robot specs, physics, sensors."""

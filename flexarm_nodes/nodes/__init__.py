@@ -1,0 +1,1 @@
+"""Thin rclpy nodes: declare/validate parameters, convert messages, call the core, publish."""

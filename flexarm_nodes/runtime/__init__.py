@@ -1,0 +1,1 @@
+"""Process-level helpers: ROS environment defaults, node main loop, process launching."""
