@@ -17,6 +17,8 @@ from collections.abc import Sequence
 import numpy as np
 
 from flexarm_msgs_py.values import Wrench
+from flexarm_nodes.models.kinematics import Chain
+from flexarm_nodes.models.linear import LinearModel
 
 
 class Plant(abc.ABC):
@@ -88,6 +90,14 @@ class Plant(abc.ABC):
     @abc.abstractmethod
     def natural_frequencies(self, q: Sequence[float] | None = None) -> np.ndarray:
         """Undamped natural frequencies [Hz] of the elastic modes, joints clamped, at q."""
+
+    @abc.abstractmethod
+    def linearize(self, q: Sequence[float] | None = None) -> LinearModel:
+        """Linearised dynamics about configuration q (default: current), at rest."""
+
+    def kinematics(self) -> Chain | None:
+        """The undeformed kinematic chain (joint axes, vibration-plane normals), if known."""
+        return None
 
     # ------------------------------------------------------------ descriptive
     @property
