@@ -1,0 +1,50 @@
+"""declare_all on a real rclpy node: startup values and runtime changes are validated."""
+import pytest
+
+from flexarm_nodes.errors import ConfigError
+from flexarm_nodes.nodes.params import ParamSpec, declare_all
+
+pytestmark = pytest.mark.ros
+
+
+def _specs():
+    return (ParamSpec('rate', 500.0, 'sample rate', unit='Hz', low=1.0, high=5000.0),
+            ParamSpec('robot', 'piezo_link', 'robot name', read_only=True),
+            ParamSpec('mode', 'off', 'law', choices=('off', 'on')))
+
+
+def _node(ctx, overrides=()):
+    import rclpy
+    from rclpy.parameter import Parameter
+
+    return rclpy.create_node('params_test', context=ctx,
+                             parameter_overrides=[Parameter(k, value=v) for k, v in overrides])
+
+
+def test_startup_value_out_of_range_is_a_config_error(ros_context):
+    node = _node(ros_context, [('rate', 0.1)])
+    try:
+        with pytest.raises(ConfigError, match=r'rate = 0.1 out of range \[1, 5000\] Hz'):
+            declare_all(node, _specs())
+    finally:
+        node.destroy_node()
+
+
+def test_runtime_changes_are_validated_and_reported(ros_context):
+    from rclpy.parameter import Parameter
+
+    node = _node(ros_context)
+    seen = []
+    try:
+        values = declare_all(node, _specs(), on_change=seen.append)
+        assert values == {'rate': 500.0, 'robot': 'piezo_link', 'mode': 'off'}
+        bad = node.set_parameters([Parameter('mode', value='fast')])[0]
+        assert not bad.successful and 'one of off, on' in bad.reason
+        ok = node.set_parameters([Parameter('rate', value=1000.0)])[0]
+        assert ok.successful and seen == [{'rate': 1000.0}]
+        ro = node.set_parameters([Parameter('robot', value='tudora3')])[0]
+        assert not ro.successful
+        desc = node.describe_parameter('rate')
+        assert '[Hz]' in desc.description and '[1, 5000]' in desc.description
+    finally:
+        node.destroy_node()
