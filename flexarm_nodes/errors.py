@@ -11,3 +11,8 @@ class ConfigError(FlexarmError, ValueError):
 
 class ModelError(FlexarmError, RuntimeError):
     """A model cannot be built or evaluated."""
+
+
+class PlantInputError(FlexarmError, ValueError):
+    """A plant was stepped with a non-finite or wrongly sized input (torque, voltage, wrench);
+    the message names the input and the offending value. The plant state is left unchanged."""
