@@ -60,6 +60,17 @@ class Plant(abc.ABC):
              wrenches: Sequence[Wrench] = ()) -> None:
         """Advance by dt [s] holding the inputs (zero-order hold). Non-finite inputs raise."""
 
+    def step_n(self, dt: float, n: int, torque: np.ndarray,
+               pzt_voltage: np.ndarray | None = None, wrenches: Sequence[Wrench] = ()) -> None:
+        """Advance by n fixed steps of dt [s] with the inputs held (zero-order hold).
+
+        plant_sim calls this once per constant-input segment (typically one sensor period of
+        internal steps). The default loops over `step`; plants override it when they can do
+        better (e.g. a cached exact discretisation), which must equal n calls of `step`.
+        """
+        for _ in range(int(n)):
+            self.step(dt, torque, pzt_voltage, wrenches)
+
     # ------------------------------------------------------------ outputs
     @abc.abstractmethod
     def joint_positions(self) -> np.ndarray: ...

@@ -1,0 +1,230 @@
+"""SimLoop: the plant integrated one sensor period at a time, with held, validated inputs.
+
+Per sensor period [t_k, t_{k+1}) (config: T, n_sub internal steps of dt = T / n_sub):
+
+1. inputs: the held motor torque and PZT voltage (zero-order hold). If the watchdog finds the
+   torque command stale (age > command_timeout at the caller's `now`), the safe behaviour
+   replaces it: 'brake' → :class:`~flexarm_nodes.sim.safety.BrakeLaw` torque from the
+   measured joint velocities, 'zero_torque' → 0; a stale PZT voltage becomes 0 V.
+2. integration: ``plant.step_n(dt, m, ...)`` per segment of constant inputs; segments break
+   where a disturbance pulse starts or ends (quantised to internal steps).
+3. sample k+1: joint position/velocity/applied torque (exact), strain and tip acceleration
+   through seeded SensorBanks built from the plant's ``gauge_channels`` / ``accel_channels``
+   (ChannelSpec tuples; perfect channels if the plant has none).
+
+Time is integer nanoseconds on the sample grid (t_k = k·T), so stamps are exact.
+"""
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from flexarm_msgs_py.values import Wrench
+from flexarm_nodes.models.plant import Plant
+from flexarm_nodes.models.sensors import ChannelSpec, SensorBank
+from flexarm_nodes.sim.commands import HeldCommand
+from flexarm_nodes.sim.config import NS_PER_S, SimConfig
+from flexarm_nodes.sim.disturbances import PulseQueue
+from flexarm_nodes.sim.errors import SimError
+from flexarm_nodes.sim.safety import BrakeLaw
+
+ACCEL_AXES = ('x', 'y', 'z')
+
+
+@dataclass(frozen=True)
+class SensorSample:
+    """Everything plant_sim publishes for one sample (stamp t_k)."""
+
+    stamp_ns: int
+    position: np.ndarray
+    velocity: np.ndarray
+    effort: np.ndarray
+    strain: np.ndarray
+    accel: np.ndarray
+    stale: bool
+
+    @property
+    def t(self) -> float:
+        return self.stamp_ns / NS_PER_S
+
+
+def gauge_channels(plant: Plant) -> tuple[ChannelSpec, ...]:
+    """The plant's strain-gauge channels (perfect ones named after its gauges if absent)."""
+    chans = getattr(plant, 'gauge_channels', None)
+    if chans:
+        return tuple(chans)
+    return tuple(ChannelSpec(n) for n in plant.gauge_names)
+
+
+def accel_channels(plant: Plant) -> tuple[ChannelSpec, ...]:
+    """The accelerometer's three channels (x, y, z; perfect ones if the plant has none)."""
+    chans = getattr(plant, 'accel_channels', None)
+    if chans:
+        return tuple(chans)
+    return tuple(ChannelSpec(a) for a in ACCEL_AXES)
+
+
+def torque_limits(plant: Plant) -> np.ndarray:
+    """Actuator torque limits [N·m] (inf where the plant gives none)."""
+    lim = getattr(plant, 'torque_limits', None)
+    if lim is None:
+        lim = getattr(plant, 'torque_limit', None)
+    if lim is None:
+        return np.full(plant.n_joints, np.inf)
+    return np.broadcast_to(np.asarray(lim, dtype=float), (plant.n_joints,)).copy()
+
+
+def joint_inertia(plant: Plant) -> np.ndarray:
+    """Effective joint inertias [kg·m²]: diagonal of the linearised mass matrix (1 if the
+    plant cannot linearise)."""
+    try:
+        M = np.asarray(plant.linearize().M, dtype=float)
+        J = np.diag(M)[:plant.n_joints].copy()
+    except (NotImplementedError, ValueError, np.linalg.LinAlgError):
+        return np.ones(plant.n_joints)
+    return np.where(np.isfinite(J) & (J > 0), J, 1.0)
+
+
+class SimLoop:
+    """A plant with held inputs, a watchdog, disturbance pulses and sensors."""
+
+    def __init__(self, plant: Plant, config: SimConfig | None = None) -> None:
+        self.plant = plant
+        self.config = config or SimConfig()
+        c = self.config
+        self.period_ns = c.period_ns
+        self.period = c.period
+        self.substeps = c.substeps
+        self.dt = c.internal_dt
+        g_seed, a_seed = np.random.SeedSequence(c.seed).spawn(2)
+        self.gauges = SensorBank(gauge_channels(plant), np.random.default_rng(g_seed))
+        self.accel_bank = SensorBank(accel_channels(plant), np.random.default_rng(a_seed))
+        self.torque_cmd = HeldCommand(plant.joint_names, 'motor_effort.effort')
+        self.pzt_cmd = HeldCommand(plant.pzt_names, 'pzt_voltage.effort')
+        self.pulses = PulseQueue()
+        self.limits = torque_limits(plant)
+        self.brake = BrakeLaw(joint_inertia(plant), self.limits, c.brake_bandwidth)
+        self.k = 0
+        self.internal_steps = 0
+        self.stale = False
+        self.stale_events = 0
+        self._zero_tau = np.zeros(plant.n_joints)
+        self._zero_v = np.zeros(len(plant.pzt_names)) if plant.pzt_names else None
+
+    # ------------------------------------------------------------ time
+    @property
+    def t_ns(self) -> int:
+        """Sim time of the current sample t_k [ns]."""
+        return self.k * self.period_ns
+
+    @property
+    def t(self) -> float:
+        """Sim time of the current sample t_k [s]."""
+        return self.t_ns / NS_PER_S
+
+    # ------------------------------------------------------------ set-up
+    def reset(self, q0: Sequence[float] | None = None,
+              elastic: Sequence[float] | None = None,
+              elastic_velocity: Sequence[float] | None = None) -> None:
+        """Start configuration at t = 0 (elastic coordinates at static equilibrium unless
+        `elastic` is given); commands, pulses and the brake are cleared."""
+        self.plant.reset(q0, None, static=True)
+        if elastic is not None and len(elastic):
+            self.plant.set_elastic_state(elastic, elastic_velocity)
+        self.k = 0
+        self.internal_steps = 0
+        self.torque_cmd.clear()
+        self.pzt_cmd.clear()
+        self.pulses = PulseQueue()
+        self.brake = BrakeLaw(joint_inertia(self.plant), self.limits,
+                              self.config.brake_bandwidth)
+        self.stale = False
+
+    # ------------------------------------------------------------ inputs
+    def offer_torque(self, names: Sequence[str], values: Sequence[float], now: float,
+                     stamp_ns: int | None = None) -> bool:
+        """A motor_effort command received at `now`; False if dropped (never applied)."""
+        return self.torque_cmd.offer(names, values, now, stamp_ns)
+
+    def offer_pzt(self, names: Sequence[str], values: Sequence[float], now: float,
+                  stamp_ns: int | None = None) -> bool:
+        """A pzt_voltage command received at `now`; False if dropped (never applied)."""
+        return self.pzt_cmd.offer(names, values, now, stamp_ns)
+
+    def disturb(self, wrench: Wrench, start: float | None = None) -> None:
+        """Apply `wrench` for config.disturbance_duration from `start` (default: now, t_k)."""
+        self.pulses.add(wrench, self.t if start is None else start,
+                        self.config.disturbance_duration)
+
+    @property
+    def dropped(self) -> int:
+        """Commands rejected so far (wrong length, unknown names, NaN/Inf)."""
+        return self.torque_cmd.dropped + self.pzt_cmd.dropped
+
+    def _inputs(self, now: float) -> tuple[np.ndarray, np.ndarray | None]:
+        c = self.config
+        stale = self.torque_cmd.is_stale(now, c.command_timeout)
+        if stale != self.stale:
+            self.stale = stale
+            self.brake.reset()
+            if stale:
+                self.stale_events += 1
+        if not stale:
+            tau = self.torque_cmd.values
+        elif c.stale_behavior == 'brake':
+            tau = self.brake.torque(self.plant.joint_velocities(), self.period)
+        else:
+            tau = self._zero_tau
+        volts = self._zero_v
+        if volts is not None and not self.pzt_cmd.is_stale(now, c.command_timeout) \
+                and self.pzt_cmd.received_at is not None:
+            volts = self.pzt_cmd.values
+        return tau, volts
+
+    # ------------------------------------------------------------ stepping
+    def advance(self, now: float | None = None, sample: bool = True) -> SensorSample | None:
+        """Integrate t_k → t_{k+1}; `now` is the watchdog's clock (default: sim time t_k).
+        Returns sample k+1 (None with sample=False, for batch runs)."""
+        tau, volts = self._inputs(self.t if now is None else now)
+        t0 = self.t
+        plant = self.plant
+        if not self.pulses.pulses:
+            plant.step_n(self.dt, self.substeps, tau, volts, ())
+        else:
+            self._advance_with_pulses(t0, tau, volts)
+        self.k += 1
+        self.internal_steps += self.substeps
+        if not sample:
+            return None
+        return self.sample()
+
+    def run(self, n: int, now: float | None = None) -> None:
+        """n periods without sampling (batch runs); the watchdog clock stays at `now`."""
+        for _ in range(int(n)):
+            self.advance(now, sample=False)
+
+    def _advance_with_pulses(self, t0: float, tau: np.ndarray,
+                             volts: np.ndarray | None) -> None:
+        dt, n = self.dt, self.substeps
+        cuts = sorted({min(n - 1, max(1, round((e - t0) / dt)))
+                       for e in self.pulses.edges(t0, t0 + self.period)})
+        done = 0
+        for m in [*cuts, n]:
+            if m > done:
+                wrenches = self.pulses.active(t0 + (done + 0.5) * dt)
+                self.plant.step_n(dt, m - done, tau, volts, wrenches)
+                done = m
+        self.pulses.prune(t0 + self.period)
+
+    def sample(self) -> SensorSample:
+        """Sensor values at the current sample t_k."""
+        p = self.plant
+        q = np.array(p.joint_positions(), dtype=float)
+        if not np.all(np.isfinite(q)):
+            raise SimError(f'{p.name}: joint positions became non-finite at t = {self.t:.6g} s')
+        return SensorSample(
+            self.t_ns, q, np.array(p.joint_velocities(), dtype=float),
+            np.array(p.applied_torque(), dtype=float), self.gauges.measure(p.strain()),
+            self.accel_bank.measure(p.tip_acceleration()), self.stale)
