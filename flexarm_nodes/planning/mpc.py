@@ -1,0 +1,318 @@
+"""Elasticity-aware online MPC (seed 002 §3): build once, warm-started ``step(x0)``.
+
+The NLP is the one of :mod:`flexarm_nodes.planning.formulation`. ``setup()`` builds the solver
+once (fatrop over the stage layout, or IPOPT/MUMPS over the paper's plain layout); every
+``step(q)`` solves it from the shifted previous solution with x_0 = q and u_{−1} = the previous
+u_0, and returns an :class:`MpcResult` — a failed or non-finite solve never raises: it yields a
+safe command (the shifted previous plan, else a deceleration within a_max) flagged ``safe``.
+Numeric inputs are pre-built DMs passed positionally (DESIGN §8: ~0.02 ms vs ~0.35 ms).
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from flexarm_nodes.models.kinematics import Chain
+from flexarm_nodes.planning import controllability as ctrl
+from flexarm_nodes.planning.errors import GoalRejected, PlannerNotReady, PlanningConfigError
+from flexarm_nodes.planning.formulation import Nlp, build
+from flexarm_nodes.planning.settings import MpcSettings
+
+#: statuses whose iterate is used as the plan
+USABLE = ('ok', 'max_iter')
+
+
+@dataclass
+class MpcResult:
+    """Outcome of one MPC step.
+
+    status: 'ok' (converged), 'max_iter' (iteration limit hit, iterate used as in the paper),
+        'failed' (solver error or non-finite iterate: safe command used), 'no_goal' (idle).
+    u0: the velocity command μ [rad/s] to send (always finite, within |u| ≤ u_max and the
+        acceleration bound w.r.t. the previous command).
+    x, u: the plan x_0..x_K (K+1, N) [rad] and u_0..u_{K−1} (K, N) [rad/s].
+    cost: J of eq. (17) plus the terminal term at the plan.
+    iterations, solve_time [s]: solver iteration count and wall time of the solver call.
+    safe: True when u0 is a fallback (failed solve) rather than the optimum.
+    controllability: F(q) (N, P) of eq. (11) at x_0; c_C: controllability cost at x_0.
+    distance: ‖x_0 − x_f‖₂ [rad]; terminal_gap: ‖x_K − x_f‖_∞ of the plan [rad].
+    message: solver return status text.
+    """
+
+    status: str
+    u0: np.ndarray
+    x: np.ndarray
+    u: np.ndarray
+    cost: float = float('nan')
+    iterations: int = 0
+    solve_time: float = 0.0
+    safe: bool = False
+    controllability: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    c_C: float = 0.0
+    distance: float = 0.0
+    terminal_gap: float = 0.0
+    message: str = ''
+
+    @property
+    def ok(self) -> bool:
+        return self.status in USABLE and not self.safe
+
+
+class MpcPlanner:
+    """Seed 002 MPC. Configure with settings and a chain (or a c_C Function), ``setup()``
+    once, ``set_goal(x_f)``, then ``step(q)`` every Δt.
+
+    chain: kinematic chain for the geometric metric (eq. 9); required unless `c_C` is given
+        or β = 0 for good (then it is still used to report F(q) when available).
+    c_C: optional CasADi Function q → controllability cost replacing the geometric one
+        (e.g. :func:`flexarm_nodes.planning.model_metric.ModelMetric.function`).
+    """
+
+    def __init__(self, settings: MpcSettings | None = None, chain: Chain | None = None,
+                 c_C: ca.Function | None = None) -> None:
+        self.settings = settings or MpcSettings()
+        self.chain = chain
+        self._c_C_override = c_C
+        self._solver = None
+        self._goal: np.ndarray | None = None
+        self.u_prev = np.zeros(self.settings.n)
+        self._plan: tuple[np.ndarray, np.ndarray] | None = None
+        self._fallback_steps = 0
+        self.pairs: tuple[tuple[int, int], ...] = ()
+
+    # ------------------------------------------------------------------ setup
+    def setup(self) -> MpcPlanner:
+        """Build the controllability cost and the NLP solver (once). Returns self."""
+        s = self.settings
+        F = None
+        if self.chain is not None:
+            if len(self.chain.actuated) != s.n:
+                raise PlanningConfigError(
+                    f'chain has {len(self.chain.actuated)} actuated joints, settings {s.n}')
+            n_planes = len(self.chain.planes)
+            if s.pairs is None:
+                self.pairs = ctrl.select_pairs(self.chain, s.x_min, s.x_max)
+            else:
+                self.pairs = ctrl.check_pairs(s.pairs, s.n, n_planes)
+            geo_c_C, F = ctrl.geometric_functions(self.chain, self.pairs, s.eps)
+        else:
+            geo_c_C = None
+        c_C = self._c_C_override if self._c_C_override is not None else geo_c_C
+        if c_C is None and s.beta > 0:
+            raise PlanningConfigError(
+                'β > 0 needs a kinematic chain (geometric metric) or a c_C function')
+        self._c_C = c_C
+        self._F = F
+        tip = ctrl.tip_function(self.chain) if (s.clearance and self.chain) else None
+        if s.clearance and tip is None:
+            raise PlanningConfigError('clearance constraints need a kinematic chain')
+        layout = 'stages' if s.solver == 'fatrop' else 'plain'
+        self.nlp: Nlp = build(s, c_C, layout, tip)
+        opts: dict = {'expand': True, 'print_time': False, 'error_on_fail': False}
+        if s.solver == 'fatrop':
+            opts.update(self.nlp.structure)
+            opts['equality'] = self.nlp.equality
+            opts['fatrop'] = {'print_level': 0, 'tol': s.tol, 'max_iter': s.max_iter,
+                              'mu_init': 1e-3}
+        else:
+            opts['ipopt'] = {'print_level': 0, 'tol': s.tol, 'max_iter': s.max_iter,
+                             'linear_solver': 'mumps', 'sb': 'yes'}
+        self._solver = ca.nlpsol('mpc', s.solver, self.nlp.nlp, opts)
+        self._lbx, self._ubx = ca.DM(self.nlp.lbx), ca.DM(self.nlp.ubx)
+        self._lbg, self._ubg = ca.DM(self.nlp.lbg), ca.DM(self.nlp.ubg)
+        self._lam_x = ca.DM.zeros(self.nlp.lbx.size)
+        self._lam_g = ca.DM.zeros(self.nlp.lbg.size)
+        self._w0 = np.zeros(self.nlp.lbx.size)
+        self._beta = float(s.beta)
+        return self
+
+    # ------------------------------------------------------------------ goal
+    @property
+    def goal(self) -> np.ndarray | None:
+        return None if self._goal is None else self._goal.copy()
+
+    def set_goal(self, x_f) -> None:
+        """Set the set-point x_f (raises GoalRejected if not inside the box limits)."""
+        from flexarm_nodes.planning.goal import validate_goal
+
+        self._goal = validate_goal(x_f, self.settings)
+
+    def clear_goal(self) -> None:
+        """Drop the goal; step() then decelerates to rest."""
+        self._goal = None
+
+    def set_beta(self, beta: float) -> None:
+        """Change β at run time (no rebuild: β is an NLP parameter)."""
+        if not (beta >= 0 and np.isfinite(beta)):
+            raise PlanningConfigError(f'beta = {beta!r}: expected ≥ 0')
+        if beta > 0 and self._c_C is None:
+            raise PlanningConfigError('β > 0 needs a controllability cost')
+        self._beta = float(beta)
+
+    def reset(self, u_prev=None) -> None:
+        """Forget the warm start; u_{−1} = u_prev (default 0)."""
+        self._plan = None
+        self.u_prev = np.zeros(self.settings.n) if u_prev is None else \
+            np.asarray(u_prev, float).copy()
+        self._lam_x = ca.DM.zeros(self.nlp.lbx.size)
+        self._lam_g = ca.DM.zeros(self.nlp.lbg.size)
+        self._fallback_steps = 0
+
+    # ------------------------------------------------------------------ metrics
+    def controllability(self, q) -> np.ndarray:
+        """F(q) (N, P), eq. (11); empty without a chain."""
+        if self._F is None:
+            return np.zeros((self.settings.n, 0))
+        return np.array(self._F(ca.DM(np.asarray(q, float))))
+
+    def controllability_cost(self, q) -> float:
+        """c_C(q) as used in the cost (smoothed), 0 without a metric."""
+        if self._c_C is None:
+            return 0.0
+        return float(self._c_C(ca.DM(np.asarray(q, float))))
+
+    def stage_cost(self, x, u, beta: float | None = None) -> float:
+        """uᵀRu + c_Q(x)(α + β c_C(x)) at the current goal (closed-loop cost bookkeeping)."""
+        s = self.settings
+        if self._goal is None:
+            return float(np.asarray(u) @ (np.asarray(s.R) * np.asarray(u)))
+        e = np.asarray(x, float) - self._goal
+        cq = float(e @ (np.asarray(s.Q) * e))
+        b = self._beta if beta is None else beta
+        return float(np.asarray(u) @ (np.asarray(s.R) * np.asarray(u))) + \
+            cq * (s.alpha + b * self.controllability_cost(x))
+
+    # ------------------------------------------------------------------ step
+    def step(self, q) -> MpcResult:
+        """Solve from the measured configuration q and return the command (never raises for
+        solver trouble; raises PlannerNotReady before setup and GoalRejected for a
+        non-finite or wrong-length q)."""
+        if self._solver is None:
+            raise PlannerNotReady('MpcPlanner.step() called before setup()')
+        s = self.settings
+        from flexarm_nodes.planning.goal import check_configuration
+
+        q = check_configuration(q, s.n, 'measured q')
+        if self._goal is None:
+            return self._idle(q)
+        guess = self._guess(q)
+        p = ca.DM(np.concatenate([q, self.u_prev, self._goal, [self._beta]]))
+        t0 = time.perf_counter()
+        try:
+            out = self._solver(ca.DM(guess), p, self._lbx, self._ubx, self._lbg, self._ubg,
+                               self._lam_x, self._lam_g)
+            elapsed = time.perf_counter() - t0
+            stats = self._solver.stats()
+        except RuntimeError as err:  # evaluation error inside the solver
+            return self._fail(q, time.perf_counter() - t0, str(err).splitlines()[0])
+        w = np.array(out[0]).reshape(-1)
+        message = str(stats.get('return_status', ''))
+        iters = int(stats.get('iter_count', 0))
+        if not np.all(np.isfinite(w)):
+            return self._fail(q, elapsed, message or 'non-finite iterate', iters)
+        status = 'ok' if stats.get('success', False) else (
+            'max_iter' if _is_max_iter(message) else 'failed')
+        if status == 'failed' and not self._plausible(w, q):
+            return self._fail(q, elapsed, message, iters)
+        if status == 'failed':
+            status = 'max_iter'  # finite, consistent iterate: use it (paper: ≤ 25 iterations)
+        x = w[self.nlp.x_index]
+        u = w[self.nlp.u_index]
+        self._lam_x, self._lam_g = out[3], out[4]
+        u0 = self._limit(u[0])
+        self._commit(u0, x, u)
+        return MpcResult(status, u0, x, u, float(out[1]), iters, elapsed, False,
+                         self.controllability(q), self.controllability_cost(q),
+                         float(np.linalg.norm(q - self._goal)),
+                         float(np.max(np.abs(x[-1] - self._goal))), message)
+
+    def fallback(self, q, reason: str = 'overrun') -> MpcResult:
+        """The safe command when a solve cannot be used (e.g. it overran its period): the
+        shifted previous plan while it lasts, else a deceleration to rest within a_max."""
+        q = np.asarray(q, float)
+        return self._fail(q, 0.0, reason)
+
+    # ------------------------------------------------------------------ internals
+    def _guess(self, q: np.ndarray) -> np.ndarray:
+        w = self._w0.copy()
+        n, K = self.settings.n, self.settings.horizon
+        if self._plan is None:
+            x = np.repeat(q[None, :], K + 1, axis=0)
+            u = np.zeros((K, n))
+        else:
+            xp, up = self._plan
+            x = np.vstack([xp[1:], xp[-1:]])
+            x += (q - x[0])[None, :]
+            u = np.vstack([up[1:], up[-1:]])
+        lo, hi = np.asarray(self.settings.x_min), np.asarray(self.settings.x_max)
+        w[self.nlp.x_index] = np.clip(x, lo, hi)
+        w[self.nlp.u_index] = u
+        if self.nlp.p_index.size:
+            w[self.nlp.p_index] = np.vstack([self.u_prev[None, :], u])
+        if self.nlp.s_index.size:
+            w[self.nlp.s_index] = np.abs(x[-1] - self._goal) + 1e-3
+        return w
+
+    def _plausible(self, w: np.ndarray, q: np.ndarray) -> bool:
+        x = w[self.nlp.x_index]
+        return bool(np.max(np.abs(x[0] - q)) < 1e-6)
+
+    def _limit(self, u0: np.ndarray) -> np.ndarray:
+        """Clamp to |u| ≤ u_max and |u − u_{−1}| ≤ Δt a_max (guards solver tolerance)."""
+        s = self.settings
+        umax, da = np.asarray(s.u_max), s.dt * np.asarray(s.a_max)
+        u0 = np.clip(u0, self.u_prev - da, self.u_prev + da)
+        return np.clip(u0, -umax, umax)
+
+    def _commit(self, u0, x, u) -> None:
+        self.u_prev = u0.copy()
+        self._plan = (x, u)
+        self._fallback_steps = 0
+
+    def _idle(self, q: np.ndarray) -> MpcResult:
+        s = self.settings
+        u0 = self._decelerate()
+        self.u_prev = u0
+        self._plan = None
+        n, K = s.n, s.horizon
+        return MpcResult('no_goal', u0, np.repeat(q[None, :], K + 1, axis=0), np.zeros((K, n)),
+                         0.0, 0, 0.0, False, self.controllability(q),
+                         self.controllability_cost(q), 0.0, 0.0, 'no goal')
+
+    def _decelerate(self) -> np.ndarray:
+        da = self.settings.dt * np.asarray(self.settings.a_max)
+        return np.sign(self.u_prev) * np.maximum(np.abs(self.u_prev) - da, 0.0)
+
+    def _fail(self, q: np.ndarray, elapsed: float, message: str, iters: int = 0) -> MpcResult:
+        s = self.settings
+        n, K = s.n, s.horizon
+        self._fallback_steps += 1
+        if self._plan is not None and self._fallback_steps < K:
+            xp, up = self._plan
+            u0 = self._limit(up[min(1, len(up) - 1)])
+            x = np.vstack([xp[1:], xp[-1:]])
+            u = np.vstack([up[1:], up[-1:]])
+            self._plan = (x, u)
+        else:
+            u0 = self._decelerate()
+            self._plan = None
+            x, u = np.repeat(q[None, :], K + 1, axis=0), np.zeros((K, n))
+        u0 = np.where(np.isfinite(u0), u0, 0.0)
+        self.u_prev = u0.copy()
+        self._lam_x = ca.DM.zeros(self.nlp.lbx.size)
+        self._lam_g = ca.DM.zeros(self.nlp.lbg.size)
+        goal = self._goal if self._goal is not None else q
+        return MpcResult('failed', u0, x, u, float('nan'), iters, elapsed, True,
+                         self.controllability(q), self.controllability_cost(q),
+                         float(np.linalg.norm(q - goal)), float('nan'), message)
+
+
+def _is_max_iter(message: str) -> bool:
+    m = message.lower()
+    return 'maximum' in m and 'iter' in m or 'max_iter' in m
+
+
+__all__ = ['MpcPlanner', 'MpcResult', 'MpcSettings', 'GoalRejected']

@@ -1,0 +1,115 @@
+"""MPC settings (seed 002 Table 1 defaults)."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+from flexarm_nodes.planning.errors import PlanningConfigError
+
+SOLVERS = ('fatrop', 'ipopt')
+TERMINALS = ('l1', 'hard', 'none')
+METRICS = ('geometric', 'model')
+
+
+@dataclass(frozen=True)
+class MpcSettings:
+    """Settings of :class:`flexarm_nodes.planning.mpc.MpcPlanner`; defaults = seed 002 Table 1.
+
+    Vectors have one entry per actuated joint (length N); a scalar in ``u_max``/``a_max``
+    applies to every joint.
+    """
+
+    horizon: int = 80
+    """K: number of control intervals (planning horizon K·dt = 4 s)."""
+    dt: float = 0.05
+    """Δt [s]: grid step of eq. (4) and the replanning period."""
+    x_min: tuple[float, ...] = (-3.0, -4.0, -2.6)
+    """x_min [rad]: lower box bound of the joint angles, eq. (3)."""
+    x_max: tuple[float, ...] = (3.0, 0.8, 2.6)
+    """x_max [rad]: upper box bound of the joint angles, eq. (3)."""
+    u_max: tuple[float, ...] = (0.5, 0.5, 0.5)
+    """u_max [rad/s]: |u_k| ≤ u_max (symmetric velocity bound, eq. 3)."""
+    a_max: tuple[float, ...] = (1.0, 1.0, 1.0)
+    """a_max [rad/s²]: |u_k − u_{k−1}|/Δt ≤ a_max (eq. 6); u_{−1} = previous u_0."""
+    alpha: float = 1.0
+    """α ≥ 0: weight of c_Q in c = c_Q(α + β c_C), eq. (14)."""
+    beta: float = 1.5
+    """β ≥ 0: weight of the controllability cost; 0 gives the conventional planner."""
+    eps: float = 0.001
+    """ε > 0: smoothing of |·| ≈ sqrt(·² + ε), eq. (20)."""
+    Q: tuple[float, ...] = (1.0, 1.0, 1.0)
+    """diag(Q): set-point weight of c_Q = (x − x_f)ᵀQ(x − x_f), eq. (13)."""
+    R: tuple[float, ...] = (1.0, 1.0, 1.0)
+    """diag(R) [s²/rad²·…]: control weight of c_R = uᵀRu, eq. (16)."""
+    terminal: str = 'l1'
+    """Terminal treatment: 'l1' exact L1 penalty w·|x_K − x_f|₁ (always feasible, equals the
+    hard constraint x_K = x_f of eq. 18 whenever that is feasible and w exceeds its
+    multipliers), 'hard' eq. (18) itself, 'none' no terminal term."""
+    terminal_weight: float = 1000.0
+    """w: weight of the exact L1 terminal penalty (must exceed |λ| of eq. 18)."""
+    metric: str = 'geometric'
+    """Controllability metric: 'geometric' (eq. 9 by forward kinematics) or 'model'
+    (modal participation of joint accelerations from the linearised plant)."""
+    pairs: tuple[tuple[int, int], ...] | None = None
+    """(joint, plane/mode) index pairs entering c_C; None selects them automatically."""
+    solver: str = 'fatrop'
+    """'fatrop' (structure-exploiting interior point, stage-wise layout) or 'ipopt'
+    (paper-faithful: IPOPT, MUMPS, same formulation)."""
+    tol: float = 1e-3
+    """Solver convergence tolerance (paper: 0.001)."""
+    max_iter: int = 25
+    """Iteration limit per solve (paper: 25); the iterate is used if the limit is hit."""
+    clearance: tuple[tuple[float, ...], ...] = field(default=())
+    """Optional clearance constraints (5d): spheres (cx, cy, cz, r) [m] the arm tip must stay
+    outside of, from forward kinematics; empty = none."""
+
+    def __post_init__(self) -> None:
+        n = len(self.x_min)
+        for name in ('x_max', 'u_max', 'a_max', 'Q', 'R'):
+            value = getattr(self, name)
+            if isinstance(value, (int, float)):
+                object.__setattr__(self, name, (float(value),) * n)
+        for name in ('x_min', 'x_max', 'u_max', 'a_max', 'Q', 'R'):
+            value = tuple(float(v) for v in getattr(self, name))
+            object.__setattr__(self, name, value)
+            if len(value) != n:
+                raise PlanningConfigError(
+                    f'MpcSettings.{name}: expected {n} values (one per joint), got {len(value)}')
+            if not all(math.isfinite(v) for v in value):
+                raise PlanningConfigError(f'MpcSettings.{name} = {value}: must be finite')
+        if any(lo >= hi for lo, hi in zip(self.x_min, self.x_max)):
+            raise PlanningConfigError(
+                f'MpcSettings: x_min {self.x_min} must be below x_max {self.x_max}')
+        for name in ('u_max', 'a_max'):
+            if any(v <= 0 for v in getattr(self, name)):
+                raise PlanningConfigError(f'MpcSettings.{name} must be > 0')
+        if any(v < 0 for v in self.Q + self.R):
+            raise PlanningConfigError('MpcSettings: Q and R must be ≥ 0')
+        if not (isinstance(self.horizon, int) and 1 <= self.horizon <= 10000):
+            raise PlanningConfigError(f'MpcSettings.horizon = {self.horizon!r}: in [1, 10000]')
+        checks = (('dt', self.dt > 0), ('alpha', self.alpha >= 0), ('beta', self.beta >= 0),
+                  ('eps', self.eps > 0), ('terminal_weight', self.terminal_weight > 0),
+                  ('tol', self.tol > 0), ('max_iter', self.max_iter >= 1))
+        for name, ok in checks:
+            if not ok or not math.isfinite(float(getattr(self, name))):
+                raise PlanningConfigError(
+                    f'MpcSettings.{name} = {getattr(self, name)!r}: out of range')
+        for name, value, allowed in (('terminal', self.terminal, TERMINALS),
+                                     ('metric', self.metric, METRICS),
+                                     ('solver', self.solver, SOLVERS)):
+            if value not in allowed:
+                raise PlanningConfigError(
+                    f'MpcSettings.{name} = {value!r}: expected one of {", ".join(allowed)}')
+        for sphere in self.clearance:
+            if len(sphere) != 4 or sphere[3] <= 0:
+                raise PlanningConfigError(
+                    f'MpcSettings.clearance entry {sphere!r}: expected (cx, cy, cz, r>0)')
+
+    @property
+    def n(self) -> int:
+        """N: number of actuated joints."""
+        return len(self.x_min)
+
+    def with_(self, **changes) -> MpcSettings:
+        """A copy with some fields changed (validated)."""
+        return replace(self, **changes)
