@@ -1,0 +1,159 @@
+"""player node: republish a bag's serialized messages with the recorded timing (DESIGN §5).
+
+Thin wrapper around :class:`flexarm_nodes.bag.playback.Playback`. A playback thread sleeps
+until each message is due (wall clock, steady) and publishes the CDR bytes untouched
+(``publish(bytes)``) on a publisher with the recorded QoS offer; with ``clock`` it first
+publishes /clock = the message's log time (plus loop laps), so nodes under use_sim_time re-run
+on the recorded time line. Pause/resume: the runtime parameter ``paused``
+(``ros2 param set /flexarm/player paused true``). Remaps 'FROM:=TO' (comma-separated) rename
+topics, so a node re-run on recorded data can publish beside the recorded output.
+"""
+from __future__ import annotations
+
+import sys
+import threading
+import time
+
+from rclpy.node import Node
+
+from flexarm_msgs_py.convert import make_clock
+from flexarm_msgs_py.qos import topic_qos
+from flexarm_msgs_py.topics import topic
+from flexarm_nodes.bag.errors import BagError
+from flexarm_nodes.bag.playback import Playback, parse_remaps, remap_name, select_topics
+from flexarm_nodes.bag.reader import BagReader
+from flexarm_nodes.errors import ConfigError
+from flexarm_nodes.nodes.bag_qos import message_class, offer_for_playback
+from flexarm_nodes.nodes.params import ParamSpec, declare_all
+from flexarm_nodes.runtime.node_main import run_node
+
+BUSY_WAIT_NS = 1_000_000  # the last 1 ms before a message: short sleeps, then a spin
+SWITCH_INTERVAL_S = 2e-4  # GIL hand-over between the playback and executor threads
+
+
+def player_params() -> tuple[ParamSpec, ...]:
+    return (
+        ParamSpec('bag', '', 'bag directory to play', read_only=True,
+                  check=lambda v: None if v else 'a bag directory is required'),
+        ParamSpec('rate', 1.0, 'playback speed factor', '', 1e-3, 1e3, read_only=True),
+        ParamSpec('loop', False, 'restart after the last message', read_only=True),
+        ParamSpec('start_offset', 0.0, 'skip this much of the bag from its start', 's', 0.0,
+                  None, read_only=True),
+        ParamSpec('include_regex', '', 'play only topics matching (re.search)',
+                  read_only=True),
+        ParamSpec('exclude_regex', '', 'do not play topics matching', read_only=True),
+        ParamSpec('remaps', '', "comma-separated 'FROM:=TO' topic renames", read_only=True),
+        ParamSpec('clock', False, 'publish /clock with the recorded log times',
+                  read_only=True),
+        ParamSpec('paused', False, 'pause (true) / resume (false) playback'),
+        ParamSpec('wait_for_subscribers', 0.0, 'before starting, wait up to this long until '
+                  'every played topic has a subscriber (0 = start at once)', 's', 0.0, 600.0,
+                  read_only=True),
+        ParamSpec('exit_when_done', True, 'exit when the bag has been played',
+                  read_only=True),
+    )
+
+
+class Player(Node):
+    """The player node (see module docstring)."""
+
+    def __init__(self, parameter_overrides=None) -> None:
+        super().__init__('player', parameter_overrides=parameter_overrides or [])
+        p = declare_all(self, player_params(), self._on_change)
+        self.exit_code = None
+        self._p = p
+        remaps = parse_remaps([r for r in p['remaps'].split(',') if r.strip()])
+        try:
+            reader = BagReader(p['bag'])
+            names = select_topics([t.name for t in reader.topics], p['include_regex'],
+                                  p['exclude_regex'])
+            if p['clock']:
+                names = [n for n in names if n != topic('clock').name]
+            messages = list(reader.messages(names))
+        except BagError as err:
+            raise ConfigError(str(err)) from None
+        self._pubs = {}
+        for info in reader.topics:
+            if info.name not in names:
+                continue
+            try:
+                cls = message_class(info.type)
+            except (ImportError, AttributeError, ValueError):
+                self.get_logger().warn(f'{info.name}: type {info.type} not installed; skipped')
+                continue
+            self._pubs[info.name] = self.create_publisher(
+                cls, remap_name(info.name, remaps), offer_for_playback(info.offered_qos))
+        messages = [m for m in messages if m.topic in self._pubs]
+        self.playback = Playback(messages, p['rate'], int(p['start_offset'] * 1e9), p['loop'])
+        self._clock_pub = self.create_publisher(topic('clock').msg_class(),
+                                                topic('clock').name, topic_qos('clock')) \
+            if p['clock'] else None
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+        self.published = 0
+        sys.setswitchinterval(SWITCH_INTERVAL_S)
+        self._thread = threading.Thread(target=self._run, name='playback', daemon=True)
+        self._thread.start()
+        self.get_logger().info(f'playing {p["bag"]}: {len(self.playback.items)} messages on '
+                               f'{len(self._pubs)} topics at rate {p["rate"]}')
+
+    def _on_change(self, changed: dict) -> None:
+        if 'paused' in changed:
+            with self._lock:
+                now = time.monotonic_ns()
+                (self.playback.pause if changed['paused'] else self.playback.resume)(now)
+
+    def _wait_for_subscribers(self) -> None:
+        deadline = time.monotonic() + self._p['wait_for_subscribers']
+        while time.monotonic() < deadline and not self._stop.is_set():
+            if all(pub.get_subscription_count() > 0 for pub in self._pubs.values()):
+                return
+            self._stop.wait(0.01)
+
+    def _run(self) -> None:
+        if self._p['wait_for_subscribers'] > 0:
+            self._wait_for_subscribers()
+        last_clock = -1
+        with self._lock:
+            self.playback.start(time.monotonic_ns())
+            if self._p['paused']:
+                self.playback.pause(time.monotonic_ns())
+        while not self._stop.is_set():
+            with self._lock:
+                batch = self.playback.pop_due(time.monotonic_ns())
+                finished = self.playback.finished
+                due = self.playback.due_wall_ns()
+            for msg, bag_time in batch:
+                if self._clock_pub is not None and bag_time > last_clock:
+                    self._clock_pub.publish(make_clock(bag_time))
+                    last_clock = bag_time
+                self._pubs[msg.topic].publish(msg.data)
+                self.published += 1
+            if finished:
+                break
+            if due is None or self.playback.paused:
+                self._stop.wait(0.01)
+                continue
+            wait = due - time.monotonic_ns()
+            if wait > BUSY_WAIT_NS:
+                time.sleep((wait - BUSY_WAIT_NS) / 1e9)
+            elif wait > 200_000:
+                time.sleep(100e-6)
+            else:
+                while time.monotonic_ns() < due:
+                    pass
+        self.get_logger().info(f'played {self.published} messages')
+        if self._p['exit_when_done']:
+            self.exit_code = 0
+
+    def close(self) -> None:
+        self._stop.set()
+        self._thread.join(timeout=2.0)
+
+
+def main(argv: list[str] | None = None, parameter_overrides=None) -> int:
+    return run_node(lambda: Player(parameter_overrides), 'player', argv)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,81 @@
+"""player → recorder round trip over real DDS: content and relative timing preserved."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from flexarm_nodes.runtime.launcher import node_argv
+
+pytestmark = pytest.mark.ros
+N = 400
+
+
+def _source_bag(path):
+    """A bag with JointStates at irregular steps (1-4 ms) and a remappable topic.
+
+    Serialized by rosbags (rclpy's serialize_message leaves trailing bytes that rosbags'
+    strict size check rejects; DDS-received bytes have the exact size).
+    """
+    from rosbags.typesys import Stores, get_typestore
+
+    from flexarm_nodes.bag.interfaces import QosProfile, TopicInfo
+    from flexarm_nodes.bag.writer import BagWriter
+
+    rng = np.random.default_rng(3)
+    t = 1_000_000_000 + np.cumsum(rng.integers(1, 5, N) * 1_000_000)
+    ts = get_typestore(Stores.ROS2_JAZZY)
+    js, hdr, stamp = (ts.types[k] for k in ('sensor_msgs/msg/JointState', 'std_msgs/msg/Header',
+                                            'builtin_interfaces/msg/Time'))
+
+    def serialize_message(ns, k):
+        msg = js(hdr(stamp(ns // 10**9, ns % 10**9), ''), ['j1'], np.array([float(k)]),
+                 np.zeros(0), np.zeros(0))
+        return bytes(ts.serialize_cdr(msg, js.__msgtype__))
+    with BagWriter(path) as w:
+        for name in ('/flexarm/joint_states', '/flexarm/estimate'):
+            w.add_topic(TopicInfo(name, 'sensor_msgs/msg/JointState',
+                                  offered_qos=(QosProfile(),)))
+        for k, ns in enumerate(t):
+            data = serialize_message(int(ns), k)
+            w.write('/flexarm/joint_states', data, int(ns))
+            if k % 10 == 0:
+                w.write('/flexarm/estimate', data, int(ns))
+    return path
+
+
+def _read(bag):
+    from rosbags.highlevel import AnyReader
+
+    out = {}
+    with AnyReader([bag]) as reader:
+        for conn, t, raw in reader.messages():
+            out.setdefault(conn.topic, []).append((t, reader.deserialize(raw, conn.msgtype)))
+    return out
+
+
+def test_player_to_recorder_round_trip(tmp_path, procs, status_watch):
+    src = _source_bag(tmp_path / 'src')
+    out = tmp_path / 'out'
+    procs.start('recorder', node_argv('recorder', params={
+        'out': str(out), 'include_regex': 'joint_states|estimate'}))
+    procs.start('player', node_argv('player', params={
+        'bag': str(src), 'wait_for_subscribers': 20.0,
+        'remaps': 'estimate:=estimate_replayed'}))
+    status_watch(lambda v: int(v.get('/flexarm/joint_states.count', 0)) >= N
+                 and int(v.get('/flexarm/estimate_replayed.count', 0)) >= N // 10,
+                 timeout=60, procs=None)
+    procs.stop()
+    a, b = _read(src), _read(out)
+    assert len(b['/flexarm/joint_states']) == N
+    assert [m.position[0] for _, m in b['/flexarm/joint_states']] == \
+        [m.position[0] for _, m in a['/flexarm/joint_states']]
+    assert [m.header.stamp.nanosec for _, m in b['/flexarm/estimate_replayed']] == \
+        [m.header.stamp.nanosec for _, m in a['/flexarm/estimate']]
+    ta = np.array([t for t, _ in a['/flexarm/joint_states']], dtype=np.int64)
+    tb = np.array([t for t, _ in b['/flexarm/joint_states']], dtype=np.int64)
+    err_ms = np.abs((tb - tb[0]) - (ta - ta[0])) / 1e6
+    print(f'relative timing error: median {np.median(err_ms):.3f} ms, '
+          f'p99 {np.percentile(err_ms, 99):.3f} ms, max {err_ms.max():.3f} ms')
+    # On this shared 2-core machine single messages are delayed by the scheduler (max seen
+    # ~5 ms); the bulk of the time line is kept within 1 ms.
+    assert np.median(err_ms) < 1.0 and np.mean(err_ms < 1.0) >= 0.9
