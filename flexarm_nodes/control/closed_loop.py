@@ -1,0 +1,167 @@
+"""In-process closed loop: a plant (through the sim core's SimLoop: held inputs, internal
+steps, seeded sensors) and the cascade cores, stepped at the sensor rate without ROS.
+
+Per sample k (the same order the event-driven nodes follow, DESIGN lockstep protocol):
+estimator(y_k, inputs of the last interval) → damping law (strain_k or estimate_k) →
+velocity controller (joint_states_k, ξ_k, μ) → torque_k, V_k held over [t_k, t_{k+1}).
+Used by `flexarm tune`, the comparison command (`flexarm tune --compare`) and tests.
+"""
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from flexarm_msgs_py.values import Trajectory, Wrench
+from flexarm_nodes.control.cascade import (
+    LawSettings,
+    LimitSettings,
+    PiSettings,
+    build_controller,
+    build_law,
+)
+from flexarm_nodes.control.damping import DampingInput
+from flexarm_nodes.estimation.estimator import ModalEstimator
+from flexarm_nodes.models.plant import Plant
+from flexarm_nodes.sim.config import SimConfig
+from flexarm_nodes.sim.loop import SimLoop, joint_inertia, torque_limits
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One closed-loop run.
+
+    duration [s]; sensor_rate [Hz]; q0 [rad]; elastic0 / elastic_velocity0: initial elastic
+    state (model order); reference(t) → μ [rad/s] (called every `reference_period` s);
+    trajectory: executed from t = 0; excitation(t) → extra joint torque [N·m] added to the
+    motor command (unknown to the estimator when its torque_input is 'unknown');
+    pulses: (start [s], Wrench) disturbance pulses; pi_enabled False: the motor torque is only
+    the excitation (seed 001's torque-driven hub).
+    """
+
+    duration: float = 5.0
+    sensor_rate: float = 500.0
+    q0: tuple[float, ...] | None = None
+    elastic0: tuple[float, ...] | None = None
+    elastic_velocity0: tuple[float, ...] | None = None
+    reference: Callable[[float], np.ndarray] | None = None
+    reference_period: float = 0.05
+    trajectory: Trajectory | None = None
+    excitation: Callable[[float], np.ndarray] | None = None
+    pulses: Sequence[tuple[float, Wrench]] = ()
+    pi_enabled: bool = True
+    seed: int = 0
+    pi: PiSettings = field(default_factory=PiSettings)
+    limits: LimitSettings = field(default_factory=LimitSettings)
+    law: LawSettings = field(default_factory=LawSettings)
+    reference_timeout: float = 0.0
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """Sampled signals, one row per sample k (t_k)."""
+
+    t: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    torque: np.ndarray
+    strain: np.ndarray
+    accel: np.ndarray
+    xi: np.ndarray
+    pzt: np.ndarray
+    disturbance: np.ndarray
+
+
+def run_closed_loop(plant: Plant, spec: RunSpec) -> RunResult:
+    """Run `spec` on `plant` (reset first) and return the sampled signals."""
+    sim = SimLoop(plant, SimConfig(sensor_rate=spec.sensor_rate, command_timeout=0.0,
+                                   seed=spec.seed))
+    sim.reset(spec.q0, spec.elastic0, spec.elastic_velocity0)
+    T = sim.period
+    lm = plant.linearize(spec.q0)
+    n_gauges = len(plant.gauge_names)
+    law = build_law(spec.law, lm, n_gauges)
+    estimator = None
+    if law.trigger == 'estimate':
+        estimator = ModalEstimator(lm, spec.law.estimator)
+    ctl = build_controller(plant.joint_names, joint_inertia(plant), torque_limits(plant),
+                           spec.pi, spec.limits, reference_timeout=spec.reference_timeout)
+    s = sim.sample()
+    if spec.trajectory is not None:
+        ctl.load_trajectory(spec.trajectory, 0.0, s.position)
+    for start, w in spec.pulses:
+        sim.disturb(w, start)
+    n_steps = int(round(spec.duration / T))
+    nj, npzt = plant.n_joints, len(plant.pzt_names)
+    rows = {k: [] for k in ('t', 'q', 'v', 'torque', 'strain', 'accel', 'xi', 'pzt', 'f')}
+    pzt_prev = np.zeros(npzt)
+    v_prev = s.velocity.copy()
+    next_ref = 0.0
+    for _ in range(n_steps + 1):
+        t = s.t
+        est = None
+        if estimator is not None:
+            est = estimator.step(s.strain, s.accel, joint_torque=s.effort,
+                                 joint_accel=(s.velocity - v_prev) / T, pzt=pzt_prev)
+        out = law.step(t, T, DampingInput(strain=s.strain,
+                                          modal_state=None if est is None else est.x,
+                                          disturbance=None if est is None else est.f))
+        if law.uses_xi:
+            ctl.set_damping(t, out.xi)
+        if spec.reference is not None and t >= next_ref - 1e-9:
+            ctl.set_reference(t, spec.reference(t))
+            next_ref += spec.reference_period
+        lo = ctl.step(t, T, s.position, s.velocity)
+        tau = lo.torque if spec.pi_enabled else np.zeros(nj)
+        if spec.excitation is not None:
+            tau = tau + np.asarray(spec.excitation(t), dtype=float)
+        V = out.pzt if law.uses_pzt else np.zeros(npzt)
+        for key, val in (('t', t), ('q', s.position), ('v', s.velocity), ('torque', tau),
+                         ('strain', s.strain), ('accel', s.accel), ('xi', lo.v_cmd),
+                         ('pzt', V), ('f', np.zeros(0) if est is None else est.f)):
+            rows[key].append(val)
+        sim.offer_torque(plant.joint_names, tau, t)
+        if npzt:
+            sim.offer_pzt(plant.pzt_names, V, t)
+        pzt_prev = V
+        v_prev = s.velocity.copy()
+        s = sim.advance(t)
+    arr = {k: np.array(v) for k, v in rows.items()}
+    return RunResult(arr['t'], arr['q'], arr['v'], arr['torque'], arr['strain'], arr['accel'],
+                     arr['xi'], arr['pzt'], arr['f'])
+
+
+# ------------------------------------------------------------------ metrics
+def settling_time(t: np.ndarray, x: np.ndarray, threshold: float, t_from: float = 0.0
+                  ) -> float:
+    """Time after t_from at which |x| last exceeds threshold (0 if it never does; inf if it
+    still does at the end) — seed 000's settling time to 0.1 V."""
+    m = (t >= t_from) & (np.abs(x) > threshold)
+    if not np.any(m):
+        return 0.0
+    last = int(np.flatnonzero(m)[-1])
+    if last >= len(t) - 1:
+        return float('inf')
+    return float(t[last + 1] - t_from)
+
+
+def rms_ratio(controlled: np.ndarray, uncontrolled: np.ndarray) -> float:
+    """RMS(controlled) / RMS(uncontrolled) (seed 001 §5)."""
+    return float(np.sqrt(np.mean(np.square(controlled))) /
+                 np.sqrt(np.mean(np.square(uncontrolled))))
+
+
+def decay_rate(t: np.ndarray, x: np.ndarray, t_from: float = 0.0,
+               floor: float = 0.0) -> float:
+    """Exponential decay rate σ [1/s] of the oscillation in x after t_from: least-squares
+    slope of log|peaks| (peaks above `floor`). 0 if fewer than 3 peaks."""
+    m = t >= t_from
+    tt, xx = t[m], x[m] - np.mean(x[m])
+    a = np.abs(xx)
+    idx = [i for i in range(1, len(a) - 1) if a[i] >= a[i - 1] and a[i] > a[i + 1]
+           and a[i] > floor]
+    if len(idx) < 3:
+        return 0.0
+    slope = np.polyfit(tt[idx], np.log(a[idx]), 1)[0]
+    return float(-slope)

@@ -1,0 +1,45 @@
+"""In-process closed loop on the shipped piezo_link: quintic move, L-type PZT vs off."""
+import numpy as np
+import pytest
+
+from flexarm_msgs_py.values import Trajectory
+from flexarm_nodes.control.cascade import LawSettings, LimitSettings, PiSettings
+from flexarm_nodes.control.closed_loop import (
+    RunSpec,
+    decay_rate,
+    rms_ratio,
+    run_closed_loop,
+    settling_time,
+)
+from flexarm_nodes.models.registry import build_plant
+
+
+def quintic(T=0.5, qf=np.pi / 2):
+    t = np.linspace(0, T, 26)
+    s = t / T
+    return Trajectory(('hub',), t, (qf * (10 * s**3 - 15 * s**4 + 6 * s**5))[:, None],
+                      (qf * (30 * s**2 - 60 * s**3 + 30 * s**4) / T)[:, None],
+                      (qf * (60 * s - 180 * s**2 + 120 * s**3) / T**2)[:, None])
+
+
+def test_metrics_closed_forms():
+    t = np.arange(0, 10, 0.001)
+    x = np.exp(-0.5 * t) * np.cos(2 * np.pi * 3 * t)
+    assert decay_rate(t, x) == pytest.approx(0.5, rel=0.02)
+    # |x| <= e^{-0.5 t} < 0.01 after ln(100)/0.5 = 9.21 s (last |cos| peak: within 1/6 s)
+    assert 9.21 - 1 / 6 <= settling_time(t, x, 0.01) <= 9.21
+    assert rms_ratio(0.1 * x, x) == pytest.approx(0.1)
+
+
+def test_pzt_velocity_settles_the_quintic_residual_faster_than_off():
+    plant = build_plant('piezo_link')
+    spec = dict(duration=8.0, trajectory=quintic(), pi=PiSettings(bandwidth_hz=10.0),
+                limits=LimitSettings(velocity_max=(10.0,), acceleration_max=(80.0,)))
+    off = run_closed_loop(plant, RunSpec(**spec))
+    pzt = run_closed_loop(plant, RunSpec(**spec, law=LawSettings(
+        law='pzt_velocity', pzt_gains=(-0.02,), derivative_cutoff_hz=200.0)))
+    assert off.q[-1, 0] == pytest.approx(np.pi / 2, abs=1e-3)
+    s_off = settling_time(off.t, off.strain[:, 0], 1.0, 0.5)
+    s_pzt = settling_time(pzt.t, pzt.strain[:, 0], 1.0, 0.5)
+    assert s_pzt < 0.6 * s_off
+    assert np.max(np.abs(pzt.pzt)) <= 150.0
