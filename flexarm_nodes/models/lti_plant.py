@@ -12,8 +12,9 @@ With x = [z; ż], ẋ = A x + B_c u + B_Q Q, and for a step dt with u, Q held co
     x⁺ = Φ x + Γ_u u + Γ_Q Q,   [Φ Γ] = first block row of expm([[A, [B_c B_Q]], [0, 0]] dt),
 
 cached per dt, so a step is one or two small mat-vecs. Several steps of the same dt and
-inputs in a row are composed lazily (Φ^k cached), so a node that substeps at 2 kHz between
-500 Hz sensor reads pays one mat-vec per read.
+inputs in a row (separate calls, or one call with `substeps=k`) are composed lazily
+(P_k = [Φ^k, Σ Φ^i Γ_u] cached), so a node that substeps at 2 kHz between 500 Hz sensor
+reads pays one mat-vec per read.
 
 Outputs: strain = C_strain z [µε] (no static offset: gravity is normal to the bending plane);
 tip accelerometer in its frame (x along the link, y transverse in the plane, z up):
@@ -38,25 +39,32 @@ from flexarm_nodes.models.linear import LinearModel
 from flexarm_nodes.models.plant import Plant
 from flexarm_nodes.models.sensors import ChannelSpec
 
+_MAX_COMPOSE = 64
+
 
 class _Disc:
-    """Discrete matrices for one dt: P[k] = [Φ^k, Σ_{i<k} Φ^i Γ] acting on [x; u; Q]."""
+    """Discrete matrices for one dt. full = [Φ, Γ_u, Γ_Q] acting on [x; u; Q];
+    P[k] = [Φ^k, Σ_{i<k} Φ^i Γ_u] acting on [x; u] (k steps with the same u, no wrench)."""
 
-    __slots__ = ('P',)
+    __slots__ = ('full', 'P')
 
-    def __init__(self, P1: np.ndarray) -> None:
-        self.P: dict[int, np.ndarray] = {1: P1}
+    def __init__(self, full: np.ndarray, nu: int) -> None:
+        self.full = full
+        nx = full.shape[0]
+        self.P: dict[int, np.ndarray] = {1: np.ascontiguousarray(full[:, :nx + nu])}
 
     def power(self, k: int) -> np.ndarray:
-        """k composed steps with the same inputs: [Φ P_{k−1,x}, Φ P_{k−1,u} + Γ]."""
+        """P[k] (k <= _MAX_COMPOSE), built incrementally: P[k] = Φ P[k−1] + [0, Γ_u]."""
         P = self.P.get(k)
         if P is None:
             P1 = self.P[1]
-            prev = self.power(k - 1)
             nx = P1.shape[0]
-            P = P1[:, :nx] @ prev
-            P[:, nx:] += P1[:, nx:]
-            self.P[k] = P
+            j = max(i for i in self.P if i < k)
+            P = self.P[j]
+            for i in range(j + 1, k + 1):
+                P = P1[:, :nx] @ P
+                P[:, nx:] += P1[:, nx:]
+                self.P[i] = P
         return P
 
 
@@ -118,7 +126,6 @@ class LtiSingleLinkPlant(Plant):
         self._ra = self.c_acc @ self.A[n:]
         self._rb = self.c_acc @ self.Bc[n:]
         self._rq = self.c_acc @ self.BQ[n:]
-        self._C_full = np.hstack([self.C_strain, np.zeros_like(self.C_strain)])
         self._disc: dict[float, _Disc] = {}
         nx = 2 * n
         # one buffer [x; u; Q]: views _x, _u, _Q are updated in place
@@ -126,6 +133,9 @@ class LtiSingleLinkPlant(Plant):
         self._x = self._xu[:nx]
         self._u = self._xu[nx:nx + self.nu]
         self._Q = self._xu[nx + self.nu:]
+        self._xs = self._xu[:nx + self.nu]
+        self._z = self._xu[:n]
+        self._r_acc = np.concatenate([self._ra, self._rb, self._rq])
         self._buf = np.zeros(nx)
         self._tau = 0.0
         self._v = 0.0
@@ -143,7 +153,7 @@ class LtiSingleLinkPlant(Plant):
         big[:nx, nx:nx + nu] = self.Bc
         big[:nx, nx + nu:] = self.BQ
         E = scipy.linalg.expm(big * dt)
-        d = _Disc(np.ascontiguousarray(E[:nx, :]))
+        d = _Disc(np.ascontiguousarray(E[:nx, :]), nu)
         if len(self._disc) > 64:
             self._disc.clear()
         self._disc[dt] = d
@@ -153,12 +163,18 @@ class LtiSingleLinkPlant(Plant):
         """(Φ, Γ_u) of the exact zero-order-hold discretisation for step dt [s]."""
         d = self._disc.get(dt) or self._discretise(dt)
         nx = 2 * self.n
-        return d.P[1][:, :nx].copy(), d.P[1][:, nx:nx + self.nu].copy()
+        return d.full[:, :nx].copy(), d.full[:, nx:nx + self.nu].copy()
 
     def _flush(self) -> None:
         k = self._pending_k
         if k:
-            np.dot(self._cur.power(k), self._xu, out=self._buf)
+            d = self._cur
+            while k > _MAX_COMPOSE:
+                np.dot(d.power(_MAX_COMPOSE), self._xs, out=self._buf)
+                self._x[:] = self._buf
+                k -= _MAX_COMPOSE
+            P = d.P.get(k)
+            np.dot(d.power(k) if P is None else P, self._xs, out=self._buf)
             self._x[:] = self._buf
             self._pending_k = 0
 
@@ -205,8 +221,9 @@ class LtiSingleLinkPlant(Plant):
         return float(a[0])
 
     def step(self, dt: float, torque: np.ndarray, pzt_voltage: np.ndarray | None = None,
-             wrenches: Sequence[Wrench] = ()) -> None:
-        """x ← Φ(dt) x + Γ_u(dt) u (+ Γ_Q Q for wrenches); τ and V are clipped at their limits.
+             wrenches: Sequence[Wrench] = (), substeps: int = 1) -> None:
+        """Advance `substeps` steps of dt holding the inputs: x ← Φ(dt) x + Γ_u(dt) u
+        (+ Γ_Q Q for wrenches); τ and V are clipped at their limits.
         Raises PlantInputError (state unchanged) for non-finite or mis-sized inputs."""
         try:
             tau = float(torque[0]) if len(torque) == 1 else math.nan
@@ -227,16 +244,18 @@ class LtiSingleLinkPlant(Plant):
                 raise PlantInputError(f'{self.name}: pzt_voltage = {v}: must be finite [V]')
             vl = self.voltage_limit
             v = vl if v > vl else (-vl if v < -vl else v)
+        if substeps != 1 and (not isinstance(substeps, int) or substeps < 1):
+            raise PlantInputError(f'{self.name}: substeps = {substeps!r}: expected an integer '
+                                  f'>= 1')
         if (wrenches or self._q_active or dt != self._pending_dt or tau != self._tau
                 or v != self._v):
-            self._new_inputs(dt, tau, v, wrenches)
+            self._new_inputs(dt, tau, v, wrenches, substeps)
         else:
-            self._pending_k += 1
-            if self._pending_k >= 16:
-                self._flush()
-        self.t += dt
+            self._pending_k += substeps
+        self.t += dt * substeps
 
-    def _new_inputs(self, dt: float, tau: float, v: float, wrenches: Sequence[Wrench]) -> None:
+    def _new_inputs(self, dt: float, tau: float, v: float, wrenches: Sequence[Wrench],
+                    substeps: int) -> None:
         if not (dt > 0.0 and math.isfinite(dt)):
             raise PlantInputError(f'{self.name}: dt = {dt}: must be finite and > 0 [s]')
         Q = self.generalized_forces(wrenches) if wrenches else None   # flushes; may raise
@@ -247,13 +266,17 @@ class LtiSingleLinkPlant(Plant):
         self._u[0] = tau
         if self.nu > 1:
             self._u[1] = v
-        if Q is not None:
+        if Q is not None:      # wrench steps are applied at once with the full matrix
             self._Q[:] = Q
             self._q_active = True
-        elif self._q_active:
+            for _ in range(substeps):
+                np.dot(d.full, self._xu, out=self._buf)
+                self._x[:] = self._buf
+            return
+        if self._q_active:
             self._Q[:] = 0.0
             self._q_active = False
-        self._pending_k = 1
+        self._pending_k = substeps
 
     def generalized_forces(self, wrenches: Sequence[Wrench]) -> np.ndarray:
         """Q over z for world-frame wrenches (module docstring). Raises PlantInputError."""
@@ -293,15 +316,14 @@ class LtiSingleLinkPlant(Plant):
 
     def strain(self) -> np.ndarray:
         self._flush()
-        return self._C_full @ self._x
+        return np.dot(self.C_strain, self._z)
 
     def tip_acceleration(self) -> np.ndarray:
         if not self.accel_frame:
             return np.zeros(3)
         self._flush()
         x = self._x
-        ay = float(self._ra @ x + self._rb @ self._u + (self._rq @ self._Q if self._q_active
-                                                           else 0.0))
+        ay = float(np.dot(self._r_acc, self._xu))
         w = x[self.n]
         return np.array([-self.tip_radius * w * w, ay, self.gravity])
 
