@@ -9,6 +9,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+NOISE_BLOCK = 256  # noise samples drawn per generator call
+SMALL_BANK = 4  # banks up to this many channels are measured on Python floats
+
 
 @dataclass(frozen=True)
 class ChannelSpec:
@@ -41,13 +44,64 @@ class SensorBank:
         self._quant = np.array([c.quantization for c in self.channels], dtype=float)
         self._sat = np.array([c.saturation for c in self.channels], dtype=float)
         self._rng = rng
+        # what each call has to do, decided once (measure runs at the sensor rate)
+        self._any_noise = bool(np.any(self._noise > 0))
+        self._qmask = self._quant > 0
+        self._any_quant = bool(np.any(self._qmask))
+        self._all_quant = bool(np.all(self._qmask))
+        self._qsafe = np.where(self._qmask, self._quant, 1.0)
+        self._any_sat = bool(np.any(np.isfinite(self._sat)))
+        self._neg_sat = -self._sat
+        # noise drawn in blocks: the same stream as one draw per call, less overhead
+        self._block = np.zeros((0, len(self.channels)))
+        self._block_rows: list[list[float]] = []
+        self._params = tuple(zip(self._gain.tolist(), self._offset.tolist(),
+                                 self._quant.tolist(), self._sat.tolist()))
+        self._row = 0
+
+    def _noise_row(self) -> np.ndarray:
+        if self._row >= self._block.shape[0]:
+            self._block = self._noise * self._rng.standard_normal((NOISE_BLOCK,
+                                                                   len(self.channels)))
+            self._block_rows = self._block.tolist()
+            self._row = 0
+        row = self._row
+        self._row += 1
+        return row
 
     def measure(self, true: np.ndarray) -> np.ndarray:
         """Reported values for the true physical values."""
+        if len(self.channels) <= SMALL_BANK:
+            return self._measure_small(true)
         y = self._gain * np.asarray(true, dtype=float) + self._offset
-        if np.any(self._noise > 0):
-            y = y + self._noise * self._rng.standard_normal(y.shape)
-        q = self._quant
-        if np.any(q > 0):
-            y = np.where(q > 0, np.round(y / np.where(q > 0, q, 1.0)) * q, y)
-        return np.clip(y, -self._sat, self._sat)
+        if self._any_noise:
+            row = self._noise_row()
+            y += self._block[row]
+        if self._all_quant:
+            y /= self._quant
+            np.round(y, out=y)
+            y *= self._quant
+        elif self._any_quant:
+            y = np.where(self._qmask, np.round(y / self._qsafe) * self._qsafe, y)
+        if self._any_sat:
+            np.maximum(y, self._neg_sat, out=y)
+            np.minimum(y, self._sat, out=y)
+        return y
+
+    def _measure_small(self, true) -> np.ndarray:
+        """Same arithmetic on Python floats (a few channels: cheaper than numpy calls).
+        round() and np.round both round half to even."""
+        x = true.tolist() if isinstance(true, np.ndarray) else [float(v) for v in true]
+        noise = None
+        if self._any_noise:
+            row = self._noise_row()
+            noise = self._block_rows[row]
+        out = []
+        for i, (g, o, q, sat) in enumerate(self._params):
+            y = g * x[i] + o
+            if noise is not None:
+                y += noise[i]
+            if q > 0:
+                y = round(y / q) * q
+            out.append(-sat if y < -sat else sat if y > sat else y)
+        return np.array(out)

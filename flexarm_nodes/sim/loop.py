@@ -17,8 +17,6 @@ Time is integer nanoseconds on the sample grid (t_k = k·T), so stamps are exact
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
-
 import numpy as np
 
 from flexarm_msgs_py.values import Wrench
@@ -33,17 +31,23 @@ from flexarm_nodes.sim.safety import BrakeLaw
 ACCEL_AXES = ('x', 'y', 'z')
 
 
-@dataclass(frozen=True)
 class SensorSample:
-    """Everything plant_sim publishes for one sample (stamp t_k)."""
+    """Everything plant_sim publishes for one sample (stamp t_k): joint position [rad],
+    velocity [rad/s], effort = applied torque [N·m], measured strain [µε], measured tip
+    acceleration [m/s²], and whether the torque command was stale."""
 
-    stamp_ns: int
-    position: np.ndarray
-    velocity: np.ndarray
-    effort: np.ndarray
-    strain: np.ndarray
-    accel: np.ndarray
-    stale: bool
+    __slots__ = ('stamp_ns', 'position', 'velocity', 'effort', 'strain', 'accel', 'stale')
+
+    def __init__(self, stamp_ns: int, position: np.ndarray, velocity: np.ndarray,
+                 effort: np.ndarray, strain: np.ndarray, accel: np.ndarray,
+                 stale: bool) -> None:
+        self.stamp_ns = stamp_ns
+        self.position = position
+        self.velocity = velocity
+        self.effort = effort
+        self.strain = strain
+        self.accel = accel
+        self.stale = stale
 
     @property
     def t(self) -> float:
@@ -111,6 +115,10 @@ class SimLoop:
         self.stale = False
         self.stale_events = 0
         self._zero_tau = np.zeros(plant.n_joints)
+        self._zero_acc = np.zeros(3)
+        self._timeout = float(c.command_timeout)
+        self._brake_on_stale = c.stale_behavior == 'brake'
+        self.has_accel = bool(getattr(plant, 'accel_frame', ''))
         self._zero_v = np.zeros(len(plant.pzt_names)) if plant.pzt_names else None
 
     # ------------------------------------------------------------ time
@@ -164,34 +172,35 @@ class SimLoop:
         return self.torque_cmd.dropped + self.pzt_cmd.dropped
 
     def _inputs(self, now: float) -> tuple[np.ndarray, np.ndarray | None]:
-        c = self.config
-        stale = self.torque_cmd.is_stale(now, c.command_timeout)
+        timeout = self._timeout
+        tc = self.torque_cmd
+        stale = timeout > 0 and (tc.received_at is None or now - tc.received_at > timeout)
         if stale != self.stale:
             self.stale = stale
             self.brake.reset()
             if stale:
                 self.stale_events += 1
         if not stale:
-            tau = self.torque_cmd.values
-        elif c.stale_behavior == 'brake':
+            tau = tc.values
+        elif self._brake_on_stale:
             tau = self.brake.torque(self.plant.joint_velocities(), self.period)
         else:
             tau = self._zero_tau
         volts = self._zero_v
-        if volts is not None and not self.pzt_cmd.is_stale(now, c.command_timeout) \
-                and self.pzt_cmd.received_at is not None:
-            volts = self.pzt_cmd.values
+        pc = self.pzt_cmd
+        if volts is not None and pc.received_at is not None and not (
+                timeout > 0 and now - pc.received_at > timeout):
+            volts = pc.values
         return tau, volts
 
     # ------------------------------------------------------------ stepping
     def advance(self, now: float | None = None, sample: bool = True) -> SensorSample | None:
         """Integrate t_k → t_{k+1}; `now` is the watchdog's clock (default: sim time t_k).
         Returns sample k+1 (None with sample=False, for batch runs)."""
-        tau, volts = self._inputs(self.t if now is None else now)
-        t0 = self.t
-        plant = self.plant
+        t0 = self.k * self.period_ns / NS_PER_S
+        tau, volts = self._inputs(t0 if now is None else now)
         if not self.pulses.pulses:
-            plant.step_n(self.dt, self.substeps, tau, volts, ())
+            self.plant.step_n(self.dt, self.substeps, tau, volts, ())
         else:
             self._advance_with_pulses(t0, tau, volts)
         self.k += 1
@@ -222,9 +231,11 @@ class SimLoop:
         """Sensor values at the current sample t_k."""
         p = self.plant
         q = np.array(p.joint_positions(), dtype=float)
-        if not np.all(np.isfinite(q)):
+        if not np.isfinite(q).all():
             raise SimError(f'{p.name}: joint positions became non-finite at t = {self.t:.6g} s')
+        accel = self.accel_bank.measure(p.tip_acceleration()) if self.has_accel \
+            else self._zero_acc
         return SensorSample(
-            self.t_ns, q, np.array(p.joint_velocities(), dtype=float),
+            self.k * self.period_ns, q, np.array(p.joint_velocities(), dtype=float),
             np.array(p.applied_torque(), dtype=float), self.gauges.measure(p.strain()),
-            self.accel_bank.measure(p.tip_acceleration()), self.stale)
+            accel, self.stale)
