@@ -26,6 +26,8 @@ class ParamSpec:
     choices: accepted strings for a str parameter.
     check: extra validation, returns a reason string for a bad value, None if fine.
     read_only: cannot change after start.
+    array_type: element type ('double', 'integer', 'string', 'bool') of a list parameter whose
+        default is empty (rclpy cannot infer it from []); unset → value [].
     """
 
     name: str
@@ -37,6 +39,7 @@ class ParamSpec:
     choices: tuple[str, ...] | None = None
     read_only: bool = False
     check: Callable[[Any], str | None] | None = None
+    array_type: str | None = None
 
     def range_text(self) -> str:
         if self.choices:
@@ -50,6 +53,8 @@ class ParamSpec:
     def reason(self, value: Any) -> str | None:
         """Why `value` is not acceptable, or None."""
         kind = type(self.default)
+        if value is None and isinstance(self.default, list):
+            value = []
         if kind is float and isinstance(value, int) and not isinstance(value, bool):
             value = float(value)
         wrong_type = kind in (float, int) and (not isinstance(value, kind)
@@ -85,6 +90,8 @@ def _descriptor(spec: ParamSpec):
 
 
 def _normalise(spec: ParamSpec, value: Any) -> Any:
+    if value is None and isinstance(spec.default, list):
+        return []
     if isinstance(spec.default, float) and isinstance(value, int) and \
             not isinstance(value, bool):
         return float(value)
@@ -131,7 +138,12 @@ def declare_all(node, specs: Sequence[ParamSpec],
     values = {}
     for spec in specs:
         try:
-            param = node.declare_parameter(spec.name, spec.default, _descriptor(spec))
+            default = spec.default
+            if isinstance(default, list) and not default and spec.array_type:
+                from rclpy.parameter import Parameter
+
+                default = getattr(Parameter.Type, f'{spec.array_type.upper()}_ARRAY')
+            param = node.declare_parameter(spec.name, default, _descriptor(spec))
         except InvalidParameterValueException as err:
             raise ConfigError(_one_line(err, spec)) from None
         except Exception as err:  # type mismatch of an override, e.g. a str for a float
