@@ -154,8 +154,14 @@ def declare_all(node, specs: Sequence[ParamSpec],
 
 
 def _one_line(err: Exception, spec: ParamSpec) -> str:
-    text = str(err)
-    marker = 'reason: '
-    if marker in text:
-        return text.split(marker, 1)[1].strip().splitlines()[0]
-    return f'parameter {spec.name}: {text.splitlines()[0]}'
+    """The validation reason out of rclpy's InvalidParameterValueException text
+    ('Invalid parameter value (…) for parameter. Reason: <reason>: <name>')."""
+    text = str(err).splitlines()[0] if str(err) else ''
+    at = text.lower().find('reason: ')
+    if at < 0:
+        return f'parameter {spec.name}: {text}'
+    reason = text[at + len('reason: '):].strip()
+    suffix = f': {spec.name}'
+    if reason.endswith(suffix):
+        reason = reason[:-len(suffix)]
+    return reason

@@ -17,6 +17,7 @@ Time is integer nanoseconds on the sample grid (t_k = k·T), so stamps are exact
 from __future__ import annotations
 
 from collections.abc import Sequence
+
 import numpy as np
 
 from flexarm_msgs_py.values import Wrench

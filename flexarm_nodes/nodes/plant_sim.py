@@ -1,0 +1,378 @@
+"""plant_sim: the simulated arm on the wire (DESIGN §2, §4; TEAM.md timing protocol).
+
+Thin node around :class:`flexarm_nodes.sim.loop.SimLoop`: declares and validates parameters,
+converts messages with flexarm_msgs_py, drives the loop in one of three clock modes and
+publishes. Per sensor sample k (stamp t_k): ``/clock`` (lockstep/freerun), then
+``joint_states``, ``strain``, ``tip_accel`` (robots with an accelerometer).
+
+- realtime: a wall-clock timer; the samples due since the last tick are simulated (catch up by
+  steps, backlog beyond ``max_catchup`` skipped and counted as overruns); stamps are
+  start time (system clock) + t_k; no /clock.
+- lockstep: /clock; advance t_k → t_{k+1} only when every topic in ``lockstep_inputs`` has
+  delivered a message stamped t_k; republish the t_k set every ``lockstep_resend`` s while
+  waiting; after ``lockstep_timeout`` s (0 = never) proceed with the held inputs (a miss).
+- freerun: /clock; simulate as fast as possible, held inputs (zero-order hold).
+
+The plant owns sim time: it never uses sim time itself (``use_sim_time`` is forced off, so it
+never subscribes to /clock). The watchdog clock is sim time in realtime/lockstep and the
+monotonic wall clock in freerun.
+"""
+from __future__ import annotations
+
+import sys
+import time
+
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+from flexarm_msgs_py import convert as cv
+from flexarm_msgs_py.errors import ContractError
+from flexarm_msgs_py.qos import topic_qos
+from flexarm_msgs_py.topics import topic
+from flexarm_msgs_py.values import Level, StatusEntry
+from flexarm_nodes.errors import ConfigError, FlexarmError
+from flexarm_nodes.models.registry import build_plant
+from flexarm_nodes.nodes.params import ParamSpec, declare_all
+from flexarm_nodes.runtime.node_main import run_node
+from flexarm_nodes.sim.config import STALE_BEHAVIORS, SimConfig
+from flexarm_nodes.sim.errors import SimError
+from flexarm_nodes.sim.lockstep import Action, LockstepGate
+from flexarm_nodes.sim.loop import SensorSample, SimLoop
+from flexarm_nodes.sim.pacing import RateGate, RealtimePacer, RtfMeter
+from flexarm_nodes.sim.urdf import minimal_urdf
+
+CLOCK_MODES = ('realtime', 'lockstep', 'freerun')
+LOCKSTEP_TOPICS = ('motor_effort', 'pzt_voltage')
+FREERUN_BATCH_S = 0.005  # wall time simulated per freerun timer tick before yielding
+POLL_S = 0.01            # lockstep resend/timeout poll period [s]
+EVENT_MIN_S = 0.1        # at most 10 event status messages per second
+
+
+def _lockstep_inputs_reason(value) -> str | None:
+    bad = [v for v in value if v not in LOCKSTEP_TOPICS]
+    if bad:
+        return f'unknown topic {bad[0]!r}; expected a subset of {", ".join(LOCKSTEP_TOPICS)}'
+    return None
+
+
+def plant_sim_params() -> tuple[ParamSpec, ...]:
+    """The node's parameters (names match SimConfig fields where they map to it)."""
+    return (
+        ParamSpec('robot', 'piezo_link', 'shipped robot name or path of a robot YAML',
+                  read_only=True),
+        ParamSpec('clock_mode', 'realtime', 'realtime (wall clock), lockstep (step when the '
+                  'commands stamped t_k arrived, publishes /clock), freerun (as fast as '
+                  'possible, publishes /clock)', choices=CLOCK_MODES, read_only=True),
+        ParamSpec('internal_rate', 2000.0, 'minimum fixed integration rate', 'Hz',
+                  2000.0, 1e6, read_only=True),
+        ParamSpec('sensor_rate', 500.0, 'sensor sample rate (joint_states, strain, '
+                  'tip_accel)', 'Hz', 1.0, 10000.0, read_only=True),
+        ParamSpec('marker_rate', 30.0, 'arm_markers rate in wall time (0 = off)', 'Hz',
+                  0.0, 100.0, read_only=True),
+        ParamSpec('status_rate', 2.0, 'periodic status rate in wall time', 'Hz', 0.1, 100.0,
+                  read_only=True),
+        ParamSpec('command_timeout', 0.1, 'a motor_effort/pzt_voltage command older than '
+                  'this is stale (0 = watchdog off)', 's', 0.0, 60.0, read_only=True),
+        ParamSpec('stale_behavior', 'brake', 'safe behaviour on stale torque commands: brake '
+                  '= decelerate the joints to rest within the torque limit, zero_torque',
+                  choices=STALE_BEHAVIORS, read_only=True),
+        ParamSpec('brake_bandwidth', 2.0, 'bandwidth of the velocity-to-zero brake law', 'Hz',
+                  0.1, 50.0, read_only=True),
+        ParamSpec('lockstep_inputs', ['motor_effort'], 'topics that must deliver a message '
+                  'stamped t_k before lockstep advances (subset of motor_effort, pzt_voltage)',
+                  read_only=True, check=_lockstep_inputs_reason, array_type='string'),
+        ParamSpec('lockstep_resend', 0.2, 'while waiting longer than this, republish the t_k '
+                  'sensor set (0 = never)', 's', 0.0, 60.0, read_only=True),
+        ParamSpec('lockstep_timeout', 0.0, 'give up waiting after this and proceed with the '
+                  'held commands, counting a miss (0 = wait forever)', 's', 0.0, 3600.0,
+                  read_only=True),
+        ParamSpec('max_catchup', 20, 'realtime: most sensor periods simulated per timer tick; '
+                  'a larger backlog is skipped and counted as an overrun', 'samples', 1, 10000,
+                  read_only=True),
+        ParamSpec('seed', 0, 'seed of the sensor noise generators', '', 0, 2**31 - 1,
+                  read_only=True),
+        ParamSpec('initial_q', [], 'start joint positions (empty = zeros)', 'rad',
+                  read_only=True, array_type='double'),
+        ParamSpec('initial_elastic', [], 'start elastic coordinates in the model order '
+                  '(empty = static equilibrium)', 'model units', read_only=True,
+                  array_type='double'),
+        ParamSpec('marker_exaggeration', 1.0, 'deflection scale factor of arm_markers', '',
+                  0.0, 1000.0),
+        ParamSpec('disturbance_duration', 0.05, 'duration of a disturbance pulse', 's',
+                  1e-4, 10.0, read_only=True),
+        ParamSpec('world_frame', 'world', 'frame id of arm_markers', read_only=True),
+        ParamSpec('accel_frame', '', "frame id of tip_accel ('' = the robot's)",
+                  read_only=True),
+        ParamSpec('wait_for_subscribers', 0, 'realtime/freerun: hold t = 0 until joint_states '
+                  'has this many subscribers (0 = start at once)', '', 0, 1000,
+                  read_only=True),
+        ParamSpec('stop_after', 0.0, 'exit (code 0) when sim time reaches this (0 = run '
+                  'until stopped)', 's', 0.0, 1e6, read_only=True),
+    )
+
+
+class PlantSim(Node):
+    """The plant_sim node (see module docstring)."""
+
+    def __init__(self) -> None:
+        super().__init__('plant_sim')
+        self.exit_code: int | None = None
+        self._own_time()
+        self.p = declare_all(self, plant_sim_params(), self._on_change)
+        p = self.p
+        self.mode = p['clock_mode']
+        config = SimConfig(internal_rate=p['internal_rate'], sensor_rate=p['sensor_rate'],
+                           command_timeout=p['command_timeout'],
+                           stale_behavior=p['stale_behavior'],
+                           brake_bandwidth=p['brake_bandwidth'],
+                           disturbance_duration=p['disturbance_duration'], seed=p['seed'])
+        plant = _build(p['robot'], p['seed'])
+        q0, el0 = p['initial_q'] or None, p['initial_elastic'] or None
+        if q0 is not None and len(q0) != plant.n_joints:
+            raise ConfigError(f'initial_q = {q0}: expected {plant.n_joints} values '
+                              f'({", ".join(plant.joint_names)}) [rad]')
+        if el0 is not None and len(el0) != len(plant.elastic_names):
+            raise ConfigError(f'initial_elastic = {el0}: expected '
+                              f'{len(plant.elastic_names)} values '
+                              f'({", ".join(plant.elastic_names)})')
+        self.loop = SimLoop(plant, config)
+        self.loop.reset(q0, el0)
+        self.plant = plant
+        self.accel_frame = p['accel_frame'] or plant.accel_frame
+        self._pubs()
+        self._subs()
+        self.rtf = RtfMeter()
+        self._wall0 = time.monotonic()
+        self._status_gate = RateGate(1.0 / p['status_rate'])
+        self._event_gate = RateGate(EVENT_MIN_S)
+        self._marker_gate = RateGate(1.0 / p['marker_rate']) if p['marker_rate'] > 0 else None
+        self._events: list[str] = []
+        self._stale_seen = 0
+        self._dropped_seen = 0
+        self.bad_disturbances = 0
+        self.stamp_base_ns = self.get_clock().now().nanoseconds if self.mode == 'realtime' \
+            else 0
+        self._started = p['wait_for_subscribers'] == 0
+        self.pacer = RealtimePacer(config.period, time.monotonic(), p['max_catchup'])
+        self.gate = LockstepGate(p['lockstep_inputs'], p['lockstep_resend'],
+                                 p['lockstep_timeout'])
+        self.create_timer(1.0 / p['status_rate'], self._status_tick)
+        self._publish_sample(self.loop.sample())
+        if self.mode == 'realtime':
+            self.pacer.start = time.monotonic()
+            self.create_timer(config.period, self._realtime_tick)
+        elif self.mode == 'lockstep':
+            self.gate.begin(self.loop.t_ns, time.monotonic())
+            self.create_timer(POLL_S, self._lockstep_poll)
+        else:
+            self.create_timer(0.001, self._freerun_tick)
+        self.get_logger().info(
+            f'{plant.name}: {self.mode}, sensors {config.sensor_rate:g} Hz, internal '
+            f'{1 / config.internal_dt:g} Hz, joints {", ".join(plant.joint_names)}')
+
+    # ------------------------------------------------------------ set-up
+    def _own_time(self) -> None:
+        """The plant owns sim time: never run on /clock (use_sim_time forced off)."""
+        if self.get_parameter('use_sim_time').value:
+            self.get_logger().warning('use_sim_time ignored: plant_sim publishes /clock and '
+                                      'runs on the wall clock')
+            self.set_parameters([Parameter('use_sim_time', Parameter.Type.BOOL, False)])
+
+    def _pubs(self) -> None:
+        def pub(key):
+            spec = topic(key)
+            return self.create_publisher(spec.msg_class(), spec.name, topic_qos(key))
+
+        self.pub_joints = pub('joint_states')
+        self.pub_strain = pub('strain')
+        self.pub_accel = pub('tip_accel') if self.accel_frame else None
+        self.pub_status = pub('status')
+        self.pub_markers = pub('arm_markers')
+        self.pub_clock = pub('clock') if self.mode != 'realtime' else None
+        pub_desc = pub('robot_description')
+        urdf = self.plant.urdf() or minimal_urdf(self.plant.name, self.plant.kinematics(),
+                                                 self.plant.joint_names)
+        pub_desc.publish(cv.make_string(urdf))
+        self._pub_desc = pub_desc
+
+    def _subs(self) -> None:
+        def sub(key, cb):
+            spec = topic(key)
+            self.create_subscription(spec.msg_class(), spec.name, cb, topic_qos(key))
+
+        sub('motor_effort', self._on_torque)
+        sub('pzt_voltage', self._on_pzt)
+        sub('disturbance', self._on_disturbance)
+
+    def _on_change(self, changed: dict) -> None:
+        if 'marker_exaggeration' in changed:
+            self.p['marker_exaggeration'] = changed['marker_exaggeration']
+
+    # ------------------------------------------------------------ inputs
+    def _cmd_now(self) -> float:
+        return time.monotonic() if self.mode == 'freerun' else self.loop.t
+
+    def _on_torque(self, msg) -> None:
+        self._on_command('motor_effort', self.loop.offer_torque, msg)
+
+    def _on_pzt(self, msg) -> None:
+        self._on_command('pzt_voltage', self.loop.offer_pzt, msg)
+
+    def _on_command(self, key: str, offer, msg) -> None:
+        stamp = cv.stamp_to_ns(msg.header.stamp)
+        if not offer(list(msg.name), list(msg.effort), self._cmd_now(), stamp):
+            self._event(f'{key} dropped: {self._last_drop(key)}')
+        if self.mode == 'lockstep' and self.gate.arrive(key, stamp) and self.gate.ready():
+            self._lockstep_step()
+
+    def _last_drop(self, key: str) -> str:
+        held = self.loop.torque_cmd if key == 'motor_effort' else self.loop.pzt_cmd
+        return held.last_error
+
+    def _on_disturbance(self, msg) -> None:
+        try:
+            wrench = cv.read_wrench(msg, self.plant.link_names)
+        except ContractError as err:
+            self.bad_disturbances += 1
+            self._event(f'disturbance rejected: {err}')
+            return
+        self.loop.disturb(wrench)
+        self._event(f'disturbance on {wrench.link} for {self.loop.config.disturbance_duration:g}'
+                    f' s from t = {self.loop.t:.4f} s')
+
+    # ------------------------------------------------------------ driving
+    def _advance(self, now: float) -> None:
+        try:
+            sample = self.loop.advance(now)
+        except (SimError, FlexarmError, ValueError) as err:
+            self.get_logger().error(f'simulation stopped: {err}')
+            self.exit_code = 1
+            return
+        self._publish_sample(sample)
+        stop = self.p['stop_after']
+        if stop > 0 and self.loop.t >= stop - 1e-12 and self.exit_code is None:
+            self._status(force=True)
+            self.exit_code = 0
+
+    def _waiting_for_subscribers(self) -> bool:
+        """realtime/freerun hold t = 0 until `wait_for_subscribers` readers have matched."""
+        if self._started:
+            return False
+        if self.pub_joints.get_subscription_count() < self.p['wait_for_subscribers']:
+            return True
+        self._started = True
+        self.pacer.start = time.monotonic()
+        return False
+
+    def _realtime_tick(self) -> None:
+        if self._waiting_for_subscribers():
+            return
+        n = self.pacer.due(time.monotonic())
+        for _ in range(n):
+            if self.exit_code is not None:
+                return
+            self._advance(self.loop.t)
+        self.pacer.advanced(n)
+
+    def _freerun_tick(self) -> None:
+        if self._waiting_for_subscribers():
+            return
+        end = time.monotonic() + FREERUN_BATCH_S
+        while self.exit_code is None:
+            self._advance(time.monotonic())
+            if time.monotonic() >= end:
+                break
+
+    def _lockstep_step(self) -> None:
+        self._advance(self.loop.t)
+        self.gate.begin(self.loop.t_ns, time.monotonic())
+
+    def _lockstep_poll(self) -> None:
+        if self.exit_code is not None:
+            return
+        action = self.gate.poll(time.monotonic())
+        if action is Action.STEP:
+            self._lockstep_step()
+        elif action is Action.RESEND:
+            self._publish_sample(self._last, resend=True)
+        elif action is Action.TIMEOUT:
+            self._event(f'lockstep miss at t = {self.loop.t:.4f} s: no '
+                        f'{", ".join(self.gate.missing())} stamped t_k; holding commands')
+            self._lockstep_step()
+
+    # ------------------------------------------------------------ outputs
+    def _publish_sample(self, s: SensorSample, resend: bool = False) -> None:
+        self._last = s
+        stamp = self.stamp_base_ns + s.stamp_ns
+        if self.pub_clock is not None:
+            self.pub_clock.publish(cv.make_clock(stamp))
+        plant = self.plant
+        self.pub_joints.publish(cv.make_joint_state(plant.joint_names, stamp, s.position,
+                                                    s.velocity, s.effort))
+        self.pub_strain.publish(cv.make_joint_state(plant.gauge_names, stamp, s.strain))
+        if self.pub_accel is not None:
+            self.pub_accel.publish(cv.make_imu(stamp, self.accel_frame, s.accel))
+        if resend:
+            return
+        wall = time.monotonic()
+        self.rtf.add(wall, s.t)
+        if self._marker_gate is not None and self._marker_gate.due(wall):
+            lines = plant.arm_polylines(self.p['marker_exaggeration'])
+            self.pub_markers.publish(cv.make_arm_markers(stamp, self.p['world_frame'], lines))
+        self._watch_events()
+
+    def _watch_events(self) -> None:
+        loop = self.loop
+        if loop.stale_events != self._stale_seen:
+            self._stale_seen = loop.stale_events
+            self._event(f'motor_effort stale (older than {loop.config.command_timeout:g} s): '
+                        f'{loop.config.stale_behavior}')
+
+    def _event(self, text: str) -> None:
+        self._events.append(text)
+        self.get_logger().warning(text, throttle_duration_sec=1.0)
+        if self._event_gate.due(time.monotonic()):
+            self._status(force=True)
+
+    def _status_tick(self) -> None:
+        self._status(force=True)
+
+    def _status(self, force: bool = False) -> None:
+        loop = self.loop
+        events, self._events = self._events, []
+        values = {
+            'clock_mode': self.mode, 'robot': self.plant.name, 't_sim': f'{loop.t:.6f}',
+            'real_time_factor': f'{self.rtf.value():.3f}', 'samples': loop.k,
+            'internal_steps': loop.internal_steps, 'stale': str(loop.stale).lower(),
+            'stale_events': loop.stale_events, 'dropped_commands': loop.dropped,
+            'rejected_disturbances': self.bad_disturbances,
+            'disturbances': loop.pulses.count,
+        }
+        if self.mode == 'lockstep':
+            values.update(lockstep_misses=self.gate.misses, lockstep_resends=self.gate.resends,
+                          lockstep_waiting_for=','.join(self.gate.missing()))
+        if self.mode == 'realtime':
+            values.update(overruns=self.pacer.overruns, skipped_samples=self.pacer.skipped)
+        level = Level.WARN if loop.stale or events else Level.OK
+        message = '; '.join(events[-3:]) if events else (
+            'stale commands: braking' if loop.stale else 'running')
+        entry = StatusEntry('plant_sim', level, message, self.plant.name,
+                            {k: str(v) for k, v in values.items()})
+        self.pub_status.publish(cv.make_status(self.stamp_base_ns + loop.t_ns, [entry]))
+
+
+def _build(robot: str, seed: int):
+    try:
+        return build_plant(robot, seed)
+    except ConfigError:
+        raise
+    except (FlexarmError, ValueError, KeyError, TypeError) as err:
+        raise ConfigError(f'robot {robot!r}: {err}'.splitlines()[0]) from None
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run_node(PlantSim, 'plant_sim', argv)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

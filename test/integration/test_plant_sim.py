@@ -1,0 +1,186 @@
+"""plant_sim in its own process over real DDS: streams, stamps, lockstep, watchdog, errors."""
+from __future__ import annotations
+
+import math
+import subprocess
+
+import numpy as np
+import pytest
+
+from flexarm_msgs_py import convert as cv
+from flexarm_nodes.paths import shipped_robots
+
+pytestmark = [pytest.mark.ros,
+              pytest.mark.skipif('piezo_link' not in shipped_robots(),
+                                 reason='piezo_link robot not shipped yet')]
+
+ROBOT = 'piezo_link'
+PERIOD_NS = 2_000_000  # 500 Hz
+
+
+def stamps(msgs) -> list[int]:
+    return [cv.stamp_to_ns(m.header.stamp) for m in msgs]
+
+
+def clock_ns(msgs) -> list[int]:
+    return [cv.stamp_to_ns(m.clock) for m in msgs]
+
+
+def status_values(probe) -> dict[str, str]:
+    if not probe.msgs['status']:
+        return {}
+    return cv.read_status(probe.msgs['status'][-1])[0].values
+
+
+def start_plant(procs, **params):
+    base = {'robot': ROBOT, 'marker_rate': 30.0, 'status_rate': 10.0,
+            'wait_for_subscribers': 1}
+    return procs.start_node('plant_sim', 'plant_sim', params={**base, **params})
+
+
+def joint_names():
+    from flexarm_nodes.models.registry import build_plant
+
+    return build_plant(ROBOT).joint_names
+
+
+def test_lockstep_steps_only_when_commands_stamped_t_k_arrive(procs, probe):
+    start_plant(procs, clock_mode='lockstep', lockstep_resend=0.2)
+    names = joint_names()
+    answering = {'on': True}
+
+    def controller(msg):
+        if answering['on']:
+            probe.pub['motor_effort'].publish(cv.make_joint_state(
+                names, cv.stamp_to_ns(msg.header.stamp), effort=[0.05] * len(names)))
+
+    probe.on('joint_states', controller)
+    assert probe.spin_until(lambda: len(set(stamps(probe.msgs['joint_states']))) > 200, 20)
+    answering['on'] = False
+    last = max(stamps(probe.msgs['joint_states']))
+    probe.spin_for(0.7)  # no answers: the plant must hold t_k and resend it
+    got = sorted(set(stamps(probe.msgs['joint_states'])))
+    assert got[-1] <= last + PERIOD_NS  # at most the step answered before we stopped
+    assert got == [got[0] + k * PERIOD_NS for k in range(len(got))]  # every sample, no gaps
+    assert got[0] == 0
+    assert int(status_values(probe).get('lockstep_resends', '0')) >= 1
+    assert set(clock_ns(probe.msgs['clock'])) >= set(got)  # /clock carries every t_k
+    strain = probe.msgs['strain']
+    assert set(stamps(strain)) == set(got)
+    assert all(len(m.position) == len(m.name) == 1 for m in strain)
+    efforts = [m.effort[0] for m in probe.msgs['joint_states']
+               if cv.stamp_to_ns(m.header.stamp) > PERIOD_NS]
+    assert efforts and all(e == pytest.approx(0.05) for e in efforts)
+    assert probe.msgs['joint_states'][-1].position[0] > 0  # the torque turned the hub
+
+
+def test_freerun_publishes_every_sample_in_order_and_stops_after(procs, probe):
+    child = start_plant(procs, clock_mode='freerun', stop_after=3.0, command_timeout=0.0)
+    assert probe.spin_until(lambda: child.proc.poll() is not None, 30)
+    probe.spin_for(0.2)
+    assert child.proc.returncode == 0
+    js = stamps(probe.msgs['joint_states'])
+    assert len(js) > 100
+    # sim-time grid of 500 Hz, in order; a consumer slower than freerun may miss samples
+    # (KEEP_LAST history), which is why lossless runs use lockstep
+    assert all(t % PERIOD_NS == 0 for t in js)
+    assert all(b > a for a, b in zip(js, js[1:]))
+    st = stamps(probe.msgs['strain'])
+    assert st and all(t % PERIOD_NS == 0 for t in st) and set(st) & set(js)
+    clk = clock_ns(probe.msgs['clock'])
+    assert all(b > a for a, b in zip(clk, clk[1:]))
+    values = status_values(probe)
+    assert float(values['real_time_factor']) > 0 and values['clock_mode'] == 'freerun'
+    last = probe.msgs['joint_states'][-1]
+    assert list(last.name) == list(joint_names()) and len(last.effort) == len(last.name)
+
+
+def test_stale_torque_brakes_the_arm_to_rest(procs, probe):
+    start_plant(procs, clock_mode='freerun', command_timeout=0.1)
+    names = joint_names()
+    pushing = {'on': True}
+
+    def controller(msg):
+        if pushing['on']:
+            probe.pub['motor_effort'].publish(cv.make_joint_state(
+                names, cv.stamp_to_ns(msg.header.stamp), effort=[0.3] * len(names)))
+            if msg.velocity[0] > 1.0:
+                pushing['on'] = False
+
+    probe.on('joint_states', controller)
+    assert probe.spin_until(lambda: not pushing['on'], 20)
+    n0 = len(probe.msgs['joint_states'])
+
+    def at_rest():
+        tail = probe.msgs['joint_states'][n0:][-250:]  # the last 0.5 s of sim time
+        return len(tail) == 250 and max(abs(m.velocity[0]) for m in tail) < 0.02
+
+    assert probe.spin_until(at_rest, 20)
+    assert probe.spin_until(lambda: status_values(probe).get('stale') == 'true', 5)
+    assert int(status_values(probe)['stale_events']) >= 1
+    brake = [abs(m.effort[0]) for m in probe.msgs['joint_states'][n0:]]
+    assert max(brake) > 0  # the brake torque acted, reported as applied effort
+
+
+def test_nan_and_malformed_torques_never_reach_the_model(procs, probe):
+    start_plant(procs, clock_mode='freerun', command_timeout=0.0)
+    names = list(joint_names())
+    assert probe.spin_until(lambda: len(probe.msgs['joint_states']) > 10, 20)
+    bad = [[math.nan], [math.inf], [-math.inf], [1.0, 2.0]]
+    for effort in bad:
+        probe.pub['motor_effort'].publish(cv.make_joint_state([], 0, effort=effort))
+    probe.pub['motor_effort'].publish(cv.make_joint_state(['nope'], 0, effort=[1.0]))
+    assert probe.spin_until(
+        lambda: int(status_values(probe).get('dropped_commands', '0')) >= 5, 10)
+    probe.pub['motor_effort'].publish(cv.make_joint_state(names, 0, effort=[0.02]))
+    assert probe.spin_until(lambda: probe.msgs['joint_states'][-1].effort[0] == 0.02, 10)
+    for m in probe.msgs['joint_states']:
+        assert np.all(np.isfinite(m.position)) and np.all(np.isfinite(m.effort))
+        assert np.all(np.isfinite(m.velocity))
+    assert any('dropped' in cv.read_status(s)[0].message for s in probe.msgs['status'])
+
+
+@pytest.mark.parametrize('params, field', [
+    ({'sensor_rate': 0.0}, 'sensor_rate'),
+    ({'clock_mode': 'fast'}, 'clock_mode'),
+    ({'initial_q': [0.1, 0.2, 0.3]}, 'initial_q'),
+    ({'robot': 'no_such_robot'}, 'no_such_robot'),
+])
+def test_bad_parameter_exits_2_with_a_one_line_reason(procs, params, field):
+    child = procs.start_node('plant_sim', 'plant_sim', params={'robot': ROBOT, **params})
+    assert child.proc.wait(timeout=60) == 2
+    lines = [ln for ln in procs.log_text('plant_sim').splitlines() if ln.strip()]
+    assert len(lines) == 1 and lines[0].startswith('plant_sim: ') and field in lines[0]
+
+
+def test_malformed_robot_file_exits_2_naming_the_field(procs, tmp_path):
+    import yaml
+
+    from flexarm_nodes.paths import robot_file
+
+    data = yaml.safe_load(robot_file(ROBOT).read_text())
+    data['link']['length'] = -0.65
+    bad = tmp_path / 'bad_link.yaml'
+    bad.write_text(yaml.safe_dump(data))
+    child = procs.start_node('plant_sim', 'plant_sim', params={'robot': str(bad)})
+    assert child.proc.wait(timeout=60) == 2
+    lines = [ln for ln in procs.log_text('plant_sim').splitlines() if ln.strip()]
+    assert len(lines) == 1 and 'bad_link.yaml' in lines[0] and 'link.length' in lines[0]
+
+
+def test_plant_process_runs_with_localhost_discovery_and_latches_the_urdf(procs, probe):
+    import xml.etree.ElementTree as ET
+
+    child = start_plant(procs, clock_mode='freerun')
+    assert probe.spin_until(lambda: len(probe.msgs['joint_states']) > 0, 20)
+    assert probe.spin_until(lambda: len(probe.msgs['robot_description']) > 0, 10)
+    urdf = ET.fromstring(probe.msgs['robot_description'][0].data)
+    assert {j.get('name') for j in urdf.iter('joint')} >= set(joint_names())
+    assert probe.spin_until(lambda: len(probe.msgs['arm_markers']) > 2, 10)
+    assert len(probe.msgs['arm_markers'][-1].markers[0].points) >= 2
+    with open(f'/proc/{child.proc.pid}/environ', 'rb') as fh:
+        env = dict(kv.split(b'=', 1) for kv in fh.read().split(b'\0') if b'=' in kv)
+    assert env[b'ROS_AUTOMATIC_DISCOVERY_RANGE'] == b'LOCALHOST'
+    assert child.proc.poll() is None
+    with pytest.raises(subprocess.TimeoutExpired):
+        child.proc.wait(timeout=0.01)
