@@ -195,15 +195,20 @@ def kinematic_chain(spec: ArmSpec) -> Chain:
     carry = se3(spec.base_xyz, spec.base_rpy)
     for js in spec.joints:
         origin = carry * se3(js.xyz, js.rpy)
-        joints.append(ChainJoint(js.name, 'actuated', tuple(origin.translation),
-                                 tuple(pin.rpy.matrixToRpy(origin.rotation)),
-                                 tuple(js.axis)))
+        joints.append(ChainJoint(js.name, 'actuated', _floats(origin.translation),
+                                 _floats(pin.rpy.matrixToRpy(origin.rotation)),
+                                 _floats(js.axis)))
         lk = js.link
         if lk.elastic is not None:
             joints.append(ChainJoint(lk.name, 'elastic', (0.0, 0.0, 0.0), (0.0, 0.0, 0.0),
-                                     tuple(lk.elastic.bending_axis)))
+                                     _floats(lk.elastic.bending_axis)))
             tip = se3([lk.elastic.length, 0.0, 0.0])
         else:
             tip = pin.SE3.Identity()
         carry = tip * se3(lk.end_xyz, lk.end_rpy)
-    return Chain(tuple(joints), tuple(carry.translation))
+    return Chain(tuple(joints), _floats(carry.translation))
+
+
+def _floats(v) -> tuple[float, float, float]:
+    a, b, c = (float(x) for x in v)
+    return (a, b, c)

@@ -112,14 +112,17 @@ class FiniteSegmentPlant(Plant):
         self._tip_fid = {lk: arm.link_tip[lk] for lk in self.link_names}
         # state and preallocated work buffers
         nv = self.nv
-        self._X = np.zeros((3, nv))     # state rows: x, v, a (views below)
-        self._q, self._v, self._a = self._X[0], self._X[1], self._X[2]
-        self._Y = np.zeros((3, nv))     # predictor
+        # state rows a, x, v (views below); predictor Y = [a_p, x_p, v_p, 1] (flat)
+        self._X = np.zeros((3, nv))
+        self._a, self._q, self._v = self._X[0], self._X[1], self._X[2]
+        self._Y = np.zeros(3 * nv + 1)
+        self._Y[-1] = 1.0
         self._T = np.eye(3)
-        self._c = np.zeros(3)
         self._r = np.zeros(nv)
-        self._outer = np.zeros((3, nv))
+        self._corr = np.zeros(3 * nv)     # [δ, h²/4 δ, h/2 δ]
         self._S = np.zeros((nv, nv))
+        self._Sc = np.zeros((3 * nv, nv))
+        self._KDU = np.zeros((nv, 2 * nv + 1))   # r = [K D −Sτ] [x_p; v_p; 1] + RNEA
         self._S_dt = -1.0
         self._S_age = 0
         self._lower = np.tril_indices(nv, -1)
@@ -135,7 +138,8 @@ class FiniteSegmentPlant(Plant):
         self._fext_on = False
         self._zero_torque = np.zeros(self.n_joints)
         self.damping_coefficients = self._calibrate_damping()
-        self._KD = np.hstack([np.diag(self._K), np.diag(self._D)])
+        self._KDU[:, :nv] = np.diag(self._K)
+        self._KDU[:, nv:2 * nv] = np.diag(self._D)
         self._check_step()
         self.reset()
 
@@ -293,6 +297,10 @@ class FiniteSegmentPlant(Plant):
         M = self._mass_matrix(self._q)
         M[self._diag] += 0.5 * dt * self._D + 0.25 * dt * dt * self._K
         np.copyto(self._S, -np.linalg.inv(M))
+        nv = self.nv
+        self._Sc[:nv] = self._S
+        self._Sc[nv:2 * nv] = (0.25 * dt * dt) * self._S
+        self._Sc[2 * nv:] = (0.5 * dt) * self._S
         self._S_dt = dt
         self._S_age = 0
 
@@ -303,32 +311,35 @@ class FiniteSegmentPlant(Plant):
         δ = S r, r = RNEA(x_p, v_p, a) + K x_p + D v_p − Sτ; then a⁺ = a + δ,
         x⁺ = x_p + h²/4 δ, v⁺ = v_p + h/2 δ. S is refreshed every `S_REFRESH` steps."""
         model, data = self.model, self._data
-        X, Y, r, c, outer = self._X, self._Y, self._r, self._c, self._outer
-        x_p, v_p, a_p = Y[0], Y[1], Y[2]
-        y_flat = Y[:2].reshape(-1)
-        KD, u = self._KD, self._u
+        nv = self.nv
+        X, Y, r, corr = self._X, self._Y, self._r, self._corr
+        Y3 = Y[:3 * nv].reshape(3, nv)
+        a_p, x_p, v_p = Y[:nv], Y[nv:2 * nv], Y[2 * nv:3 * nv]
+        y_aug = Y[nv:]
+        corr3 = corr.reshape(3, nv)
+        KDU = self._KDU
+        KDU[:, 2 * nv] = -self._u
         if self._S_dt != dt:
-            self._T[:] = [[1.0, dt, 0.5 * dt * dt], [0.0, 1.0, dt], [0.0, 0.0, 1.0]]
-            c[:] = [0.25 * dt * dt, 0.5 * dt, 1.0]
+            # rows (a, x, v) ← (a, x, v): a_p = a, x_p = x + h v + h²/2 a, v_p = v + h a
+            self._T[:] = [[1.0, 0.0, 0.0], [0.5 * dt * dt, 1.0, dt], [dt, 0.0, 1.0]]
             self._iteration_matrix(dt)
-        T, S = self._T, self._S
+        T, Sc = self._T, self._Sc
         fext = self._fext if self._fext_on else None
         rnea = pin.rnea
-        dot, add, sub, mulo = np.dot, np.add, np.subtract, np.multiply.outer
+        dot, add = np.dot, np.add
         for _ in range(n):
             if self._S_age >= S_REFRESH:
                 self._iteration_matrix(dt)
             self._S_age += 1
-            dot(T, X, out=Y)
+            dot(T, X, out=Y3)
             if fext is None:
                 tau = rnea(model, data, x_p, v_p, a_p)
             else:
                 tau = rnea(model, data, x_p, v_p, a_p, fext)
-            dot(KD, y_flat, out=r)
+            dot(KDU, y_aug, out=r)
             add(r, tau, out=r)
-            sub(r, u, out=r)
-            mulo(c, dot(S, r), out=outer)
-            add(Y, outer, out=X)
+            dot(Sc, r, out=corr)
+            add(Y3, corr3, out=X)
         self.t += n * dt
 
     def _substeps(self, dt: float) -> tuple[float, int]:

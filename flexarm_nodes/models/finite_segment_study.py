@@ -6,6 +6,11 @@ joint j follows a velocity ramp 0 → v_step with acceleration a_ramp through a 
 servo with gravity feed-forward, the other joints are held by PD + gravity feed-forward;
 all servos run at every internal step. The response is the largest deviation of each gauge
 from its static value, max_t |ε_g(t) − ε_g(0)| [µε].
+
+Model-based counterpart (linearised dynamics, joints velocity-controlled): the quasi-static
+strain per unit joint acceleration S = C_ε K_ee⁻¹ G with G = −M_eq (LinearModel.
+joint_accel_form), which captures the downstream-inertia coupling the geometric metric
+|z_j · n_i| of seed 002 eq. (17) ignores.
 """
 from __future__ import annotations
 
@@ -14,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from flexarm_nodes.models.linear import LinearModel
 from flexarm_nodes.models.plant import Plant
 
 
@@ -54,3 +60,32 @@ def joint_velocity_step(plant: Plant, q0: Sequence[float], joint: int = 0,
         plant.step(dt, tau)
         np.maximum(peak, np.abs(plant.strain() - eps0), out=peak)
     return StepResponse(tuple(q0), peak, worst)
+
+
+def strain_per_joint_acceleration(lin: LinearModel) -> np.ndarray:
+    """S[g, j] = quasi-static strain at gauge g per unit acceleration of joint j
+    [µε/(rad/s²)]: K_ee η = G a ⇒ ε = C_ε,e K_ee⁻¹ G a."""
+    _, _, K, G, _ = lin.joint_accel_form()
+    return lin.C_strain[:, lin.elastic] @ np.linalg.solve(K, G)
+
+
+def cantilever_robot(segments: int, length: float = 0.5, width: float = 0.04,
+                     thickness: float = 0.003, modulus: float = 7.0e10,
+                     density: float = 2700.0, tip_mass: float = 0.0, tip_inertia: float = 0.0,
+                     damping_ratio: float = 0.0,
+                     bending_axis: Sequence[float] = (0.0, 0.0, 1.0)) -> dict:
+    """Robot-file mapping of one hub joint (axis z) carrying one elastic link along x, no
+    gravity, a root gauge 'root' (for convergence studies against beam.py)."""
+    return {'name': 'cantilever', 'model': 'finite_segment', 'gravity': [0.0, 0.0, 0.0],
+            'joints': [{
+                'name': 'hub', 'axis': [0.0, 0.0, 1.0],
+                'limits': {'position': [-3.0, 3.0], 'velocity': 1.0},
+                'actuator': {'torque_limit': 10.0},
+                'link': {'name': 'beam', 'type': 'elastic',
+                         'elastic': {'length': length, 'bending_axis': list(bending_axis),
+                                     'material': {'modulus': modulus, 'density': density},
+                                     'section': {'width': width, 'thickness': thickness},
+                                     'segments': segments, 'damping_ratio': damping_ratio},
+                         'tip': {'mass': tip_mass,
+                                 'inertia': [tip_inertia] * 3 + [0.0, 0.0, 0.0]}}}],
+            'sensors': {'strain_gauges': [{'name': 'root', 'link': 'beam'}]}}

@@ -6,6 +6,7 @@ import copy
 import yaml
 
 from flexarm_nodes.models.finite_segment_plant import FiniteSegmentPlant, build
+from flexarm_nodes.models.finite_segment_study import cantilever_robot
 from flexarm_nodes.models.spec import Fields
 from flexarm_nodes.paths import robot_file
 
@@ -18,19 +19,8 @@ RHO_A = RHO * WIDTH * THICK
 def cantilever_dict(segments: int, tip_mass: float = 0.0, tip_inertia: float = 0.0,
                     damping_ratio: float = 0.0, bending_axis=(0.0, 0.0, 1.0)) -> dict:
     """One hub joint (axis z) carrying one elastic link along x; no gravity."""
-    return {'name': 'cantilever', 'model': 'finite_segment', 'gravity': [0.0, 0.0, 0.0],
-            'joints': [{
-                'name': 'hub', 'axis': [0.0, 0.0, 1.0],
-                'limits': {'position': [-3.0, 3.0], 'velocity': 1.0},
-                'actuator': {'torque_limit': 10.0},
-                'link': {'name': 'beam', 'type': 'elastic',
-                         'elastic': {'length': LENGTH, 'bending_axis': list(bending_axis),
-                                     'material': {'modulus': E, 'density': RHO},
-                                     'section': {'width': WIDTH, 'thickness': THICK},
-                                     'segments': segments, 'damping_ratio': damping_ratio},
-                         'tip': {'mass': tip_mass,
-                                 'inertia': [tip_inertia] * 3 + [0.0, 0.0, 0.0]}}}],
-            'sensors': {'strain_gauges': [{'name': 'root', 'link': 'beam'}]}}
+    return cantilever_robot(segments, LENGTH, WIDTH, THICK, E, RHO, tip_mass, tip_inertia,
+                            damping_ratio, bending_axis)
 
 
 def tudora3_dict() -> dict:
