@@ -7,8 +7,9 @@
 - fem_link: seed-001-Table-3-style comparison, full 40-DOF vs IIRS 4-DOF (hub clamped) and
   41 vs 5 DOF (hub free): eigenvalues ω² [rad²/s²], frequencies [Hz], error [%];
 - piezo_link: the quintic design point (seed 000 experiment 1);
-- in-process speed: real-time factor of step(dt = 0.5 ms) at 2 kHz with a sensor read
-  (strain, joints, tip accelerometer, torque) every 4 steps = 500 Hz (median of 3).
+- in-process speed: real-time factor of step_n(dt = 0.5 ms, 4) per 500 Hz sensor period
+  (2 kHz internal steps) plus a sensor read (strain, joints, tip accelerometer, torque),
+  after a warm-up run (median of 3).
 """
 from __future__ import annotations
 
@@ -56,13 +57,12 @@ def speed(robot: str, seconds: float = 2.0, repeats: int = 3) -> tuple[float, fl
     tau, volt = np.array([0.2]), np.array([5.0]) if p.pzt_names else None
     n = int(seconds / 0.002)
     rtf, cpu = [], []
-    for _ in range(repeats):
+    for _ in range(repeats + 1):
         p.reset()
         t0, c0 = time.perf_counter(), time.process_time()
         for k in range(n):
             tau[0] = 0.2 if (k // 50) % 2 else -0.2
-            for _ in range(4):
-                p.step(0.0005, tau, volt)
+            p.step_n(0.0005, 4, tau, volt)          # what plant_sim's SimLoop calls
             p.strain()
             p.joint_positions()
             p.joint_velocities()
@@ -70,7 +70,7 @@ def speed(robot: str, seconds: float = 2.0, repeats: int = 3) -> tuple[float, fl
             p.applied_torque()
         rtf.append(n * 0.002 / (time.perf_counter() - t0))
         cpu.append(n * 0.002 / max(time.process_time() - c0, 1e-9))
-    return float(np.median(rtf)), float(np.median(cpu))
+    return float(np.median(rtf[1:])), float(np.median(cpu[1:]))
 
 
 def report_piezo(out) -> None:

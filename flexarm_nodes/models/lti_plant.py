@@ -254,6 +254,11 @@ class LtiSingleLinkPlant(Plant):
             self._pending_k += substeps
         self.t += dt * substeps
 
+    def step_n(self, dt: float, n: int, torque: np.ndarray,
+               pzt_voltage: np.ndarray | None = None, wrenches: Sequence[Wrench] = ()) -> None:
+        """n steps of dt with held inputs, composed exactly (= `step(..., substeps=n)`)."""
+        self.step(dt, torque, pzt_voltage, wrenches, int(n))
+
     def _new_inputs(self, dt: float, tau: float, v: float, wrenches: Sequence[Wrench],
                     substeps: int) -> None:
         if not (dt > 0.0 and math.isfinite(dt)):

@@ -247,3 +247,39 @@ def test_ritz_with_patch_structure_matches_fine_stepped_fem():
     f = p.natural_frequencies()
     print('Ritz (patch structure on) vs stepped FEM [Hz]', f, f_fem)
     np.testing.assert_allclose(f, f_fem, rtol=0.01)
+
+
+def test_step_n_equals_repeated_steps():
+    """Equal to n calls of step (a wrench's direction is taken once per call: ~1e-7)."""
+    a, b = build_plant('piezo_link'), build_plant('piezo_link')
+    w = [Wrench('link', np.array([0.0, 0.5, 0.0]), np.zeros(3))]
+    for k in range(50):
+        tau, v = np.array([0.3 * np.sin(k)]), np.array([20.0 * np.cos(k)])
+        wr = w if 10 <= k < 15 else ()
+        a.step_n(0.0005, 4, tau, v, wr)
+        for _ in range(4):
+            b.step(0.0005, tau, v, wr)
+        np.testing.assert_allclose(a.strain(), b.strain(), rtol=1e-9 if k < 10 else 1e-6,
+                                   atol=1e-9)
+    np.testing.assert_allclose(a.state(), b.state(), rtol=1e-6, atol=1e-9)
+    assert a.t == pytest.approx(b.t)
+
+
+def test_gauge_offset_and_gain_come_from_the_robot_file(tmp_path):
+    d = shipped()
+    d['gauges'][0].update(offset=2.5, gain=2.0, noise_std=0.0, quantization=0.0)
+    f = tmp_path / 'offset_link.yaml'
+    f.write_text(yaml.safe_dump(d))
+    p = build_plant(str(f))
+    bank = SensorBank(p.gauge_channels, np.random.default_rng(0))
+    np.testing.assert_allclose(bank.measure(np.array([10.0])), [22.5])
+    np.testing.assert_allclose(bank.measure(np.array([60.0])), [100.0])   # saturates
+
+
+def test_structure_flag_must_be_boolean(tmp_path):
+    d = shipped()
+    d['pzt'][0]['structure'] = 'yes'
+    f = tmp_path / 'flag_link.yaml'
+    f.write_text(yaml.safe_dump(d))
+    with pytest.raises(ConfigError, match=r'pzt\[0\]\.structure'):
+        build_plant(str(f))
