@@ -119,4 +119,5 @@ def build(fields: Fields, path: Path | None, seed: int) -> LtiSingleLinkPlant:
     plant.seed = seed
     plant.source = str(path) if path is not None else ''
     plant.modal_model = model
+    plant.visual_section = (link.width, link.thickness)
     return plant

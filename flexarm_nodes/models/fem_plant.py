@@ -243,4 +243,6 @@ def build(fields: Fields, path: Path | None, seed: int) -> FemPlant:
     plant.spec, plant.mesh, plant.alpha, plant.beta = sp, m, alpha, beta
     plant.seed = seed
     plant.source = str(path) if path is not None else ''
+    last = fields.sub('link').items('sections')[-1]
+    plant.visual_section = (last.num('width'), last.num('thickness'))
     return plant

@@ -244,6 +244,9 @@ class LtiSingleLinkPlant(Plant):
                 raise PlantInputError(f'{self.name}: pzt_voltage = {v}: must be finite [V]')
             vl = self.voltage_limit
             v = vl if v > vl else (-vl if v < -vl else v)
+        elif pzt_voltage is not None and len(pzt_voltage):
+            raise PlantInputError(f'{self.name}: pzt_voltage = '
+                                  f'{np.asarray(pzt_voltage).tolist()}: this robot has no PZT')
         if substeps != 1 and (not isinstance(substeps, int) or substeps < 1):
             raise PlantInputError(f'{self.name}: substeps = {substeps!r}: expected an integer '
                                   f'>= 1')
@@ -372,3 +375,35 @@ class LtiSingleLinkPlant(Plant):
     @property
     def elastic_names(self) -> tuple[str, ...]:
         return self._elastic_names
+
+    #: visual cross-section of the link for urdf() [m] (width, thickness); builders set it
+    visual_section: tuple[float, float] = (0.03, 0.003)
+
+    def urdf(self) -> str:
+        """URDF of the undeformed arm: base_link → continuous hub joint (z) → hub link → link
+        (a box L × b × t from the clamp), and the accelerometer frame at the tip."""
+        L = self.tip_radius - self.hub_radius
+        b, t = self.visual_section
+        j, ln = self.joint_names[0], self.link_name
+        acc = ''
+        if self.accel_frame:
+            acc = (f'  <link name="{self.accel_frame}"/>\n'
+                   f'  <joint name="{self.accel_frame}_mount" type="fixed">\n'
+                   f'    <parent link="{ln}"/><child link="{self.accel_frame}"/>\n'
+                   f'    <origin xyz="{L:.6g} 0 0" rpy="0 0 0"/>\n  </joint>\n')
+        return (f'<?xml version="1.0"?>\n<robot name="{self.name}">\n'
+                f'  <link name="base_link"/>\n'
+                f'  <link name="{j}_link">\n    <visual><geometry><cylinder radius='
+                f'"{max(self.hub_radius, 0.01):.6g}" length="0.02"/></geometry></visual>\n'
+                f'  </link>\n'
+                f'  <joint name="{j}" type="continuous">\n'
+                f'    <parent link="base_link"/><child link="{j}_link"/>\n'
+                f'    <axis xyz="0 0 1"/>\n  </joint>\n'
+                f'  <link name="{ln}">\n    <visual>\n'
+                f'      <origin xyz="{L / 2:.6g} 0 0" rpy="0 0 0"/>\n'
+                f'      <geometry><box size="{L:.6g} {t:.6g} {b:.6g}"/></geometry>\n'
+                f'    </visual>\n  </link>\n'
+                f'  <joint name="{ln}_clamp" type="fixed">\n'
+                f'    <parent link="{j}_link"/><child link="{ln}"/>\n'
+                f'    <origin xyz="{self.hub_radius:.6g} 0 0" rpy="0 0 0"/>\n  </joint>\n'
+                f'{acc}</robot>\n')

@@ -283,3 +283,10 @@ def test_structure_flag_must_be_boolean(tmp_path):
     f.write_text(yaml.safe_dump(d))
     with pytest.raises(ConfigError, match=r'pzt\[0\]\.structure'):
         build_plant(str(f))
+
+
+def test_voltage_on_a_robot_without_pzt_is_rejected():
+    p = uniform()
+    with pytest.raises(PlantInputError, match='no PZT'):
+        p.step(0.001, np.zeros(1), np.array([1.0]))
+    p.step(0.001, np.zeros(1), np.zeros(0))

@@ -198,3 +198,13 @@ def test_malformed_robot_file_names_the_field(tmp_path, path, value, field):
         build_plant(str(f))
     msg = str(err.value)
     assert 'bad_fem.yaml' in msg and field in msg and repr(value) in msg
+
+
+def test_urdf_names_joint_link_and_accelerometer_frame():
+    import xml.etree.ElementTree as ET
+    for robot, frame in (('fem_link', 'tip_accel'), ('piezo_link', None)):
+        root = ET.fromstring(build_plant(robot).urdf())
+        joints = {j.get('name'): j.get('type') for j in root.iter('joint')}
+        links = {ln.get('name') for ln in root.iter('link')}
+        assert joints['hub'] == 'continuous' and 'link' in links
+        assert (frame in links) if frame else len(links) == 3
