@@ -30,7 +30,8 @@ class MpcResult:
     """Outcome of one MPC step.
 
     status: 'ok' (converged), 'max_iter' (iteration limit hit, iterate used as in the paper),
-        'failed' (solver error or non-finite iterate: safe command used), 'no_goal' (idle).
+        'failed' (solver error or non-finite iterate: safe command used), 'overrun' (solve
+        exceeded the deadline: safe command used), 'no_goal' (idle: decelerating).
     u0: the velocity command μ [rad/s] to send (always finite, within |u| ≤ u_max and the
         acceleration bound w.r.t. the previous command).
     x, u: the plan x_0..x_K (K+1, N) [rad] and u_0..u_{K−1} (K, N) [rad/s].
@@ -186,10 +187,11 @@ class MpcPlanner:
             cq * (s.alpha + b * self.controllability_cost(x))
 
     # ------------------------------------------------------------------ step
-    def step(self, q) -> MpcResult:
+    def step(self, q, deadline: float = 0.0) -> MpcResult:
         """Solve from the measured configuration q and return the command (never raises for
         solver trouble; raises PlannerNotReady before setup and GoalRejected for a
-        non-finite or wrong-length q)."""
+        non-finite or wrong-length q). A solve longer than `deadline` [s] (0 = no limit) is
+        discarded like a failed one (status 'overrun', safe command)."""
         if self._solver is None:
             raise PlannerNotReady('MpcPlanner.step() called before setup()')
         s = self.settings
@@ -219,6 +221,10 @@ class MpcPlanner:
             return self._fail(q, elapsed, message, iters)
         if status == 'failed':
             status = 'max_iter'  # finite, consistent iterate: use it (paper: ≤ 25 iterations)
+        if deadline > 0 and elapsed > deadline:
+            res = self._fail(q, elapsed, f'overrun ({elapsed * 1e3:.1f} ms)', iters)
+            res.status = 'overrun'
+            return res
         x = w[self.nlp.x_index]
         u = w[self.nlp.u_index]
         self._lam_x, self._lam_g = out[3], out[4]

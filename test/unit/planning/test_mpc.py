@@ -5,10 +5,10 @@ import pytest
 from flexarm_nodes.planning import closed_loop
 from flexarm_nodes.planning.errors import GoalRejected, PlannerNotReady, PlanningConfigError
 from flexarm_nodes.planning.mpc import MpcPlanner
-from flexarm_nodes.planning.reference import experiment, tudora3_reference_chain
+from flexarm_nodes.planning.reference import experiment, planner_chain
 from flexarm_nodes.planning.settings import MpcSettings
 
-CHAIN = tudora3_reference_chain()
+CHAIN = planner_chain('tudora3')   # the tudora3 plant's chain
 
 
 def planner(**kw) -> MpcPlanner:

@@ -1,0 +1,133 @@
+"""Goal handling around the MPC for one arm (ROS-free; the planner node is a thin wrapper).
+
+States: ``idle`` (no goal; the command decelerates to rest within a_max), ``moving``,
+``reached`` (‖q − x_f‖_∞ ≤ reach tolerance; the MPC keeps holding the goal), ``rejected``
+(the last goal was invalid and none is active: nothing moves).
+
+Goal messages (``goal`` topic, sensor_msgs/JointState):
+- positions in joint order, or with names in any order (unknown names are rejected);
+- **an empty position list cancels** the active goal: the planner decelerates to rest;
+- a new valid goal preempts the active one (the warm start is kept);
+- an invalid goal is rejected with a one-line reason and changes nothing (an active goal
+  keeps running; at rest the arm stays at rest).
+
+Solves whose wall time exceeds ``deadline`` (0 = never; the node uses Δt in realtime mode)
+and failed solves are replaced by the planner's safe command and counted.
+"""
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from flexarm_nodes.planning.errors import GoalRejected
+from flexarm_nodes.planning.goal import order_goal, validate_goal
+from flexarm_nodes.planning.mpc import MpcPlanner, MpcResult
+
+
+@dataclass(frozen=True)
+class GoalEvent:
+    """Outcome of a goal message: kind 'accepted', 'cancelled' or 'rejected'."""
+
+    kind: str
+    goal_id: str
+    reason: str = ''
+    goal: tuple[float, ...] = ()
+
+
+@dataclass
+class Tick:
+    """One planner period: the command to send and what to report."""
+
+    u0: np.ndarray
+    result: MpcResult
+    state: str
+    values: dict[str, str] = field(default_factory=dict)
+    warn: str = ''
+
+
+class PlannerSession:
+    """Goal state machine + MPC for one arm (see module docstring)."""
+
+    def __init__(self, planner: MpcPlanner, joint_names: Sequence[str],
+                 reach_tolerance: float = 0.01, deadline: float = 0.0) -> None:
+        self.planner = planner
+        self.joint_names = tuple(joint_names)
+        self.reach_tolerance = float(reach_tolerance)
+        self.deadline = float(deadline)
+        self.goal_id = ''
+        self.state = 'idle'
+        self.counts = {'solves': 0, 'fallbacks': 0, 'overruns': 0, 'rejected': 0,
+                       'accepted': 0, 'cancelled': 0}
+        self.last_reason = ''
+        self._serial = 0
+
+    # ------------------------------------------------------------------ goals
+    def on_goal(self, names: Sequence[str], positions: Sequence[float],
+                goal_id: str = '') -> GoalEvent:
+        """Handle a goal message (see module docstring). Never raises for bad input."""
+        self._serial += 1
+        gid = goal_id or f'goal-{self._serial}'
+        if len(positions) == 0 and len(names) == 0:
+            self.planner.clear_goal()
+            self.counts['cancelled'] += 1
+            self.goal_id = gid
+            self.state = 'idle'
+            return GoalEvent('cancelled', gid, 'cancelled: decelerating to rest')
+        try:
+            x = order_goal(list(names), list(positions), self.joint_names)
+            x = validate_goal(x, self.planner.settings, self.joint_names)
+        except GoalRejected as err:
+            self.counts['rejected'] += 1
+            self.last_reason = str(err)
+            if self.planner.goal is None:
+                self.state = 'rejected'
+            return GoalEvent('rejected', gid, str(err))
+        self.planner.set_goal(x)
+        self.goal_id = gid
+        self.state = 'moving'
+        self.counts['accepted'] += 1
+        return GoalEvent('accepted', gid, '', tuple(float(v) for v in x))
+
+    # ------------------------------------------------------------------ periods
+    def tick(self, q) -> Tick:
+        """Plan from the measured q; returns the (always finite, bounded) command."""
+        res = self.planner.step(q, self.deadline)
+        self.counts['solves'] += 1
+        warn = ''
+        if res.status == 'overrun':
+            self.counts['overruns'] += 1
+            warn = f'solve overran its period ({res.solve_time * 1e3:.1f} ms): safe command'
+        elif res.safe:
+            self.counts['fallbacks'] += 1
+            warn = f'solver failed ({res.message}): safe command'
+        goal = self.planner.goal
+        if goal is not None:
+            dist = float(np.max(np.abs(np.asarray(q, float) - goal)))
+            self.state = 'reached' if dist <= self.reach_tolerance else 'moving'
+        elif self.state not in ('rejected',):
+            self.state = 'idle'
+        return Tick(res.u0, res, self.state, self._values(res), warn)
+
+    def _values(self, res: MpcResult) -> dict[str, str]:
+        F = res.controllability
+        f11 = float(F[0, 0]) if F.size else float('nan')
+        goal = self.planner.goal
+        values = {
+            'state': self.state,
+            'goal_id': self.goal_id,
+            'goal': '' if goal is None else ' '.join(f'{v:.6g}' for v in goal),
+            'solve_time_ms': f'{res.solve_time * 1e3:.3f}',
+            'iterations': str(res.iterations),
+            'cost': f'{res.cost:.6g}',
+            'solver_status': res.status,
+            'f11': f'{f11:.4f}',
+            'c_C': f'{res.c_C:.4f}',
+            'distance': f'{res.distance:.5f}',
+            'beta': f'{self.planner._beta:g}',
+            'command': ' '.join(f'{v:.5g}' for v in res.u0),
+            'last_rejection': self.last_reason,
+        }
+        values.update({k: str(v) for k, v in self.counts.items()})
+        return values

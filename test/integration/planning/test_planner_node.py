@@ -1,0 +1,158 @@
+"""mpc_planner over real DDS: lockstep loop with an ideal velocity-tracking arm in the test.
+
+The test process plays the plant + inner cascade of seed 002's assumption (q ← q + Δt μ): it
+publishes joint_states stamped t_k = kΔt, waits for velocity_reference stamped t_k, integrates.
+"""
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from flexarm_nodes.runtime.launcher import node_argv
+
+pytestmark = pytest.mark.ros
+DT = 0.05
+NAMES = ('joint1', 'joint2', 'joint3')
+
+
+class IdealArm:
+    """Test-side arm: joint_states out, velocity_reference in, status collected."""
+
+    def __init__(self, ctx, q0) -> None:
+        from rclpy.experimental import EventsExecutor
+        from rclpy.node import Node
+
+        from flexarm_msgs_py.convert import read_joint_field, read_status, stamp_to_ns
+        from flexarm_msgs_py.qos import topic_qos
+        from flexarm_msgs_py.topics import topic
+
+        self.node = Node('ideal_arm', namespace='/flexarm', context=ctx)
+        self.ex = EventsExecutor(context=ctx)
+        self.q = np.asarray(q0, float)
+        self.k = 0
+        self.refs: dict[int, np.ndarray] = {}
+        self.status: list[dict] = []
+        self.events: list[dict] = []
+
+        def on_ref(msg):
+            self.refs[stamp_to_ns(msg.header.stamp)] = read_joint_field(msg, 'velocity', NAMES)
+
+        def on_status(msg):
+            for e in read_status(msg):
+                if e.name == 'mpc_planner':
+                    (self.events if 'event' in e.values else self.status).append(
+                        dict(e.values, message=e.message))
+
+        def pub(key):
+            return self.node.create_publisher(topic(key).msg_class(), topic(key).name,
+                                              topic_qos(key))
+
+        self.js_pub, self.goal_pub = pub('joint_states'), pub('goal')
+        for key, cb in (('velocity_reference', on_ref), ('status', on_status)):
+            self.node.create_subscription(topic(key).msg_class(), topic(key).name, cb,
+                                          topic_qos(key))
+        self.ex.add_node(self.node)  # after creating every entity
+
+    def spin_until(self, cond, timeout: float = 20.0) -> bool:
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if cond():
+                return True
+            self.ex.spin_once(timeout_sec=0.02)
+        return cond()
+
+    def wait_for_planner(self) -> None:
+        ok = self.spin_until(lambda: self.js_pub.get_subscription_count() > 0 and
+                             self.goal_pub.get_subscription_count() > 0, 30.0)
+        assert ok, 'planner did not subscribe'
+
+    def step(self) -> np.ndarray:
+        from flexarm_msgs_py.convert import make_joint_state
+
+        stamp = int(round(self.k * DT * 1e9))
+        msg = make_joint_state(NAMES, stamp, position=self.q, velocity=np.zeros(3))
+        self.js_pub.publish(msg)
+        assert self.spin_until(lambda: stamp in self.refs, 10.0), f'no reference for {stamp}'
+        u = self.refs[stamp]
+        assert np.all(np.isfinite(u)) and np.all(np.abs(u) <= 0.5 + 1e-9)
+        self.q = self.q + DT * u
+        self.k += 1
+        return u
+
+    def send_goal(self, positions, names=()) -> None:
+        from flexarm_msgs_py.convert import make_joint_state
+
+        self.goal_pub.publish(make_joint_state(list(names), 0, position=list(positions)))
+
+    def close(self) -> None:
+        self.ex.shutdown()
+        self.node.destroy_node()
+
+
+@pytest.fixture
+def arm(procs, ros_context):
+    procs.start('mpc_planner', node_argv('mpc_planner', params={'lockstep': True}))
+    a = IdealArm(ros_context, [0.0, -0.5, 0.5])
+    a.wait_for_planner()
+    a.step()  # first tick: planner up and idle
+    try:
+        yield a
+    finally:
+        a.close()
+
+
+def test_goal_is_reached(arm):
+    arm.send_goal([0.4, -0.7, 0.8])
+    assert arm.spin_until(lambda: any(e['event'] == 'accepted' for e in arm.events))
+    for _ in range(200):
+        arm.step()
+        if arm.status and arm.status[-1]['state'] == 'reached':
+            break
+    assert arm.status[-1]['state'] == 'reached'
+    np.testing.assert_allclose(arm.q, [0.4, -0.7, 0.8], atol=0.011)
+    assert float(arm.status[-1]['f11']) == pytest.approx(abs(np.cos(arm.q[1])), abs=1e-3)
+
+
+def test_every_rejected_goal_leaves_the_arm_at_rest(arm):
+    bad = [([0.0, 0.0], ()), ([0.0, float('nan'), 0.0], ()), ([0.0, 1.5, 0.0], ()),
+           ([0.1, 0.1, 0.1], ('joint1', 'joint2', 'elbow')), ([float('inf'), 0, 0], ())]
+    q_start = arm.q.copy()
+    for positions, names in bad:
+        arm.send_goal(positions, names)
+    assert arm.spin_until(lambda: len(arm.events) >= len(bad))
+    assert [e['event'] for e in arm.events] == ['rejected'] * len(bad)
+    assert all(e['reason'] and '\n' not in e['reason'] for e in arm.events)
+    for _ in range(10):
+        assert np.all(arm.step() == 0.0)
+    np.testing.assert_array_equal(arm.q, q_start)
+    assert arm.status[-1]['state'] == 'rejected'
+
+
+def test_cancel_brings_the_arm_to_rest_smoothly(arm):
+    arm.send_goal([2.5, -0.5, 0.5])
+    assert arm.spin_until(lambda: any(e['event'] == 'accepted' for e in arm.events))
+    for _ in range(30):
+        u = arm.step()
+    assert abs(u[0]) > 0.3                       # moving fast
+    arm.send_goal([])                            # the cancel convention: empty goal
+    assert arm.spin_until(lambda: any(e['event'] == 'cancelled' for e in arm.events))
+    us = [arm.step() for _ in range(15)]
+    du = np.diff(np.vstack([u] + us), axis=0) / DT
+    assert np.all(np.abs(du) <= 1.0 + 1e-6)      # within the acceleration limit
+    np.testing.assert_allclose(us[-1], 0.0, atol=1e-12)
+    assert arm.status[-1]['state'] == 'idle'
+
+
+def test_cli_goal_wait_reports_reached(arm, procs):
+    cli = procs.start('cli', [sys.executable, '-m', 'flexarm_nodes.cli.main', 'goal',
+                              '--deg', '10', '-30', '35', '--wait', '--timeout', '60'])
+    for _ in range(400):
+        if cli.proc.poll() is not None:
+            break
+        arm.step()
+    assert cli.proc.wait(timeout=30) == 0, procs.log_text('cli')
+    assert 'goal reached' in procs.log_text('cli')
+    np.testing.assert_allclose(arm.q, np.radians([10, -30, 35]), atol=0.011)
