@@ -50,7 +50,7 @@ from flexarm_nodes.models.plant import Plant
 from flexarm_nodes.models.spec import Fields
 
 #: internal steps between refreshes of the trapezoidal step's Newton matrix (CRBA + inverse)
-S_REFRESH = 8
+S_REFRESH = 16
 
 
 def _skew(w: np.ndarray) -> np.ndarray:
@@ -59,6 +59,10 @@ def _skew(w: np.ndarray) -> np.ndarray:
 
 def _vector(name: str, value, n: int) -> np.ndarray:
     """A finite float vector of length n, or PlantInputError naming the input."""
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (n,):
+        s = float(value @ value)          # finite iff every entry is (barring overflow)
+        if s - s == 0.0:
+            return value
     try:
         x = np.asarray(value, dtype=float).reshape(-1)
     except (TypeError, ValueError):
@@ -126,6 +130,8 @@ class FiniteSegmentPlant(Plant):
         self._S_dt = -1.0
         self._S_age = 0
         self._lower = np.tril_indices(nv, -1)
+        self._Minv_act = np.zeros((nv, len(self._act)))
+        self._minv_valid = False
         self._diag = np.diag_indices(nv)
         self._u = np.zeros(nv)          # S τ (applied torques at the actuated dofs)
         self._f = np.zeros(nv)
@@ -198,6 +204,7 @@ class FiniteSegmentPlant(Plant):
         self._fext_on = False
         self.t = 0.0
         self._S_age = S_REFRESH
+        self._minv_valid = False
         self._update_accel()
 
     def set_elastic_state(self, displacement: Sequence[float],
@@ -206,6 +213,7 @@ class FiniteSegmentPlant(Plant):
         self._q[self._pas] = _vector('displacement', displacement, n)
         self._v[self._pas] = 0.0 if velocity is None else _vector('velocity', velocity, n)
         self._S_age = S_REFRESH
+        self._minv_valid = False
         self._update_accel()
 
     def static_elastic(self, q: Sequence[float]) -> np.ndarray:
@@ -281,10 +289,15 @@ class FiniteSegmentPlant(Plant):
             _vector(f'wrench[{w.link}].force', w.force, 3)
             _vector(f'wrench[{w.link}].torque', w.torque, 3)
         np.clip(tau, -self.torque_limits, self.torque_limits, out=self._tau)
-        if wrenches or self._fext_on or not np.array_equal(self._u[self._act], self._tau):
+        if wrenches or self._fext_on or not self._minv_valid:
             self._u[self._act] = self._tau
             self._set_wrenches(wrenches)
             self._update_accel()
+        elif not np.array_equal(self._u[self._act], self._tau):
+            # same state, new torque: Δa = M⁻¹ S Δτ (M⁻¹ from the last Newton-matrix refresh)
+            d_tau = self._tau - self._u[self._act]
+            self._u[self._act] = self._tau
+            self._a += self._Minv_act @ d_tau
 
     def _mass_matrix(self, x: np.ndarray) -> np.ndarray:
         """M(x) from CRBA, symmetric (pinocchio fills at least the upper triangle)."""
@@ -293,8 +306,12 @@ class FiniteSegmentPlant(Plant):
         return M
 
     def _iteration_matrix(self, dt: float) -> None:
-        """S = −(M(x) + h/2 D + h²/4 K)⁻¹, the Newton matrix of the trapezoidal step."""
+        """S = −(M(x) + h/2 D + h²/4 K)⁻¹, the Newton matrix of the trapezoidal step (and
+        the actuated columns of M⁻¹ for torque changes)."""
         M = self._mass_matrix(self._q)
+        Mi = pin.computeMinverse(self.model, self._odata, self._q)
+        np.copyto(self._Minv_act, np.triu(Mi)[:, self._act] + np.triu(Mi, 1).T[:, self._act])
+        self._minv_valid = True
         M[self._diag] += 0.5 * dt * self._D + 0.25 * dt * dt * self._K
         np.copyto(self._S, -np.linalg.inv(M))
         nv = self.nv

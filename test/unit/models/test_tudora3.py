@@ -215,3 +215,32 @@ def test_channels_from_yaml(plant):
     np.testing.assert_allclose(plant.position_limits, lim)
     np.testing.assert_allclose(plant.planner_velocity_limits, 0.5)
     np.testing.assert_allclose(plant.planner_acceleration_limits, 1.0)
+
+
+def test_step_n_equals_repeated_step():
+    a, b = build_plant('tudora3'), build_plant('tudora3')
+    q0 = [0.3, -0.6, 0.9]
+    for p in (a, b):
+        p.reset(q0, [0.2, 0.0, -0.1])
+    tau = a.gravity_torque(q0) + np.array([2.0, -1.0, 0.5])
+    a.step_n(0.0005, 40, tau)
+    for _ in range(40):
+        b.step(0.0005, tau)
+    np.testing.assert_allclose(a.joint_positions(), b.joint_positions(), rtol=0, atol=1e-14)
+    np.testing.assert_allclose(a.strain(), b.strain(), rtol=0, atol=1e-10)
+    assert a.t == pytest.approx(b.t)
+
+
+def test_torque_change_updates_acceleration_consistently(plant):
+    """A new torque at an unchanged state moves the acceleration by M⁻¹ S Δτ (cached M⁻¹);
+    compare the accelerometer with an exact re-evaluation (reset-free ABA)."""
+    q0 = np.array([0.1, -0.4, 0.7])
+    plant.reset(q0)
+    grav = plant.gravity_torque(q0)
+    for _ in range(30):
+        plant.step_n(0.0005, 4, grav + np.array([1.0, 0.5, -0.3]))
+    plant.step_n(0.0005, 4, grav - np.array([3.0, 1.0, 1.0]))
+    plant.step(1e-9, grav + np.array([5.0, -2.0, 1.0]))      # cached-M⁻¹ update
+    cached = plant.tip_acceleration()
+    plant._update_accel()                                      # exact ABA at the same state
+    np.testing.assert_allclose(cached, plant.tip_acceleration(), atol=1e-3)
