@@ -208,3 +208,22 @@ def test_urdf_names_joint_link_and_accelerometer_frame():
         links = {ln.get('name') for ln in root.iter('link')}
         assert joints['hub'] == 'continuous' and 'link' in links
         assert (frame in links) if frame else len(links) == 3
+
+
+@pytest.mark.parametrize('robot', ['piezo_link', 'fem_link'])
+def test_kinematics_gives_full_geometric_controllability(robot):
+    from flexarm_nodes.models.kinematics import geometric_controllability
+    p = build_plant(robot)
+    chain = p.kinematics()
+    assert chain.actuated == ('hub',) and chain.planes == ('link_plane',)
+    np.testing.assert_allclose(geometric_controllability(chain, [0.7]), [[1.0]])
+
+
+def test_reduced_model_is_a_consistent_linear_model():
+    p = build_plant('fem_link')
+    lin, _ = p.reduced_model()
+    f, _ = lin.clamped_modes()
+    np.testing.assert_allclose(f[:2], p.natural_frequencies()[:2], rtol=1e-3)
+    A, Bc = lin.state_space()
+    assert A.shape == (10, 10) and Bc.shape == (10, 2)
+    assert lin.C_strain.shape == (1, 5) and lin.elastic_names == ('s1', 's4', 'd20', 's20')
