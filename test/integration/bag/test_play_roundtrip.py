@@ -73,7 +73,8 @@ def test_player_to_recorder_round_trip(tmp_path, procs, status_watch):
         [m.header.stamp.nanosec for _, m in a['/flexarm/estimate']]
     ta = np.array([t for t, _ in a['/flexarm/joint_states']], dtype=np.int64)
     tb = np.array([t for t, _ in b['/flexarm/joint_states']], dtype=np.int64)
-    err_ms = np.abs((tb - tb[0]) - (ta - ta[0])) / 1e6
+    lag = tb - ta  # constant part = start latency; relative timing = its variation
+    err_ms = np.abs(lag - np.median(lag)) / 1e6
     print(f'relative timing error: median {np.median(err_ms):.3f} ms, '
           f'p99 {np.percentile(err_ms, 99):.3f} ms, max {err_ms.max():.3f} ms')
     # On this shared 2-core machine single messages are delayed by the scheduler (max seen
