@@ -1,0 +1,50 @@
+"""(a) piezo_link over DDS in lockstep: plant_sim + velocity_controller + vibration_damping in
+separate processes. After an initial deflection the root strain settles to 1 µε (the seed's
+0.1 V threshold, DESIGN §3) faster with pzt_velocity than with off."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from flexarm_msgs_py import convert as cv
+from flexarm_nodes.control.closed_loop import settling_time
+
+pytestmark = pytest.mark.ros
+
+SIM_S = 5.0
+
+
+def run(procs, probe, law: str, tag: str) -> tuple[np.ndarray, np.ndarray]:
+    procs.start_node(f'plant_{tag}', 'plant_sim', params={
+        'robot': 'piezo_link', 'clock_mode': 'lockstep', 'initial_elastic': [8e-4, 0.0, 0.0],
+        'lockstep_inputs': ['motor_effort', 'pzt_voltage'], 'marker_rate': 0.0,
+        'stop_after': SIM_S})
+    procs.start_node(f'vc_{tag}', 'velocity_controller', params={
+        'robot': 'piezo_link', 'bandwidth_hz': 10.0, 'lockstep': True,
+        'wait_for_damping': True})
+    procs.start_node(f'vd_{tag}', 'vibration_damping', params={  # law quoted: YAML off = false
+        'robot': 'piezo_link', 'law': f"'{law}'", 'pzt_gains': [-0.02]})
+    probe.msgs['strain'].clear()
+
+    def sim_t():
+        s = probe.msgs['strain']
+        return cv.stamp_to_ns(s[-1].header.stamp) / 1e9 if s else -1.0
+
+    assert probe.spin_until(lambda: sim_t() >= SIM_S - 0.01, 60), \
+        f'{law}: lockstep run stalled at t = {sim_t():.3f} s'
+    by_stamp = {cv.stamp_to_ns(m.header.stamp): m.position[0] for m in probe.msgs['strain']}
+    t = np.array(sorted(by_stamp)) / 1e9
+    x = np.array([by_stamp[k] for k in sorted(by_stamp)])
+    procs.stop()
+    procs.children.clear()
+    return t, x
+
+
+def test_pzt_velocity_settles_to_1_microstrain_faster_than_off(procs, probe):
+    t_off, x_off = run(procs, probe, 'off', 'off')
+    t_pzt, x_pzt = run(procs, probe, 'pzt_velocity', 'pzt')
+    assert np.all(np.diff(t_off) > 0) and t_off[0] == 0.0
+    assert abs(x_off[0]) > 20.0                        # the initial deflection is seen
+    s_off = settling_time(t_off, x_off, 1.0)
+    s_pzt = settling_time(t_pzt, x_pzt, 1.0)
+    assert s_pzt < 0.7 * min(s_off, SIM_S)
