@@ -120,4 +120,22 @@ def build(fields: Fields, path: Path | None, seed: int) -> LtiSingleLinkPlant:
     plant.source = str(path) if path is not None else ''
     plant.modal_model = model
     plant.visual_section = (link.width, link.thickness)
+    plant.segments = strip_segments(link)
+    plant.tip_body = (link.tip_mass, link.tip_inertia)
     return plant
+
+
+def strip_segments(link: AssumedModeLink) -> tuple[tuple[float, float, float], ...]:
+    """The strip as uniform segments (length, EI, ρA), patches with their structure."""
+    cuts = sorted({0.0, link.length, *(x for p in link.pzts
+                                        for x in (p.start, p.start + p.length))})
+    out = []
+    for a, b in zip(cuts[:-1], cuts[1:]):
+        mid = 0.5 * (a + b)
+        ei, ra = link.ei, link.rho_a
+        for p in link.pzts:
+            if p.start <= mid <= p.start + p.length:
+                ei += p.added_ei(link.thickness)
+                ra += p.added_rho_a()
+        out.append((b - a, ei, ra))
+    return tuple(out)

@@ -135,3 +135,66 @@ def _mode_scale(lam: float, mu: float) -> float:
         sign = math.copysign(1.0, float(_shape_raw(np.array([0.0]), lam, mu, 2)[0]))
         _SCALE_CACHE[key] = sign / norm
     return _SCALE_CACHE[key]
+
+
+def _segment_transfer(length: float, ei: float, rho_a: float, omega: float) -> np.ndarray:
+    """Transfer matrix of [w, w', M = EI w'', V = EI w'''] over a uniform segment at ω."""
+    beta = (rho_a * omega ** 2 / ei) ** 0.25
+
+    def S(x: float) -> np.ndarray:
+        c, s = math.cos(beta * x), math.sin(beta * x)
+        ch, sh = math.cosh(beta * x), math.sinh(beta * x)
+        b2, b3 = ei * beta ** 2, ei * beta ** 3
+        return np.array([[c, s, ch, sh],
+                         [-beta * s, beta * c, beta * sh, beta * ch],
+                         [-b2 * c, -b2 * s, b2 * ch, b2 * sh],
+                         [b3 * s, -b3 * c, b3 * sh, b3 * ch]])
+    return S(length) @ np.linalg.inv(S(0.0))
+
+
+def stepped_characteristic(omega: float, segments, tip_mass: float = 0.0,
+                           tip_inertia: float = 0.0) -> float:
+    """det of the free-end conditions of a stepped clamped-free beam at ω (transfer matrices;
+    segments: (length, EI, ρA) from the clamp). Zero at the natural frequencies.
+
+    State s = [w, w', M, V] continuous across steps; clamp: w = w' = 0; tip:
+    M_L = J ω² w'_L and V_L = −m ω² w_L (the conditions of the module docstring)."""
+    T = np.eye(4)
+    for length, ei, rho_a in segments:
+        T = _segment_transfer(length, ei, rho_a, omega) @ T
+    cols = T[:, 2:4]
+    w2 = omega ** 2
+    r1 = cols[2] - tip_inertia * w2 * cols[1]
+    r2 = cols[3] + tip_mass * w2 * cols[0]
+    scale = np.abs(cols).max()
+    return float((r1[0] * r2[1] - r1[1] * r2[0]) / scale ** 2)
+
+
+def stepped_natural_frequencies(n: int, segments, tip_mass: float = 0.0,
+                                tip_inertia: float = 0.0) -> np.ndarray:
+    """First n natural frequencies [Hz] of a stepped clamped-free Euler–Bernoulli beam with a
+    tip mass/inertia: roots of :func:`stepped_characteristic`, bracketed on a grid in √ω
+    (roots are about evenly spaced there) and refined with brentq."""
+    segs = [(float(a), float(b), float(c)) for a, b, c in segments]
+    if not segs or any(a <= 0 or b <= 0 or c <= 0 for a, b, c in segs):
+        raise ModelError(f'stepped_natural_frequencies: segments {segs}: need positive '
+                         f'length, EI and rho_a')
+    L = sum(s[0] for s in segs)
+    c_min = min((b / c) ** 0.25 for _, b, c in segs)
+    ds = 0.01 * math.pi * c_min / L      # 1/100 of the uniform-beam root spacing in √ω
+
+    def f(s: float) -> float:
+        return stepped_characteristic(s * s, segs, tip_mass, tip_inertia)
+
+    roots: list[float] = []
+    a = ds * 0.5
+    fa = f(a)
+    while len(roots) < n:
+        b = a + ds
+        fb = f(b)
+        if fa * fb < 0:
+            roots.append(brentq(f, a, b, xtol=1e-13, rtol=1e-14))
+        a, fa = b, fb
+        if a > 100 * (n + 2) * math.pi * c_min / L * 10:
+            raise ModelError(f'stepped_natural_frequencies: found {len(roots)} of {n} roots')
+    return np.array(roots[:n]) ** 2 / (2 * math.pi)

@@ -243,6 +243,15 @@ def build(fields: Fields, path: Path | None, seed: int) -> FemPlant:
     plant.spec, plant.mesh, plant.alpha, plant.beta = sp, m, alpha, beta
     plant.seed = seed
     plant.source = str(path) if path is not None else ''
+    segs: list[list[float]] = []
+    for i in range(m.n_elements):
+        le = float(m.x[i + 1] - m.x[i])
+        if segs and segs[-1][1] == m.ei[i] and segs[-1][2] == m.rho_a[i]:
+            segs[-1][0] += le
+        else:
+            segs.append([le, float(m.ei[i]), float(m.rho_a[i])])
+    plant.segments = tuple(tuple(s) for s in segs)
+    plant.tip_body = (sp.payload_mass, sp.payload_inertia)
     last = fields.sub('link').items('sections')[-1]
     plant.visual_section = (last.num('width'), last.num('thickness'))
     return plant

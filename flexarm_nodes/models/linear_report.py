@@ -3,7 +3,7 @@
     python -m flexarm_nodes.models.linear_report [--robot piezo_link|fem_link] [--no-speed]
 
 - natural frequencies measured by flexarm (hub clamped, and hub free) next to the
-  Euler–Bernoulli closed form where one applies (the uniform strip of piezo_link);
+  Euler–Bernoulli closed form of the same (stepped) cantilever with its tip body;
 - fem_link: seed-001-Table-3-style comparison, full 40-DOF vs IIRS 4-DOF (hub clamped) and
   41 vs 5 DOF (hub free): eigenvalues ω² [rad²/s²], frequencies [Hz], error [%];
 - piezo_link: the quintic design point (seed 000 experiment 1);
@@ -20,7 +20,6 @@ import time
 import numpy as np
 import scipy.linalg
 
-from flexarm_nodes.models import beam
 from flexarm_nodes.models.linear_response import quintic_residual
 from flexarm_nodes.models.registry import build_plant
 
@@ -80,11 +79,10 @@ def report_piezo(out) -> None:
     struct = 'on' if link.pzts and link.pzts[0].structure else 'off'
     print(f'piezo_link (assumed modes, n_basis={link.n_basis}, n_modes={link.n_modes}, '
           f'PZT structure {struct})', file=out)
-    closed = beam.natural_frequencies(len(f), link.length, link.ei, link.rho_a,
-                                      link.tip_mass, link.tip_inertia)
+    closed = p.closed_form_frequencies()
     print('  hub clamped [Hz]: ' + '  '.join(f'{a:.4f}' for a in f), file=out)
     print('  closed form [Hz]: ' + '  '.join(f'{a:.4f}' for a in closed)
-          + '   (uniform strip, characteristic equation)', file=out)
+          + '   (Euler-Bernoulli characteristic equation of the same cantilever)', file=out)
     print('  hub free    [Hz]: ' + '  '.join(f'{a:.4f}' for a in pinned_frequencies(p)),
           file=out)
     r = quintic_residual(p.linearize())
@@ -106,8 +104,13 @@ def report_fem(out) -> None:
     p = build_plant('fem_link')
     print(f'fem_link (FEM, {p.mesh.n_elements} elements, {p.n - 1} elastic DOF + hub; '
           f'Rayleigh alpha={p.alpha:.4g} 1/s, beta={p.beta:.4g} s)', file=out)
-    print('  hub clamped [Hz]: ' + '  '.join(f'{a:.4f}' for a in p.natural_frequencies()),
-          file=out)
+    f = p.natural_frequencies()
+    closed = p.closed_form_frequencies()
+    print('  hub clamped [Hz]: ' + '  '.join(f'{a:.4f}' for a in f), file=out)
+    print('  closed form [Hz]: ' + '  '.join(f'{a:.4f}' for a in closed)
+          + '   (stepped beam + payload, transfer-matrix characteristic equation)', file=out)
+    print('  error       [%]:  ' + '  '.join(f'{100 * abs(a / b - 1):.1e}'
+                                            for a, b in zip(f, closed)), file=out)
     print('  hub free    [Hz]: ' + '  '.join(f'{a:.4f}' for a in pinned_frequencies(p)),
           file=out)
     _, red = p.reduced_model()

@@ -378,6 +378,19 @@ class LtiSingleLinkPlant(Plant):
 
     #: visual cross-section of the link for urdf() [m] (width, thickness); builders set it
     visual_section: tuple[float, float] = (0.03, 0.003)
+    #: the link as uniform segments (length [m], EI [N·m²], ρA [kg/m]) from the clamp, and
+    #: its tip body (mass [kg], rotary inertia [kg·m²]), for the closed-form check
+    segments: tuple[tuple[float, float, float], ...] = ()
+    tip_body: tuple[float, float] = (0.0, 0.0)
+
+    def closed_form_frequencies(self, n: int | None = None) -> np.ndarray:
+        """Hub-clamped natural frequencies [Hz] of the same (stepped) Euler–Bernoulli
+        cantilever from the exact transfer-matrix characteristic equation
+        (:func:`flexarm_nodes.models.beam.stepped_natural_frequencies`)."""
+        from flexarm_nodes.models import beam
+
+        return beam.stepped_natural_frequencies(n or self.n_report, self.segments,
+                                                *self.tip_body)
 
     def urdf(self) -> str:
         """URDF of the undeformed arm: base_link → continuous hub joint (z) → hub link → link

@@ -290,3 +290,13 @@ def test_voltage_on_a_robot_without_pzt_is_rejected():
     with pytest.raises(PlantInputError, match='no PZT'):
         p.step(0.001, np.zeros(1), np.array([1.0]))
     p.step(0.001, np.zeros(1), np.zeros(0))
+
+
+@pytest.mark.parametrize('structure', [False, True])
+def test_shipped_piezo_link_matches_the_stepped_closed_form(structure):
+    d = shipped()
+    d['pzt'][0]['structure'] = structure
+    p = assumed_modes_plant.build(Fields(d, '', 'test.yaml'), None, 0)
+    f, closed = p.natural_frequencies(), p.closed_form_frequencies()
+    print(f'piezo_link (structure {structure}) vs stepped closed form [Hz]', f, closed)
+    np.testing.assert_allclose(f, closed, rtol=0.01)

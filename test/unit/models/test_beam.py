@@ -76,3 +76,16 @@ def test_derivatives_are_consistent():
     for d in range(3):
         num = (beam.mode_shape(x + h, L, lk, d) - beam.mode_shape(x - h, L, lk, d)) / (2 * h)
         np.testing.assert_allclose(num, beam.mode_shape(x, L, lk, d + 1), rtol=1e-5, atol=1e-5)
+
+
+def test_stepped_closed_form_reduces_to_uniform_and_matches_stepped_fem():
+    split = [(0.2, EI, RHOA), (0.45, EI, RHOA)]
+    np.testing.assert_allclose(beam.stepped_natural_frequencies(3, split, 0.1, 2e-4),
+                               beam.natural_frequencies(3, L, EI, RHOA, 0.1, 2e-4), rtol=1e-9)
+    segs = [(0.05, 4 * EI, 2 * RHOA), (0.1, 2 * EI, 1.5 * RHOA), (0.5, EI, RHOA)]
+    m = fem.mesh([fem.Section(20, 0.05, 4 * EI, 2 * RHOA), fem.Section(20, 0.1, 2 * EI, 1.5 * RHOA),
+                  fem.Section(80, 0.5, EI, RHOA)])
+    M, K = fem.assemble(m, tip_mass=0.03, tip_inertia=1e-4)
+    fine = np.sqrt(scipy.linalg.eigh(K[1:, 1:], M[1:, 1:], eigvals_only=True)[:3]) / (2 * np.pi)
+    np.testing.assert_allclose(beam.stepped_natural_frequencies(3, segs, 0.03, 1e-4), fine,
+                               rtol=1e-5)

@@ -227,3 +227,11 @@ def test_reduced_model_is_a_consistent_linear_model():
     A, Bc = lin.state_space()
     assert A.shape == (10, 10) and Bc.shape == (10, 2)
     assert lin.C_strain.shape == (1, 5) and lin.elastic_names == ('s1', 's4', 'd20', 's20')
+
+
+def test_shipped_fem_link_matches_the_stepped_closed_form():
+    p = build_plant('fem_link')
+    f, closed = p.natural_frequencies(), p.closed_form_frequencies()
+    print('fem_link FEM vs stepped-beam closed form [Hz]', f, closed)
+    np.testing.assert_allclose(f, closed, rtol=0.005)
+
