@@ -124,8 +124,11 @@ class FiniteSegmentPlant(Plant):
         self._T = np.eye(3)
         self._r = np.zeros(nv)
         self._corr = np.zeros(3 * nv)     # [δ, h²/4 δ, h/2 δ]
-        self._S = np.zeros((nv, nv))
-        self._Sc = np.zeros((3 * nv, nv))
+        self._Sc = np.zeros((3 * nv, nv))     # [−A; −h²/4 A; −h/2 A], A = (M + ..)⁻¹
+        self._Sc3 = self._Sc.reshape(3, nv, nv)
+        self._S_coef = np.zeros(3)
+        self._newton_model = pin.Model(m)
+        self._newton_data = self._newton_model.createData()
         self._KDU = np.zeros((nv, 2 * nv + 1))   # r = [K D −Sτ] [x_p; v_p; 1] + RNEA
         self._S_dt = -1.0
         self._S_age = 0
@@ -146,6 +149,10 @@ class FiniteSegmentPlant(Plant):
         self.damping_coefficients = self._calibrate_damping()
         self._KDU[:, :nv] = np.diag(self._K)
         self._KDU[:, nv:2 * nv] = np.diag(self._D)
+        self._KDU_u = self._KDU[:, 2 * nv]
+        Y = self._Y
+        self._views = (Y[:3 * nv].reshape(3, nv), Y[:nv], Y[nv:2 * nv], Y[2 * nv:3 * nv],
+                       Y[nv:], self._corr.reshape(3, nv))
         self._check_step()
         self.reset()
 
@@ -305,20 +312,26 @@ class FiniteSegmentPlant(Plant):
         M[self._lower] = M.T[self._lower]
         return M
 
+    def _sym(self, A: np.ndarray) -> np.ndarray:
+        """Fill the lower triangle from the upper one (in place; pinocchio fills the upper)."""
+        A[self._lower] = A.T[self._lower]
+        return A
+
     def _iteration_matrix(self, dt: float) -> None:
-        """S = −(M(x) + h/2 D + h²/4 K)⁻¹, the Newton matrix of the trapezoidal step (and
-        the actuated columns of M⁻¹ for torque changes)."""
-        M = self._mass_matrix(self._q)
-        Mi = pin.computeMinverse(self.model, self._odata, self._q)
-        np.copyto(self._Minv_act, np.triu(Mi)[:, self._act] + np.triu(Mi, 1).T[:, self._act])
+        """S = −(M(x) + h/2 D + h²/4 K)⁻¹, the Newton matrix of the trapezoidal step, and the
+        actuated columns of M⁻¹ (for torque changes). Both come from pinocchio's O(n²)
+        computeMinverse; the diagonal h/2 D + h²/4 K enters as extra armature of a copy of
+        the model, so no dense factorisation is needed."""
+        if self._S_dt != dt:
+            self._newton_model.armature[:] = (self.model.armature + 0.5 * dt * self._D
+                                              + 0.25 * dt * dt * self._K)
+            self._S_coef[:] = (-1.0, -0.25 * dt * dt, -0.5 * dt)
+            self._S_dt = dt
+        A = self._sym(pin.computeMinverse(self._newton_model, self._newton_data, self._q))
+        np.multiply.outer(self._S_coef, A, out=self._Sc3)
+        Mi = self._sym(pin.computeMinverse(self.model, self._odata, self._q))
+        np.copyto(self._Minv_act, Mi[:, self._act])
         self._minv_valid = True
-        M[self._diag] += 0.5 * dt * self._D + 0.25 * dt * dt * self._K
-        np.copyto(self._S, -np.linalg.inv(M))
-        nv = self.nv
-        self._Sc[:nv] = self._S
-        self._Sc[nv:2 * nv] = (0.25 * dt * dt) * self._S
-        self._Sc[2 * nv:] = (0.5 * dt) * self._S
-        self._S_dt = dt
         self._S_age = 0
 
     def _integrate(self, dt: float, n: int) -> None:
@@ -328,14 +341,10 @@ class FiniteSegmentPlant(Plant):
         δ = S r, r = RNEA(x_p, v_p, a) + K x_p + D v_p − Sτ; then a⁺ = a + δ,
         x⁺ = x_p + h²/4 δ, v⁺ = v_p + h/2 δ. S is refreshed every `S_REFRESH` steps."""
         model, data = self.model, self._data
-        nv = self.nv
-        X, Y, r, corr = self._X, self._Y, self._r, self._corr
-        Y3 = Y[:3 * nv].reshape(3, nv)
-        a_p, x_p, v_p = Y[:nv], Y[nv:2 * nv], Y[2 * nv:3 * nv]
-        y_aug = Y[nv:]
-        corr3 = corr.reshape(3, nv)
+        X, r, corr = self._X, self._r, self._corr
+        Y3, a_p, x_p, v_p, y_aug, corr3 = self._views
         KDU = self._KDU
-        KDU[:, 2 * nv] = -self._u
+        np.negative(self._u, out=self._KDU_u)
         if self._S_dt != dt:
             # rows (a, x, v) ← (a, x, v): a_p = a, x_p = x + h v + h²/2 a, v_p = v + h a
             self._T[:] = [[1.0, 0.0, 0.0], [0.5 * dt * dt, 1.0, dt], [dt, 0.0, 1.0]]
