@@ -46,6 +46,7 @@ LOCKSTEP_TOPICS = ('motor_effort', 'pzt_voltage')
 FREERUN_BATCH_S = 0.005  # wall time simulated per freerun timer tick before yielding
 POLL_S = 0.01            # lockstep resend/timeout poll period [s]
 EVENT_MIN_S = 0.1        # at most 10 event status messages per second
+STOP_LINGER_S = 0.5      # after stop_after: keep the process up so reliable messages arrive
 
 
 def _lockstep_inputs_reason(value) -> str | None:
@@ -153,6 +154,7 @@ class PlantSim(Node):
         self.stamp_base_ns = self.get_clock().now().nanoseconds if self.mode == 'realtime' \
             else 0
         self._started = p['wait_for_subscribers'] == 0
+        self._stopped_at: float | None = None
         self.pacer = RealtimePacer(config.period, time.monotonic(), p['max_catchup'])
         self.gate = LockstepGate(p['lockstep_inputs'], p['lockstep_resend'],
                                  p['lockstep_timeout'])
@@ -237,8 +239,9 @@ class PlantSim(Node):
             self._event(f'disturbance rejected: {err}')
             return
         self.loop.disturb(wrench)
-        self._event(f'disturbance on {wrench.link} for {self.loop.config.disturbance_duration:g}'
-                    f' s from t = {self.loop.t:.4f} s')
+        self.get_logger().info(f'disturbance on {wrench.link} for '
+                               f'{self.loop.config.disturbance_duration:g} s from t = '
+                               f'{self.loop.t:.4f} s')
 
     # ------------------------------------------------------------ driving
     def _advance(self, now: float) -> None:
@@ -250,9 +253,18 @@ class PlantSim(Node):
             return
         self._publish_sample(sample)
         stop = self.p['stop_after']
-        if stop > 0 and self.loop.t >= stop - 1e-12 and self.exit_code is None:
+        if stop > 0 and self.loop.t >= stop - 1e-12 and self._stopped_at is None:
             self._status(force=True)
-            self.exit_code = 0
+            self._stopped_at = time.monotonic()
+            self.create_timer(STOP_LINGER_S, self._finish)
+
+    def _finish(self) -> None:
+        """Exit after stop_after once the last messages had time to be delivered."""
+        self.exit_code = 0
+
+    @property
+    def _running(self) -> bool:
+        return self.exit_code is None and self._stopped_at is None
 
     def _waiting_for_subscribers(self) -> bool:
         """realtime/freerun hold t = 0 until `wait_for_subscribers` readers have matched."""
@@ -269,7 +281,7 @@ class PlantSim(Node):
             return
         n = self.pacer.due(time.monotonic())
         for _ in range(n):
-            if self.exit_code is not None:
+            if not self._running:
                 return
             self._advance(self.loop.t)
         self.pacer.advanced(n)
@@ -278,17 +290,19 @@ class PlantSim(Node):
         if self._waiting_for_subscribers():
             return
         end = time.monotonic() + FREERUN_BATCH_S
-        while self.exit_code is None:
+        while self._running:
             self._advance(time.monotonic())
             if time.monotonic() >= end:
                 break
 
     def _lockstep_step(self) -> None:
+        if not self._running:
+            return
         self._advance(self.loop.t)
         self.gate.begin(self.loop.t_ns, time.monotonic())
 
     def _lockstep_poll(self) -> None:
-        if self.exit_code is not None:
+        if not self._running:
             return
         action = self.gate.poll(time.monotonic())
         if action is Action.STEP:

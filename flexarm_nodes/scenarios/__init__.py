@@ -1,0 +1,2 @@
+"""Scenario files (config/scenarios/*.yaml): which robot, which nodes with which parameters,
+the start configuration, timed goals and disturbances, the run length (DESIGN §6)."""
