@@ -1,5 +1,7 @@
 """Closed-form (or reference-model) natural frequencies to print next to flexarm's own.
 
+- plants with ``closed_form_frequencies(n)`` (piezo_link, fem_link): that (the
+  Euler–Bernoulli characteristic equation of the uniform / stepped cantilever);
 - assumed_modes (piezo_link): the Euler–Bernoulli clamped-free characteristic equation of
   the uniform strip with its tip mass/inertia (models/beam.py), modes 1..n.
 - fem (fem_link): the section varies along the link, so there is no closed form; the
@@ -29,7 +31,15 @@ class Reference:
 
 
 def reference_frequencies(plant: Plant, n: int = 3) -> Reference:
-    """The best available independent reference for the plant's first n clamped modes."""
+    """The best available independent reference for the plant's first n clamped modes:
+    the plant's own ``closed_form_frequencies(n)`` when it has one, else per model kind."""
+    cf = getattr(plant, 'closed_form_frequencies', None)
+    if callable(cf):
+        hz = [float(f) for f in np.asarray(cf(n), dtype=float)[:n]]
+        kind = 'uniform strip' if hasattr(plant, 'modal_model') else 'stepped section'
+        return Reference(tuple(hz) + (float('nan'),) * (n - len(hz)),
+                         f'Euler-Bernoulli characteristic equation ({kind}, exact '
+                         'transfer matrices)')
     if hasattr(plant, 'modal_model'):
         link = plant.modal_model.link
         hz = beam.natural_frequencies(n, link.length, link.ei, link.rho_a, link.tip_mass,
