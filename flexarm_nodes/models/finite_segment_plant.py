@@ -18,8 +18,9 @@ Newton correction per internal step h and one RNEA call:
 
 It is second order, unconditionally stable and energy-conserving for the linear spring-damper
 part (the segment modes reach ≈ 600 Hz and, through the joint damping, ζ ≈ 2 — beyond what an
-explicit method with one ABA per 0.5 ms step tolerates); the Newton matrix (CRBA + inverse) is
-refreshed every S_REFRESH steps. docs/tudora.md gives the measured drift and cost.
+explicit method with one ABA per 0.5 ms step tolerates); the Newton matrix comes from
+pinocchio's computeMinverse on a model copy whose armature carries h/2 D + h²/4 K, refreshed
+every S_REFRESH steps. docs/tudora.md gives the measured drift and cost.
 
 Damping: for each elastic link β = 2ζ/ω₁, with ω₁ the lowest clamped mode (joints fixed) whose
 spring energy lies mostly in that link, at the robot file's ``damping_reference``; stiffness-
@@ -49,7 +50,7 @@ from flexarm_nodes.models.linear import LinearModel
 from flexarm_nodes.models.plant import Plant
 from flexarm_nodes.models.spec import Fields
 
-#: internal steps between refreshes of the trapezoidal step's Newton matrix (CRBA + inverse)
+#: internal steps between refreshes of the trapezoidal step's Newton matrix and M⁻¹
 S_REFRESH = 16
 
 
