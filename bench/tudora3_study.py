@@ -58,17 +58,34 @@ def segment_study() -> None:
           'static deflection of the RFE layout PL³/3EI·(1 − 1/(4n²))')
 
 
+def clamped_damping(lin, n: int = 2) -> np.ndarray:
+    """Damping ratios of the n slowest clamped modes: eigenvalues of the elastic block."""
+    e = lin.elastic
+    k = e.stop - e.start
+    A = np.block([[np.zeros((k, k)), np.eye(k)],
+                  [-np.linalg.solve(lin.M[e, e], lin.K[e, e]),
+                   -np.linalg.solve(lin.M[e, e], lin.D[e, e])]])
+    lam = np.linalg.eigvals(A)
+    lam = lam[lam.imag > 0]
+    lam = lam[np.argsort(np.abs(lam))][:n]
+    return -lam.real / np.abs(lam)
+
+
 def frequencies(plant) -> None:
     print('\n## tudora3 clamped natural frequencies (joints fixed, linearised at static '
           'equilibrium)')
-    print('| configuration q [rad] | plane 1 (upper arm) | plane 2 (forearm) | modes 1-4 [Hz] |')
-    print('|---|---|---|---|')
+    print('| configuration q [rad] | plane 1 (upper arm) | plane 2 (forearm) | modes 1-4 [Hz] '
+          '| ζ modes 1, 2 |')
+    print('|---|---|---|---|---|')
     for label, q in CONFIGS:
         planes = {plant._arm.elastic_links[li].name: w / (2 * math.pi)
                   for w, li in plant._plane_modes(np.asarray(q))}
-        f = plant.natural_frequencies(q)[:4]
+        lin = plant.linearize(q)
+        f = lin.clamped_modes()[0][:4]
+        z = clamped_damping(lin)
         print(f'| {label} ({", ".join(f"{v:+.3f}" for v in q)}) | {planes["upper_arm"]:.3f} | '
-              f'{planes["forearm"]:.3f} | {", ".join(f"{v:.2f}" for v in f)} |')
+              f'{planes["forearm"]:.3f} | {", ".join(f"{v:.2f}" for v in f)} | '
+              f'{z[0]:.4f}, {z[1]:.4f} |')
     print(f'stiffest segment mode at the damping reference: {plant.max_mode_frequency:.0f} Hz; '
           f'stiffness-proportional damping β: '
           + ', '.join(f'{k} {v:.3e} s' for k, v in plant.damping_coefficients.items()))
