@@ -33,6 +33,9 @@ def child_env(extra: dict[str, str] | None = None) -> dict[str, str]:
     """
     env = dict(os.environ)
     apply_ros_defaults(env)
+    # small dense algebra per step: BLAS threads only add contention between the graph's
+    # processes (measured: 2× CPU for no gain in plant_sim); the user may override
+    env.setdefault('OPENBLAS_NUM_THREADS', '1')
     if extra:
         env.update(extra)
     return env
