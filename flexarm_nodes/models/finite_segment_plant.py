@@ -42,6 +42,11 @@ from flexarm_nodes.models.finite_segment import (
     build_model,
     gauge_row,
     kinematic_chain,
+    pin_inertia,
+)
+from flexarm_nodes.models.finite_segment_reference import (
+    downstream_tip_body,
+    tip_body_frequencies,
 )
 from flexarm_nodes.models.finite_segment_spec import ArmSpec, parse_arm
 from flexarm_nodes.models.finite_segment_urdf import arm_urdf
@@ -484,6 +489,22 @@ class FiniteSegmentPlant(Plant):
         lim = {j.name: (*j.position_limits, j.velocity_limit, j.actuator.torque_limit)
                for j in self.spec.joints}
         return arm_urdf(self._arm, lim)
+
+    def closed_form_frequencies(self, n: int = 3) -> np.ndarray:
+        """Continuum reference [Hz]: per elastic link, the clamped Euler–Bernoulli modes with
+        everything downstream as a rigid tip body (q = 0, no gravity; exact when the
+        downstream arm is rigid in that plane, models/finite_segment_reference.py); the n
+        lowest over all links, ascending."""
+        out: list[float] = []
+        for el in self._arm.elastic_links:
+            e = el.spec
+            lk = self.spec.link(el.name)
+            tip_place = pin.SE3(np.eye(3), np.array([e.length - e.spring_positions()[-1],
+                                                      0.0, 0.0]))
+            m, s, J = downstream_tip_body(self.model, el.joint_ids[-1], tip_place,
+                                          pin_inertia(lk.tip), e.bending_axis)
+            out.extend(tip_body_frequencies(n, e.length, e.EI, e.density * e.area, m, s, J))
+        return np.sort(np.array(out))[:n]
 
     def gravity_torque(self, q: Sequence[float] | None = None) -> np.ndarray:
         """Joint torques [N·m] holding the arm at rest at q (static η(q))."""
