@@ -490,6 +490,10 @@ class FiniteSegmentPlant(Plant):
                for j in self.spec.joints}
         return arm_urdf(self._arm, lim)
 
+    #: what closed_form_frequencies() is (for reports printing it next to the model)
+    closed_form_note = ('Euler-Bernoulli cantilever per elastic link with the downstream arm '
+                        'as a rigid tip body (q = 0, joints clamped, no gravity)')
+
     def closed_form_frequencies(self, n: int = 3) -> np.ndarray:
         """Continuum reference [Hz]: per elastic link, the clamped Euler–Bernoulli modes with
         everything downstream as a rigid tip body (q = 0, no gravity; exact when the
