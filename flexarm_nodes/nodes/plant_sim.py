@@ -142,6 +142,8 @@ class PlantSim(Node):
         self.accel_frame = p['accel_frame'] or plant.accel_frame
         self._pubs()
         self._subs()
+        self._msgs = _SampleMessages(plant.joint_names, plant.gauge_names, self.accel_frame,
+                                     self._accel_variance(plant))
         self.rtf = RtfMeter()
         self._wall0 = time.monotonic()
         self._status_gate = RateGate(1.0 / p['status_rate'])
@@ -205,6 +207,11 @@ class PlantSim(Node):
         sub('motor_effort', self._on_torque)
         sub('pzt_voltage', self._on_pzt)
         sub('disturbance', self._on_disturbance)
+
+    @staticmethod
+    def _accel_variance(plant) -> float:
+        chans = getattr(plant, 'accel_channels', ()) or ()
+        return float(max((c.noise_std for c in chans), default=0.0)) ** 2
 
     def _on_change(self, changed: dict) -> None:
         if 'marker_exaggeration' in changed:
@@ -318,20 +325,26 @@ class PlantSim(Node):
     def _publish_sample(self, s: SensorSample, resend: bool = False) -> None:
         self._last = s
         stamp = self.stamp_base_ns + s.stamp_ns
+        m = self._msgs
+        m.stamp(stamp)
         if self.pub_clock is not None:
-            self.pub_clock.publish(cv.make_clock(stamp))
-        plant = self.plant
-        self.pub_joints.publish(cv.make_joint_state(plant.joint_names, stamp, s.position,
-                                                    s.velocity, s.effort))
-        self.pub_strain.publish(cv.make_joint_state(plant.gauge_names, stamp, s.strain))
+            self.pub_clock.publish(m.clock)
+        js = m.joints
+        js.position, js.velocity, js.effort = (s.position.tolist(), s.velocity.tolist(),
+                                               s.effort.tolist())
+        self.pub_joints.publish(js)
+        m.strain.position = s.strain.tolist()
+        self.pub_strain.publish(m.strain)
         if self.pub_accel is not None:
-            self.pub_accel.publish(cv.make_imu(stamp, self.accel_frame, s.accel))
+            a = m.imu.linear_acceleration
+            a.x, a.y, a.z = (float(v) for v in s.accel)
+            self.pub_accel.publish(m.imu)
         if resend:
             return
         wall = time.monotonic()
         self.rtf.add(wall, s.t)
         if self._marker_gate is not None and self._marker_gate.due(wall):
-            lines = plant.arm_polylines(self.p['marker_exaggeration'])
+            lines = self.plant.arm_polylines(self.p['marker_exaggeration'])
             self.pub_markers.publish(cv.make_arm_markers(stamp, self.p['world_frame'], lines))
         self._watch_events()
 
@@ -373,6 +386,25 @@ class PlantSim(Node):
         entry = StatusEntry('plant_sim', level, message, self.plant.name,
                             {k: str(v) for k, v in values.items()})
         self.pub_status.publish(cv.make_status(self.stamp_base_ns + loop.t_ns, [entry]))
+
+
+class _SampleMessages:
+    """The per-sample messages, built once with flexarm_msgs_py and refilled every sample
+    (building a message costs 10-50 µs, refilling a few)."""
+
+    def __init__(self, joints, gauges, accel_frame: str, accel_variance: float) -> None:
+        self.joints = cv.make_joint_state(joints, 0, [0.0] * len(joints),
+                                          [0.0] * len(joints), [0.0] * len(joints))
+        self.strain = cv.make_joint_state(gauges, 0, [0.0] * len(gauges))
+        self.imu = cv.make_imu(0, accel_frame or 'tip_accel', [0.0] * 3, accel_variance)
+        self.clock = cv.make_clock(0)
+        self._stamps = (self.joints.header.stamp, self.strain.header.stamp,
+                        self.imu.header.stamp, self.clock.clock)
+
+    def stamp(self, ns: int) -> None:
+        sec, nanosec = divmod(int(ns), cv.NS_PER_S)
+        for st in self._stamps:
+            st.sec, st.nanosec = sec, nanosec
 
 
 def _build(robot: str, seed: int):

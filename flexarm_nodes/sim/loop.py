@@ -16,6 +16,7 @@ Time is integer nanoseconds on the sample grid (t_k = k·T), so stamps are exact
 """
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -229,10 +230,10 @@ class SimLoop:
         self.pulses.prune(t0 + self.period)
 
     def sample(self) -> SensorSample:
-        """Sensor values at the current sample t_k."""
+        """Sensor values at the current sample t_k (the plant's output arrays are copied)."""
         p = self.plant
         q = np.array(p.joint_positions(), dtype=float)
-        if not np.isfinite(q).all():
+        if not math.isfinite(q.sum()):
             raise SimError(f'{p.name}: joint positions became non-finite at t = {self.t:.6g} s')
         accel = self.accel_bank.measure(p.tip_acceleration()) if self.has_accel \
             else self._zero_acc
