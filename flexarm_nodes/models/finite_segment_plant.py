@@ -159,26 +159,23 @@ class FiniteSegmentPlant(Plant):
         Y = self._Y
         self._views = (Y[:3 * nv].reshape(3, nv), Y[:nv], Y[nv:2 * nv], Y[2 * nv:3 * nv],
                        Y[nv:], self._corr.reshape(3, nv))
-        self._check_step()
+        self._record_max_mode()
         self.reset()
 
     # ------------------------------------------------------------ set-up
     def _plane_modes(self, q: np.ndarray) -> list[tuple[float, int]]:
-        """(ω [rad/s], elastic-link index) of the lowest clamped mode of each elastic link."""
-        lin = self.linearize(q)
-        w2, phi = np.linalg.eig(np.linalg.solve(lin.M[lin.elastic, lin.elastic],
-                                                lin.K[lin.elastic, lin.elastic]))
-        order = np.argsort(w2.real)
-        w2, phi = w2.real[order], phi.real[:, order]
+        """(ω [rad/s], elastic-link index) of the lowest clamped mode of each elastic link:
+        the first mode whose spring energy k φ² lies more than half in that link."""
+        hz, phi = self.linearize(q).clamped_modes()
         kel = self._K[self._pas]
-        out = []
         pos = {int(d): i for i, d in enumerate(self._pas)}
+        out = []
         for li, el in enumerate(self._arm.elastic_links):
             rows = [pos[int(d)] for d in el.dofs]
-            for i in range(len(w2)):
+            for i in range(hz.size):
                 energy = kel * phi[:, i] ** 2
                 if energy[rows].sum() > 0.5 * energy.sum():
-                    out.append((math.sqrt(max(w2[i], 0.0)), li))
+                    out.append((2 * math.pi * float(hz[i]), li))
                     break
         return out
 
@@ -192,13 +189,13 @@ class FiniteSegmentPlant(Plant):
             betas[el.name] = beta
         return betas
 
-    def _check_step(self) -> None:
-        """Record the stiffest segment mode (the trapezoidal step is unconditionally stable
-        for the linear spring-damper part; ω_max h only sets how well that mode is resolved)."""
-        lin = self.linearize(np.asarray(self.spec.damping_reference, dtype=float))
-        w2 = np.linalg.eigvals(np.linalg.solve(lin.M[lin.elastic, lin.elastic],
-                                               lin.K[lin.elastic, lin.elastic])).real
-        self.max_mode_frequency = math.sqrt(max(w2.max(), 0.0)) / (2 * math.pi)
+    def _record_max_mode(self) -> None:
+        """The stiffest segment mode [Hz] at the damping reference (the trapezoidal step is
+        unconditionally stable for the linear spring-damper part; ω_max h only says how well
+        that mode is resolved)."""
+        hz, _ = self.linearize(np.asarray(self.spec.damping_reference, dtype=float)
+                               ).clamped_modes()
+        self.max_mode_frequency = float(hz.max()) if hz.size else 0.0
 
     # ------------------------------------------------------------ state
     def reset(self, q0: Sequence[float] | None = None, dq0: Sequence[float] | None = None,
