@@ -136,6 +136,25 @@ def energy_drift(seconds: float) -> float:
     return rel
 
 
+def _aba_baseline(plant, n: int) -> float:
+    """CPU seconds per step of the cheapest explicit loop: v += h·ABA(q, v, τ − Kq − Dv),
+    q += h v (not used by the plant: unstable with the joint damping at 0.5 ms)."""
+    import pinocchio as pin
+
+    m, d = plant.model, plant.model.createData()
+    q, v = np.zeros(m.nv), np.zeros(m.nv)
+    K, D, f, tmp = plant._K, plant._D, np.zeros(m.nv), np.zeros(m.nv)
+    t0 = time.process_time()
+    for _ in range(n):
+        np.multiply(K, q, out=f)
+        np.multiply(D, v, out=tmp)
+        f += tmp
+        np.negative(f, out=f)
+        v += 0.0005 * pin.aba(m, d, q, v, f)
+        q += 0.0005 * v
+    return (time.process_time() - t0) / n
+
+
 def speed(plant, repeats: int) -> tuple[float, float]:
     """CPU-time and wall-time real-time factors: 1 s of simulation at 2 kHz internal steps,
     PD hold computed and all sensors read at 500 Hz."""
@@ -158,17 +177,25 @@ def speed(plant, repeats: int) -> tuple[float, float]:
     t0 = time.process_time()
     plant.step_n(0.0005, 4000, plant.gravity_torque(q0))
     pure = (time.process_time() - t0) / 4000
+    base = _aba_baseline(plant, 4000)
     print(f'\n## speed ({repeats} repeats, median): 1 s simulated in {c * 1e3:.1f} ms CPU '
           f'({w * 1e3:.1f} ms wall) = {c / 2000 * 1e6:.1f} µs per 0.5 ms step incl. readout at '
-          f'500 Hz; integrator alone {pure * 1e6:.1f} µs/step; nv = {plant.nv}')
+          f'500 Hz; integrator alone {pure * 1e6:.1f} µs/step; nv = {plant.nv}; baseline '
+          f'(bare symplectic Euler, one pin.aba per step, same run) {base * 1e6:.1f} µs/step '
+          f'-> trapezoidal/baseline {pure / base:.2f}')
     return 1.0 / c, 1.0 / w
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--quick', action='store_true', help='shorter energy run, fewer repeats')
+    ap.add_argument('--speed', action='store_true', help='only the speed figures')
     args = ap.parse_args(argv)
     plant = build_plant('tudora3')
+    if args.speed:
+        rtf_cpu, rtf_wall = speed(plant, 15)
+        print(f'tudora3_rtf={rtf_cpu:.1f} tudora3_rtf_wall={rtf_wall:.1f}')
+        return 0
     segment_study()
     frequencies(plant)
     controllability(plant)
