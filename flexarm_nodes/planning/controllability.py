@@ -150,3 +150,28 @@ def tip_function(chain: Chain | None) -> ca.Function | None:
             k += 1
     p = p + R @ ca.DM(np.asarray(chain.tip_xyz, dtype=float))
     return ca.Function('tip', [q], [p], ['q'], ['p'])
+
+
+def tie_break_direction(chain: Chain, pairs: Sequence[tuple[int, int]],
+                        reference_q: Sequence[float] | None = None) -> ca.Function:
+    """Function q → unit direction of steepest increase of Σ σ_ji z_jᵀn_i(q), where
+    σ_ji = sign(z_jᵀn_i) at `reference_q` (default 0, where damping gains are tuned).
+
+    |·| in eq. (9) makes configurations mirror-symmetric (e.g. q2 = −π/2 ± d for TUDORA), and
+    −π/2 itself is a saddle of c_C. A cold-start guess nudged along this direction makes the
+    planner leave such a saddle towards the side where the coupling keeps the sign the
+    fixed-gain vibration damping (eq. 1) was tuned with.
+    """
+    n = len(chain.actuated)
+    q = ca.SX.sym('q', n)
+    axes = symbolic_world_axes(chain, q)
+    act, planes = chain.actuated, chain.planes
+    dots = [ca.dot(axes[act[j]], axes[planes[i]]) for j, i in pairs]
+    ref = np.zeros(n) if reference_q is None else np.asarray(reference_q, float)
+    f_ref = ca.Function('d', [q], [ca.vertcat(*dots)] if dots else [ca.SX.zeros(1)])
+    signs = np.sign(np.array(f_ref(ca.DM(ref))).ravel()) if dots else np.zeros(1)
+    total = sum(float(sg if sg != 0 else 1.0) * d for sg, d in zip(signs, dots)) if dots \
+        else ca.SX(0)
+    grad = ca.gradient(total, q)
+    unit = grad / ca.sqrt(ca.sumsqr(grad) + 1e-12)
+    return ca.Function('tie_break', [q], [unit], ['q'], ['direction'])

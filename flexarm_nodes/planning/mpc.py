@@ -23,6 +23,9 @@ from flexarm_nodes.planning.settings import MpcSettings
 
 #: statuses whose iterate is used as the plan
 USABLE = ('ok', 'max_iter')
+#: cold-start nudge [rad] of the guess along the sign-preserving direction (see
+#: controllability.tie_break_direction); only decides which way a saddle is left
+TIE_BREAK = 0.01
 
 
 @dataclass
@@ -99,8 +102,10 @@ class MpcPlanner:
             else:
                 self.pairs = ctrl.check_pairs(s.pairs, s.n, n_planes)
             geo_c_C, F = ctrl.geometric_functions(self.chain, self.pairs, s.eps)
+            self._tie_break = ctrl.tie_break_direction(self.chain, self.pairs)
         else:
             geo_c_C = None
+            self._tie_break = None
         c_C = self._c_C_override if self._c_C_override is not None else geo_c_C
         if c_C is None and s.beta > 0:
             raise PlanningConfigError(
@@ -248,6 +253,9 @@ class MpcPlanner:
         if self._plan is None:
             x = np.repeat(q[None, :], K + 1, axis=0)
             u = np.zeros((K, n))
+            if self._tie_break is not None and self._beta > 0 and TIE_BREAK > 0:
+                d = np.array(self._tie_break(ca.DM(q))).reshape(-1)
+                x[1:] += TIE_BREAK * d[None, :]
         else:
             xp, up = self._plan
             x = np.vstack([xp[1:], xp[-1:]])
