@@ -141,10 +141,8 @@ class FiniteSegmentPlant(Plant):
         self._lower = np.tril_indices(nv, -1)
         self._Minv_act = np.zeros((nv, len(self._act)))
         self._minv_valid = False
-        self._diag = np.diag_indices(nv)
         self._u = np.zeros(nv)          # S τ (applied torques at the actuated dofs)
         self._f = np.zeros(nv)
-        self._vp = np.zeros(nv)
         self._tmp = np.zeros(nv)
         self._tau = np.zeros(self.n_joints)
         self._fext = pin.StdVec_Force()
