@@ -81,7 +81,7 @@ class ChannelMetrics:
 
 @dataclass
 class RunMetrics:
-    motion_end_s: float
+    motion_end_s: float  # from the first sample
     duration_s: float
     channels: list[ChannelMetrics] = field(default_factory=list)
     controllability_mean: float | None = None
@@ -139,8 +139,9 @@ def run_metrics(strain: Series | None, joints: Series | None,
     else:
         t_end = float(strain.t[0]) if strain is not None and len(strain) else 0.0
     t_all = [s.t for s in (strain, joints) if s is not None and len(s)]
-    duration = float(max(t[-1] for t in t_all) - min(t[0] for t in t_all)) if t_all else 0.0
-    m = RunMetrics(t_end, duration)
+    t0 = float(min(t[0] for t in t_all)) if t_all else 0.0
+    duration = float(max(t[-1] for t in t_all)) - t0 if t_all else 0.0
+    m = RunMetrics(t_end - t0, duration)  # motion end relative to the record start
     if strain is not None:
         for i, name in enumerate(strain.names):
             x = strain.values[:, i]

@@ -44,6 +44,8 @@ def status_watch(ros_context):
                 raise AssertionError(f'processes exited early: {dead}')
         raise AssertionError(f'condition not reached in {timeout} s; last status {latest}')
 
+    watch.node = node
+    watch.executor = executor
     yield watch
     executor.shutdown()
     node.destroy_node()

@@ -57,3 +57,20 @@ def test_record_rejects_bad_options(tmp_path, capsys, argv, text):
 def test_record_refuses_existing_out(tmp_path, capsys):
     assert main(['record', '--out', str(tmp_path)]) == 2
     assert 'already exists' in capsys.readouterr().err
+
+
+@pytest.mark.parametrize('argv, text', [
+    (['--rate', '0'], '--rate 0.0'),
+    (['--start-offset', '-1'], '--start-offset -1.0'),
+    (['--remap', 'nonsense'], "--remap 'nonsense': expected FROM:=TO"),
+    (['-x', '[bad'], "-x '[bad' is not a valid regular expression"),
+])
+def test_play_rejects_bad_options(bag, capsys, argv, text):
+    assert main(['play', str(bag)] + argv) == 2
+    err = capsys.readouterr().err
+    assert text in err and err.count('\n') == 1
+
+
+def test_play_on_a_foreign_path_exits_2(tmp_path, capsys):
+    assert main(['play', str(tmp_path)]) == 2
+    assert 'no metadata.yaml' in capsys.readouterr().err
