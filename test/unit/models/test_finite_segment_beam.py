@@ -58,3 +58,20 @@ def test_static_tip_deflection_under_tip_load(segments):
     x1 = LENGTH / segments / 2
     assert p.strain()[0] == pytest.approx(-load * (LENGTH - x1) * THICK / 2 / EI * 1e6,
                                           rel=2e-3)
+
+
+@pytest.mark.parametrize('position', [0.0, 0.1, 0.33])
+def test_gauge_position_reads_the_bending_moment_there(position):
+    """Near-massless beam with a 0.2 kg tip mass under gravity (static equilibrium from
+    reset): M(s) = m g (L − s), ε(s) = M c / EI — exact for the interpolated spring moments
+    since the moment is linear in x (s = 0 extrapolates to the root)."""
+    d = cantilever_dict(SEGMENTS_2PCT, 0.2, bending_axis=(0.0, 1.0, 0.0))
+    d['gravity'] = [0.0, 0.0, -9.81]
+    d['joints'][0]['link']['elastic']['material']['density'] = 1.0
+    d['sensors']['strain_gauges'][0]['position'] = position
+    p = plant_from(d)
+    p.reset()
+    expected = 0.2 * 9.81 * (LENGTH - position) * THICK / 2 / EI * 1e6
+    print(f's = {position} m: strain {p.strain()[0]:.4f} µε, m g (L − s) c / EI = '
+          f'{expected:.4f} µε')
+    assert abs(p.strain()[0]) == pytest.approx(expected, rel=2e-3)
