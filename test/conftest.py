@@ -5,10 +5,14 @@
 - `procs` starts real node processes and stops every one of them at teardown, also when the
   test fails (their logs are printed then).
 - Fast DDS shared-memory segments created by this run and left unused are removed at the end.
+- SIGTERM to the test process is turned into KeyboardInterrupt, so fixtures still stop their
+  children; children also get SIGTERM from the kernel if the test process dies outright
+  (runtime/launcher.py, PR_SET_PDEATHSIG).
 """
 from __future__ import annotations
 
 import os
+import signal
 
 import pytest
 
@@ -17,9 +21,19 @@ from flexarm_nodes.runtime.domain import acquire_domain_id
 from flexarm_nodes.runtime.env import apply_ros_defaults
 from flexarm_nodes.runtime.launcher import ProcessGroup
 
+pytest_plugins = ['pytester']
+
 apply_ros_defaults()
 os.environ['ROS_DOMAIN_ID'] = str(acquire_domain_id())
 _SHM_BEFORE = shm.snapshot()
+
+
+def _terminated(signum, frame):
+    raise KeyboardInterrupt(f'signal {signum}')
+
+
+if signal.getsignal(signal.SIGTERM) in (signal.SIG_DFL, None):
+    signal.signal(signal.SIGTERM, _terminated)
 
 
 def pytest_sessionfinish(session, exitstatus):

@@ -2,7 +2,9 @@
 
 Children run with the venv's python and the parent's environment plus flexarm's ROS defaults
 (DESIGN §8). Each child gets its own session, so stopping it by PID also reaches anything it
-spawned; only processes started here are ever signalled.
+spawned; only processes started here are ever signalled. On Linux each child also asks the
+kernel for SIGTERM when its parent dies (PR_SET_PDEATHSIG), so a launcher or test process
+that is killed outright (SIGKILL, OOM) leaves no orphaned nodes behind.
 """
 from __future__ import annotations
 
@@ -16,6 +18,29 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from flexarm_nodes.runtime.env import child_env
+
+_PR_SET_PDEATHSIG = 1
+
+
+def _load_prctl():
+    """libc's prctl, resolved in the parent (the child only calls it: fork-safe)."""
+    if not sys.platform.startswith('linux'):
+        return None
+    try:
+        import ctypes
+
+        return ctypes.CDLL(None, use_errno=True).prctl
+    except (OSError, AttributeError):
+        return None
+
+
+_PRCTL = _load_prctl()
+
+
+def _die_with_parent() -> None:
+    """preexec_fn: SIGTERM this child when the thread that started it dies. (Start children
+    from a long-lived thread, as flexarm's launchers and tests do.)"""
+    _PRCTL(_PR_SET_PDEATHSIG, int(signal.SIGTERM), 0, 0, 0)
 
 
 def node_argv(node: str, params: dict | None = None, namespace: str = '/flexarm',
@@ -69,7 +94,8 @@ class ProcessGroup:
             out = open(log, 'wb')  # noqa: SIM115 - closed when the child is reaped
         proc = subprocess.Popen(list(argv), env={**self.env, **(env or {})}, stdout=out,
                                 stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                start_new_session=True)
+                                start_new_session=True,
+                                preexec_fn=_die_with_parent if _PRCTL is not None else None)
         if out is not subprocess.DEVNULL:
             out.close()
         child = Child(name, proc, log, list(argv))

@@ -184,3 +184,24 @@ def test_plant_process_runs_with_localhost_discovery_and_latches_the_urdf(procs,
     assert child.proc.poll() is None
     with pytest.raises(subprocess.TimeoutExpired):
         child.proc.wait(timeout=0.01)
+
+
+def test_lockstep_timeout_proceeds_with_held_commands_and_counts_misses(procs, probe):
+    start_plant(procs, clock_mode='lockstep', lockstep_timeout=0.05, lockstep_resend=0.0)
+    assert probe.spin_until(
+        lambda: int(status_values(probe).get('lockstep_misses', '0')) >= 3
+        and len(set(stamps(probe.msgs['joint_states']))) >= 2, 20)
+    got = sorted(set(stamps(probe.msgs['joint_states'])))
+    assert len(got) >= 2 and all(t % PERIOD_NS == 0 for t in got)
+    assert any('lockstep miss' in cv.read_status(s)[0].message for s in probe.msgs['status'])
+
+
+def test_realtime_stamps_are_wall_clock_based_on_the_sample_grid(procs, probe):
+    import time
+
+    start_plant(procs, clock_mode='realtime')
+    assert probe.spin_until(lambda: len(probe.msgs['joint_states']) > 100, 20)
+    js = stamps(probe.msgs['joint_states'])
+    assert all(b > a and (b - a) % PERIOD_NS == 0 for a, b in zip(js, js[1:]))
+    assert abs(js[-1] * 1e-9 - time.time()) < 5.0  # system-clock stamps, not sim time
+    assert not probe.msgs['clock']  # realtime: no /clock
