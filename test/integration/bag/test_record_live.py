@@ -76,3 +76,26 @@ def test_sigkill_then_recover_gives_a_readable_bag(tmp_path, procs, status_watch
         n = sum(1 for conn, _t, raw in reader.messages()
                 if reader.deserialize(raw, conn.msgtype) is not None)
     assert n > 0
+
+
+def test_flexarm_record_cli_splits_by_duration_and_finalises_on_sigint(tmp_path, procs,
+                                                                      status_watch):
+    import sys
+
+    from rosbags.rosbag2 import Reader
+
+    bag = tmp_path / 'cli'
+    rec = procs.start('record', [sys.executable, '-m', 'flexarm_nodes.cli.main', 'record',
+                                 '--out', str(bag), '-e', 'joint_states|tip_accel',
+                                 '--max-duration', '0.4'])
+    procs.start('talker', _talker(N))
+    status_watch(lambda v: _count(v, 'joint_states') >= N and _count(v, 'tip_accel') >= N,
+                 procs=procs)
+    os.kill(rec.proc.pid, signal.SIGINT)
+    assert rec.proc.wait(timeout=20) == 0
+    files = sorted(p.name for p in bag.glob('*.mcap'))
+    assert len(files) >= 3 and files[0] == 'cli_0.mcap'
+    with Reader(bag) as reader:
+        assert {c.topic: c.msgcount for c in reader.connections} == \
+            {'/flexarm/joint_states': N, '/flexarm/tip_accel': N}
+        assert sum(1 for _ in reader.messages()) == 2 * N
