@@ -152,16 +152,25 @@ def rms_ratio(controlled: np.ndarray, uncontrolled: np.ndarray) -> float:
                  np.sqrt(np.mean(np.square(uncontrolled))))
 
 
-def decay_rate(t: np.ndarray, x: np.ndarray, t_from: float = 0.0,
-               floor: float = 0.0) -> float:
-    """Exponential decay rate σ [1/s] of the oscillation in x after t_from: least-squares
-    slope of log|peaks| (peaks above `floor`). 0 if fewer than 3 peaks."""
+def decay_rate(t: np.ndarray, x: np.ndarray, t_from: float = 0.0, floor: float = 0.0,
+               window: float = 0.4) -> float:
+    """Exponential decay rate σ [1/s] of the oscillation in x after t_from.
+
+    The envelope is max|x − mean| over consecutive windows of `window` s (at least one period
+    of the mode); σ is the least-squares slope of log(envelope) over the windows up to the
+    first one below `floor` (the noise floor is never fitted). 0 if fewer than 2 windows."""
     m = t >= t_from
     tt, xx = t[m], x[m] - np.mean(x[m])
-    a = np.abs(xx)
-    idx = [i for i in range(1, len(a) - 1) if a[i] >= a[i - 1] and a[i] > a[i + 1]
-           and a[i] > floor]
-    if len(idx) < 3:
+    if tt.size < 2:
         return 0.0
-    slope = np.polyfit(tt[idx], np.log(a[idx]), 1)[0]
-    return float(-slope)
+    n = max(1, int(round(window / np.median(np.diff(tt)))))
+    env, tc = [], []
+    for i in range(0, tt.size - n + 1, n):
+        e = float(np.max(np.abs(xx[i:i + n])))
+        if e <= floor:
+            break
+        env.append(e)
+        tc.append(float(np.mean(tt[i:i + n])))
+    if len(env) < 2:
+        return 0.0
+    return float(-np.polyfit(tc, np.log(env), 1)[0])

@@ -86,12 +86,14 @@ def _select_accel_rows(lm: LinearModel, axes: Sequence[int] | None) -> list[int]
 def modal_model(lm: LinearModel, *, joints: str = 'free', n_modes: int | None = None,
                 use_strain: bool = True, use_accel: bool = True,
                 gauges: Sequence[int] | None = None, accel_axes: Sequence[int] | None = None,
-                rigid_hz: float = 0.2) -> ModalModel:
+                rigid_hz: float = 0.2, static_correction: bool = True) -> ModalModel:
     """Build the modal model of `lm` (equations in the module docstring).
 
     n_modes: number of flexible modes kept (lowest first; None: all).
     gauges: indices of the strain gauges measured (None: all); accel_axes: accelerometer axes
-    (None: those the model couples to). Raises EstimatorConfigError for bad settings and
+    (None: those the model couples to). static_correction: add the truncated modes' static
+    (residual-flexibility) strain Σ_t φ_t φ_tᵀ B w / ω_t² as feed-through, which matters
+    for a gauge next to a PZT patch. Raises EstimatorConfigError for bad settings and
     EstimationError when no flexible mode or no measurement remains.
     """
     if joints not in JOINT_TREATMENTS:
@@ -131,6 +133,13 @@ def modal_model(lm: LinearModel, *, joints: str = 'free', n_modes: int | None = 
         if n_modes < 1:
             raise EstimatorConfigError(f'n_modes = {n_modes}: must be >= 1')
         order = order[:n_modes]
+    dropped = np.setdiff1d(np.arange(w2f.size), order)
+    # residual flexibility of the truncated modes (static correction of the strain outputs)
+    phi_t = phi_f[:, dropped]
+    resid = phi_t @ np.diag(1.0 / w2f[dropped]) @ phi_t.T if dropped.size else None
+    if joints == 'clamped' and resid is not None:
+        resid = np.block([[np.zeros((nj, nj)), np.zeros((nj, resid.shape[0]))],
+                          [np.zeros((resid.shape[0], nj)), resid]])
     phi_f, w2f, shapes = phi_f[:, order], w2f[order], shapes[:, order]
     m = len(order)
     Omega2 = np.diag(w2f)
@@ -150,8 +159,14 @@ def modal_model(lm: LinearModel, *, joints: str = 'free', n_modes: int | None = 
                     f'gauge index {g}: expected 0..{lm.C_strain.shape[0] - 1}')
             cs = lm.C_strain[g] @ shapes             # strain = C_strain z = C_strain Φ p
             rows_C.append(np.concatenate([cs, np.zeros(m)]))
-            rows_Du.append(np.zeros(Bm.shape[1]))
-            rows_Df.append(np.zeros(Bmf.shape[1]))
+            if static_correction and resid is not None:
+                Bz = Bw if joints == 'free' else np.vstack([np.zeros((nj, Bw.shape[1])), Bw])
+                Bfz = Bf_full if joints == 'free' else np.zeros((lm.n, 0))
+                rows_Du.append(lm.C_strain[g] @ resid @ Bz)
+                rows_Df.append(lm.C_strain[g] @ resid @ Bfz)
+            else:
+                rows_Du.append(np.zeros(Bm.shape[1]))
+                rows_Df.append(np.zeros(Bmf.shape[1]))
             names.append(lm.gauge_names[g] if g < len(lm.gauge_names) else f'gauge{g + 1}')
     if use_accel:
         for ax in _select_accel_rows(lm, accel_axes):

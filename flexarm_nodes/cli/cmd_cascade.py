@@ -1,0 +1,63 @@
+"""`flexarm cascade`: the inner-cascade studies of seeds 000/001/002 as in-process batch
+runs, printed next to the papers' figures (settling times, RMS ratios, decay rates)."""
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+
+def register(sub) -> None:
+    p = sub.add_parser('cascade', help="damping laws vs the seed papers' figures",
+                       description='Run the vibration-damping studies in-process (no ROS): '
+                       'piezo_link quintic settling with pzt_velocity vs off (seed 000), '
+                       'fem_link tip-acceleration RMS ratio with lqr_hybrid over input delays, '
+                       'with and without feed-forward (seed 001), tudora3 strain_feedback '
+                       'decay over q2 (seed 002); prints each beside the paper figure.')
+    p.add_argument('--only', choices=('piezo', 'fem', 'tudora'), action='append',
+                   help='run only these studies (repeatable)')
+    p.add_argument('--lqr-q0', type=float, default=1e10,
+                   help='fem study: LQR state weight Q0 (default 1e10)')
+    p.add_argument('--strain-gains', type=float, nargs=6, metavar='K',
+                   default=[0.0014, 0, 0, 0, 0, 0.0024],
+                   help='tudora study: strain_gains (3x2 row-major; default: flexarm tune)')
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from flexarm_nodes.control import paper_runs as pr
+
+    only = set(args.only or ('piezo', 'fem', 'tudora'))
+    if not (np.isfinite(args.lqr_q0) and args.lqr_q0 > 0):
+        print('flexarm cascade: --lqr-q0 must be > 0')
+        return 2
+    if 'piezo' in only:
+        print('seed 000 / piezo_link: quintic 0 -> pi/2 rad in 0.5 s, settling of the root '
+              'strain to 1 µε (0.1 V)')
+        for bw in (10.0, 20.0):
+            s = pr.piezo_settling(bandwidth_hz=bw)
+            print(f'  PI {bw:g} Hz  off: {s.settle_off:.2f} s (seed 000 quintic: '
+                  f'{pr.SEED000["quintic"]} s)   pzt_velocity k={s.pzt_gain:g} V·s/µε: '
+                  f'{s.settle_pzt:.2f} s (seed 000 optimal+PZT: {pr.SEED000["optimal+pzt"]} s,'
+                  f' optimal alone {pr.SEED000["optimal"]} s)   residual at 1.5 s: '
+                  f'{s.residual_off:.0f} -> {s.residual_pzt:.0f} µε, peak {s.peak_voltage:.0f} V')
+    if 'fem' in only:
+        s = pr.fem_rms_ratios(q0=args.lqr_q0)
+        print(f'seed 001 / fem_link: two-tone hub torque at {s.frequencies[0]:.2f} and '
+              f'{s.frequencies[1]:.2f} Hz, RMS(tip accel) lqr_hybrid / off, Q0 = {s.q0:g}, '
+              f'R = {s.r:g}')
+        for h in sorted({h for h, _ in s.ratios}):
+            print(f'  delay {h} dT: without feed-forward {100 * s.ratios[(h, False)]:.1f} %, '
+                  f'hybrid (with K_f) {100 * s.ratios[(h, True)]:.1f} %   '
+                  f'peak {s.peak_voltage[(h, True)]:.0f} V')
+        print(f'  seed 001: {100 * pr.SEED001["delay_0"]:.0f} % at 0 dT -> '
+              f'{100 * pr.SEED001["delay_3"]:.0f} % at 3 dT; hybrid '
+              f'{100 * pr.SEED001["hybrid"]:.1f} %')
+    if 'tudora' in only:
+        res = pr.tudora_decay(args.strain_gains)
+        print('seed 002 / tudora3: link-1 decay rate after an initial deflection, arm '
+              'straight (q3 = 0), strain_gains ' + str(list(args.strain_gains)))
+        for q2, (off, sf) in res.items():
+            print(f'  q2 = {q2:+.3f} rad (|cos q2| = {abs(np.cos(q2)):.2f}): off {off:.2f} 1/s,'
+                  f' strain_feedback {sf:.2f} 1/s')
+    return 0
