@@ -103,6 +103,7 @@ class MpcPlannerNode(Node):
         self._q_stamp_ns = 0
         self._q_received_ns = 0
         self._last_tick = None
+        self._last_ref = None
 
         def pub(key):
             spec = topic(key)
@@ -144,10 +145,13 @@ class MpcPlannerNode(Node):
         if self._p['lockstep']:
             dt_ns = int(round(self._p['dt'] * 1e9))
             k = int(round(self._q_stamp_ns / dt_ns))
-            if abs(self._q_stamp_ns - k * dt_ns) <= self._p['tick_tolerance'] * 1e9 and \
-                    k != self._last_tick:
-                self._last_tick = k
-                self._plan(self._q_stamp_ns)
+            if abs(self._q_stamp_ns - k * dt_ns) <= self._p['tick_tolerance'] * 1e9:
+                if k != self._last_tick:
+                    self._last_tick = k
+                    self._plan(self._q_stamp_ns)
+                elif self._last_ref is not None and self._last_ref[0] == self._q_stamp_ns:
+                    # plant_sim resends t_k for late joiners: answer again, no re-solve
+                    self._ref_pub.publish(self._last_ref[1])
 
     def _on_timer(self) -> None:
         if self._q is None:
@@ -198,7 +202,9 @@ class MpcPlannerNode(Node):
             'mpc_planner', level, message, self.get_fully_qualified_name(), tick.values)]))
 
     def _publish_reference(self, stamp_ns: int, u0) -> None:
-        self._ref_pub.publish(make_joint_state(self.joint_names, stamp_ns, velocity=u0))
+        msg = make_joint_state(self.joint_names, stamp_ns, velocity=u0)
+        self._last_ref = (stamp_ns, msg)
+        self._ref_pub.publish(msg)
 
 
 def _build_session(p: dict):

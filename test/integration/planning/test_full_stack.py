@@ -1,0 +1,103 @@
+"""The outer + inner cascade over real DDS in lockstep (tudora3): plant_sim,
+velocity_controller and mpc_planner in separate processes; the test only sends goals and
+watches joint_states and the planner's status."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from flexarm_msgs_py import convert as cv
+
+pytestmark = pytest.mark.ros
+Q0 = [0.0, -0.3, 0.4]
+NAMES = ('joint1', 'joint2', 'joint3')
+
+
+@pytest.fixture
+def stack(procs, probe):
+    procs.start_node('plant', 'plant_sim', params={
+        'robot': 'tudora3', 'clock_mode': 'lockstep', 'initial_q': Q0, 'marker_rate': 0.0,
+        'lockstep_inputs': ['motor_effort']})
+    procs.start_node('vc', 'velocity_controller', params={
+        'robot': 'tudora3', 'lockstep': True, 'reference_period': 0.05})
+    procs.start_node('mpc', 'mpc_planner', params={'lockstep': True})
+    planner = []
+    events = []
+
+    def on_status(msg):
+        for e in cv.read_status(msg):
+            if e.name == 'mpc_planner':
+                (events if 'event' in e.values else planner).append(e.values)
+
+    probe.on('status', on_status)
+    goal_pub = probe.node.create_publisher(
+        cv_topic('goal').msg_class(), cv_topic('goal').name, cv_qos('goal'))
+    assert probe.spin_until(lambda: goal_pub.get_subscription_count() > 0 and
+                            len(planner) > 5, 60), 'stack did not start'
+    return probe, goal_pub, planner, events
+
+
+def cv_topic(key):
+    from flexarm_msgs_py.topics import topic
+
+    return topic(key)
+
+
+def cv_qos(key):
+    from flexarm_msgs_py.qos import topic_qos
+
+    return topic_qos(key)
+
+
+def sim_time(probe) -> float:
+    js = probe.msgs['joint_states']
+    return cv.stamp_to_ns(js[-1].header.stamp) / 1e9 if js else -1.0
+
+
+def joints(probe):
+    m = probe.msgs['joint_states'][-1]
+    return (cv.read_joint_field(m, 'position', NAMES), cv.read_joint_field(m, 'velocity', NAMES))
+
+
+def send(goal_pub, positions, names=()):
+    goal_pub.publish(cv.make_joint_state(list(names), 0, position=list(positions)))
+
+
+def test_goal_is_reached(stack):
+    probe, goal_pub, planner, events = stack
+    goal = [0.3, -0.5, 0.6]
+    send(goal_pub, goal)
+    assert probe.spin_until(lambda: planner[-1]['state'] == 'reached', 120), planner[-1]
+    q, _ = joints(probe)
+    np.testing.assert_allclose(q, goal, atol=0.03)
+
+
+def test_every_rejected_goal_leaves_the_arm_at_rest(stack):
+    probe, goal_pub, planner, events = stack
+    q_start, _ = joints(probe)
+    for positions, names in (([0.0, 0.0], ()), ([0.0, float('nan'), 0.0], ()),
+                             ([0.0, 1.5, 0.0], ()), ([0.1, 0.1, 0.1], ('a', 'b', 'c'))):
+        send(goal_pub, positions, names)
+    assert probe.spin_until(lambda: len(events) >= 4, 30)
+    assert [e['event'] for e in events] == ['rejected'] * 4
+    t_end = sim_time(probe) + 1.0
+    assert probe.spin_until(lambda: sim_time(probe) >= t_end, 60)
+    q, v = joints(probe)
+    assert np.max(np.abs(q - q_start)) < 5e-3 and np.max(np.abs(v)) < 5e-3
+    assert all(float(x) == 0.0 for x in planner[-1]['command'].split())
+
+
+def test_cancel_brings_the_arm_to_rest(stack):
+    probe, goal_pub, planner, events = stack
+    send(goal_pub, [2.0, -0.3, 0.4])
+    t_move = sim_time(probe) + 1.5
+    assert probe.spin_until(lambda: sim_time(probe) >= t_move, 60)
+    _, v = joints(probe)
+    assert abs(v[0]) > 0.3
+    send(goal_pub, [])
+    assert probe.spin_until(lambda: any(e['event'] == 'cancelled' for e in events), 30)
+    t_end = sim_time(probe) + 1.5
+    assert probe.spin_until(lambda: sim_time(probe) >= t_end, 60)
+    _, v = joints(probe)
+    assert np.max(np.abs(v)) < 0.02
+    assert planner[-1]['state'] == 'idle'
