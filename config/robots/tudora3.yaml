@@ -66,7 +66,9 @@ joints:
 sensors:
   strain_gauges:
     - {name: gauge1, link: upper_arm, noise_std: 0.5, saturation: 2000.0}   # µε
-    - {name: gauge2, link: forearm, noise_std: 0.5, saturation: 2000.0}
+    # gauge2 on the face compressed by positive bending (sign -1), so seed 002 Table 1's
+    # strain-feedback gains k_11 = 0.0022, k_32 = -0.0075 rad/s/µε damp both planes as given
+    - {name: gauge2, link: forearm, sign: -1, noise_std: 0.5, saturation: 2000.0}
   accelerometer:
     name: tip_accel
     link: forearm                   # at the tip (position defaults to the link length)

@@ -112,7 +112,8 @@ class FiniteSegmentPlant(Plant):
         self._act = arm.actuated
         self._pas = arm.passive
         self._perm = np.concatenate([self._act, self._pas])
-        self._C = (np.vstack([gauge_row(arm, g.link, g.position) for g in spec.gauges])
+        self._C = (np.vstack([g.sign * gauge_row(arm, g.link, g.position)
+                              for g in spec.gauges])
                    if spec.gauges else np.zeros((0, self.nv)))
         self._K = arm.stiffness.copy()
         self._D = np.zeros(self.nv)

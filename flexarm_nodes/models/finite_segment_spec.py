@@ -128,11 +128,13 @@ class JointSpec:
 @dataclass(frozen=True)
 class GaugeSpec:
     """A strain gauge on an elastic link at `position` [m] from its root (None: at the first
-    passive joint), reporting through `channel` (gain/offset/noise/… in µε)."""
+    passive joint), bonded on the face that is stretched by positive bending (`sign` +1) or
+    on the opposite face (−1), reporting through `channel` (gain/offset/noise/… in µε)."""
 
     link: str
     position: float | None
     channel: ChannelSpec
+    sign: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -305,7 +307,10 @@ def parse_arm(fields: Fields) -> ArmSpec:
     for g in sensors.items('strain_gauges', []):
         link_name = g.text('link', choices=elastic_links)
         _, pos = _position_on(g, links)
-        gauges.append(GaugeSpec(link_name, pos, _channel(g, g.text('name'), 'µε')))
+        sign = g.num('sign', 1.0)
+        if sign not in (1.0, -1.0):
+            raise g.fail('sign', g.raw('sign'), 'expected 1 or -1 (which face the gauge is on)')
+        gauges.append(GaugeSpec(link_name, pos, _channel(g, g.text('name'), 'µε'), sign))
     accel = None
     if sensors.has('accelerometer'):
         a = sensors.sub('accelerometer')

@@ -132,3 +132,13 @@ def test_chain_axes_match_the_dynamics_model(tmp_path):
     p.step_n(0.0005, 20, p.gravity_torque())
     assert np.all(np.isfinite(p.strain())) and np.all(np.isfinite(p.tip_acceleration()))
     assert pin.buildModelFromXML(p.urdf()).nv == p.nv
+
+
+def test_gauge_sign_must_be_plus_or_minus_one(tmp_path):
+    d = copy.deepcopy(tudora3_dict())
+    d['sensors']['strain_gauges'][0]['sign'] = 0.5
+    f = tmp_path / 'sign.yaml'
+    f.write_text(yaml.safe_dump(d))
+    with pytest.raises(ConfigError, match=r'sign\.yaml: sensors\.strain_gauges\[0\]\.sign = '
+                                          r'0\.5: expected 1 or -1'):
+        build_plant(str(f))

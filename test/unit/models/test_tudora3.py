@@ -244,3 +244,30 @@ def test_torque_change_updates_acceleration_consistently(plant):
     cached = plant.tip_acceleration()
     plant._update_accel()                                      # exact ABA at the same state
     np.testing.assert_allclose(cached, plant.tip_acceleration(), atol=1e-3)
+
+
+def test_table1_strain_feedback_gains_damp_both_planes():
+    """Seed 002 Table 1 gains (k_11 = 0.0022, k_32 = −0.0075 rad/s/µε) in the in-process
+    cascade (PI velocity loop + strain feedback): residual vibration after a joint-1 move
+    (plane 1) and a joint-3 move (plane 2) drops against the undamped cascade. Checks the
+    gauge sign conventions of the robot file against the paper's gains."""
+    from flexarm_nodes.control.cascade import LawSettings
+    from flexarm_nodes.control.closed_loop import RunSpec, run_closed_loop
+
+    p = build_plant('tudora3')
+    gains = (0.0022, 0.0, 0.0, 0.0, 0.0, -0.0075)
+    q0 = (-np.pi / 2, 0.0, np.pi / 2)
+    for joint, gauge in ((0, 0), (2, 1)):
+        def ref(t, joint=joint):
+            v = np.zeros(3)
+            v[joint] = 0.5 if t < 1.0 else 0.0
+            return v
+        amp = {}
+        for law in ('off', 'strain_feedback'):
+            settings = LawSettings(law=law, strain_gains=gains if law != 'off' else ())
+            r = run_closed_loop(p, RunSpec(duration=3.0, q0=q0, reference=ref, law=settings))
+            tail = r.strain[r.t > 2.0, gauge]
+            amp[law] = np.ptp(tail)
+        print(f'joint {joint + 1} move: gauge{gauge + 1} residual peak-to-peak after 2 s: '
+              f'off {amp["off"]:.2f} µε, Table 1 strain feedback {amp["strain_feedback"]:.2f} µε')
+        assert amp['strain_feedback'] < 0.5 * amp['off']
