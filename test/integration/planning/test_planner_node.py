@@ -149,7 +149,10 @@ def test_cancel_brings_the_arm_to_rest_smoothly(arm):
 def test_cli_goal_wait_reports_reached(arm, procs):
     cli = procs.start('cli', [sys.executable, '-m', 'flexarm_nodes.cli.main', 'goal',
                               '--deg', '10', '-30', '35', '--wait', '--timeout', '60'])
-    for _ in range(400):
+    # the CLI process needs a while to start: step only once its goal is accepted
+    assert arm.spin_until(lambda: any(e['event'] == 'accepted' for e in arm.events)
+                          or cli.proc.poll() is not None, 90), 'no goal from the CLI'
+    for _ in range(600):
         if cli.proc.poll() is not None:
             break
         arm.step()
