@@ -5,9 +5,10 @@ Equations of motion over all pinocchio coordinates x (actuated joints and passiv
 
     M(x) ẍ + h(x, ẋ) = S τ − K x − D ẋ + Σ J_lᵀ f_l
 
-with M from the articulated-body algorithm (armature = gear² · rotor inertia on the actuated
-joints), K = diag(EI/Δ) and D = diag(β EI/Δ) on the passive joints (D also holds the joints'
-viscous friction), S the actuated-joint selector and f_l external wrenches (pinocchio fext).
+with M the joint-space inertia of the whole tree (armature = gear² · rotor inertia on the
+actuated joints), K = diag(EI/Δ) and D = diag(β EI/Δ) on the passive joints (D also holds
+the joints' viscous friction), S the actuated-joint selector and f_l external wrenches
+(pinocchio fext).
 
 Integrator: trapezoidal rule (Newmark β = ¼, γ = ½, "average acceleration") with one
 Newton correction per internal step h and one RNEA call:
@@ -513,5 +514,7 @@ class FiniteSegmentPlant(Plant):
 
 
 def build(fields: Fields, path: Path, seed: int = 0) -> FiniteSegmentPlant:
-    """The plant of a ``model: finite_segment`` robot file (registry entry point)."""
+    """The plant of a ``model: finite_segment`` robot file (registry entry point). The
+    dynamics are deterministic; `seed` is kept for the sensor banks the caller builds from
+    `gauge_channels` / `accel_channels`. Raises ConfigError naming the bad field."""
     return FiniteSegmentPlant(parse_arm(fields), seed)
