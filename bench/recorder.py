@@ -38,6 +38,7 @@ from flexarm_nodes.runtime.launcher import ProcessGroup, node_argv
 
 STREAMS = ('joint_states', 'strain', 'tip_accel')
 CASCADE = ('velocity_controller', 'vibration_damping', 'estimator')
+JS_SUBSCRIBERS = ('mpc_planner', 'velocity_controller')  # nodes subscribing joint_states
 
 
 def cpu_seconds(pid: int) -> float:
@@ -66,7 +67,8 @@ def one_run(args, workdir: Path, k: int) -> dict:
         cpu0 = cpu_seconds(rec.proc.pid)
         plant = group.start('plant_sim', node_argv('plant_sim', params={
             'robot': args.robot, 'clock_mode': 'realtime', 'sensor_rate': args.rate,
-            'stop_after': args.duration, 'wait_for_subscribers': 1 + len(extra)}))
+            'stop_after': args.duration,
+            'wait_for_subscribers': 1 + sum(c.name in JS_SUBSCRIBERS for c in extra)}))
         plant_cpu, deadline = 0.0, time.monotonic() + args.duration * 5 + 60
         while plant.proc.poll() is None and time.monotonic() < deadline:
             try:  # last reading before it exits = its CPU time (baseline)
@@ -123,6 +125,7 @@ def one_run(args, workdir: Path, k: int) -> dict:
             'msgs_s': len(inside) / span, 'mb_s': nbytes / span / 1e6,
             'cpu_pct': 100.0 * cpu / wall, 'topics': len(reader.topics),
             'streams': {k: len(v) for k, v in stamps.items()},
+            'counts': {k.rsplit('/', 1)[-1]: v for k, v in reader.metadata.counts.items() if v},
             'plant_cpu_pct': 100.0 * plant_cpu / plant_wall,
             'extra': [c.name for c in extra]}
 
@@ -133,6 +136,8 @@ def main() -> int:
     ap.add_argument('--repeats', type=int, default=3)
     ap.add_argument('--robot', default='tudora3')
     ap.add_argument('--rate', type=float, default=500.0, help='plant sensor rate [Hz]')
+    ap.add_argument('--keep', default='', metavar='DIR',
+                    help='keep bags and logs in DIR (default: a temporary directory)')
     ap.add_argument('--settle', type=float, default=2.0, help='discovery time before start [s]')
     args = ap.parse_args()
     apply_ros_defaults()
@@ -144,7 +149,9 @@ def main() -> int:
               + (' + mpc_planner' if have_node('mpc_planner') else ''))
     runs = []
     try:
-        with tempfile.TemporaryDirectory(prefix='bench_recorder_') as tmp:
+        with tempfile.TemporaryDirectory(prefix='bench_recorder_') as tmp_dir:
+            tmp = args.keep or tmp_dir
+            Path(tmp).mkdir(parents=True, exist_ok=True)
             for k in range(args.repeats):
                 r = one_run(args, Path(tmp), k)
                 runs.append(r)
@@ -152,7 +159,7 @@ def main() -> int:
                       f'skipped_samples {r["plant_skipped"]}) '
                       f'{r["msgs_s"]:.0f} msg/s {r["mb_s"]:.3f} MB/s cpu={r["cpu_pct"]:.1f}% '
                       f'(plant_sim {r["plant_cpu_pct"]:.1f}%) '
-                      f'topics={r["topics"]} streams={r["streams"]} nodes=plant_sim+'
+                      f'topics={r["topics"]} counts={r["counts"]} nodes=plant_sim+'
                       f'{"+".join(r["extra"]) or "-"}', flush=True)
     finally:
         release_domain_id(did)
