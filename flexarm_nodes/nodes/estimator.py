@@ -78,6 +78,9 @@ class EstimatorNode(Node):
         self.done_ns = -1
         self.period_ns = int(round(self.p['sensor_period'] * NS))
         self.steps = 0
+        self.last_msg = None
+        self._answered = False
+        self.resends = 0
         self.relinearizations = 0
         self.now_ns = 0
         self.need_strain = bool(self.est.strain_rows)
@@ -163,7 +166,14 @@ class EstimatorNode(Node):
         if not keys or any(k not in self.meas for k in keys):
             return
         stamp = self.meas[keys[0]][0]
-        if stamp <= self.done_ns or any(self.meas[k][0] != stamp for k in keys):
+        if any(self.meas[k][0] != stamp for k in keys):
+            return
+        if stamp <= self.done_ns:
+            # a lockstep resend of a step already computed: answer it again, never re-step
+            if stamp == self.done_ns and self.last_msg is not None and not self._answered:
+                self.pub.publish(self.last_msg)
+                self._answered = True
+                self.resends += 1
             return
         needs = [('joint_states', stamp)]
         if self.p['lockstep'] and self.robot.pzt_names and stamp >= self.period_ns:
@@ -187,8 +197,10 @@ class EstimatorNode(Node):
             self.est.reset()
             return
         nf = len(self.est.dist_names)
-        self.pub.publish(make_estimate(stamp, self.est.mode_names, self.est.dist_names,
-                                       est.x[:m], est.x[m:], est.f[:nf]))
+        self.last_msg = make_estimate(stamp, self.est.mode_names, self.est.dist_names,
+                                      est.x[:m], est.x[m:], est.f[:nf])
+        self._answered = False
+        self.pub.publish(self.last_msg)
         self.steps += 1
 
     def _maybe_relinearize(self, q: np.ndarray) -> None:
@@ -203,7 +215,7 @@ class EstimatorNode(Node):
         s = self.est.kf.nis.summary()
         ignored = self.counters.total_ignored()
         level = Level.OK if s.consistent and not ignored else Level.WARN
-        vals = {'steps': self.steps, 'nis_mean': f'{s.mean:.4g}',
+        vals = {'steps': self.steps, 'resends_answered': self.resends, 'nis_mean': f'{s.mean:.4g}',
                 'nis_bounds': f'[{s.low:.4g}, {s.high:.4g}]', 'nis_samples': s.samples,
                 'nis_consistent': s.consistent, 'relinearizations': self.relinearizations,
                 'ignored_total': ignored, 'measurements': ','.join(

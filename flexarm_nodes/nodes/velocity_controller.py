@@ -118,6 +118,8 @@ class VelocityControllerNode(Node):
         self.now_ns = 0
         self.prev_ns: int | None = None
         self.pending = None
+        self.last_msg = None
+        self.resends = 0
         self.steps = 0
         self.events: list[str] = []
         q = topic_qos
@@ -238,6 +240,12 @@ class VelocityControllerNode(Node):
             self._bad('joint_states', err)
             return
         stamp = stamp_to_ns(msg.header.stamp)
+        if self.prev_ns is not None and stamp <= self.prev_ns:
+            # a lockstep resend of a step already computed: answer it again, never re-step
+            if stamp == self.prev_ns and self.last_msg is not None:
+                self.pub.publish(self.last_msg)
+            self.resends += 1
+            return
         self.now_ns = max(self.now_ns, stamp)
         self.pending_q = q
         self.pending = (stamp, q, v)
@@ -268,7 +276,8 @@ class VelocityControllerNode(Node):
         self.prev_ns = stamp
         out = self.ctl.step(stamp / NS, dt, q, v)
         self.steps += 1
-        self.pub.publish(make_joint_state(self.names, stamp, effort=out.torque))
+        self.last_msg = make_joint_state(self.names, stamp, effort=out.torque)
+        self.pub.publish(self.last_msg)
         self.source = out.source
 
     # ------------------------------------------------------------ status
@@ -276,7 +285,8 @@ class VelocityControllerNode(Node):
         ignored = self.counters.total_ignored()
         if level is None:
             level = Level.WARN if ignored else Level.OK
-        vals = {'steps': self.steps, 'reference_source': getattr(self, 'source', 'none'),
+        vals = {'steps': self.steps, 'resends_answered': self.resends,
+                'reference_source': getattr(self, 'source', 'none'),
                 'ignored_total': ignored, 'trajectories_accepted': self.ctl.executor.accepted,
                 'trajectories_rejected': self.ctl.executor.rejected,
                 'reference_stale_events': self.ctl.ref_watchdog.stale_events,

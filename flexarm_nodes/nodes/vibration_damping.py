@@ -79,6 +79,8 @@ class VibrationDampingNode(Node):
         self.steps = 0
         self.now_ns = 0
         self.prev_ns: int | None = None
+        self.last_msgs: list = []
+        self.resends = 0
         self.events: list[str] = []
         q = topic_qos
         self.xi_pub = self.create_publisher(topic('damping_velocity').msg_class(),
@@ -157,25 +159,37 @@ class VibrationDampingNode(Node):
                                       disturbance=dist))
 
     def _run(self, stamp: int, inp: DampingInput) -> None:
+        if self.prev_ns is not None and stamp <= self.prev_ns:
+            # a lockstep resend of a step already computed: answer it again, never re-step
+            if stamp == self.prev_ns:
+                for pub, msg in self.last_msgs:
+                    pub.publish(msg)
+            self.resends += 1
+            return
         self.now_ns = max(self.now_ns, stamp)
         out = self.law.step(stamp / NS, self._dt(stamp), inp)
         xi = out.xi if self.law.uses_xi and out.xi.size else np.zeros(len(self.robot.joint_names))
         if not np.all(np.isfinite(xi)):
             xi = np.zeros_like(xi)
             self.events.append('non-finite ξ replaced by 0')
-        self.xi_pub.publish(make_joint_state(self.robot.joint_names, stamp, velocity=xi))
+        xi_msg = make_joint_state(self.robot.joint_names, stamp, velocity=xi)
+        self.last_msgs = [(self.xi_pub, xi_msg)]
+        self.xi_pub.publish(xi_msg)
         if self.pzt_pub is not None:
             v = out.pzt if self.law.uses_pzt and out.pzt.size else np.zeros(
                 len(self.robot.pzt_names))
             if not np.all(np.isfinite(v)):
                 v = np.zeros_like(v)
                 self.events.append('non-finite V replaced by 0')
-            self.pzt_pub.publish(make_joint_state(self.robot.pzt_names, stamp, effort=v))
+            v_msg = make_joint_state(self.robot.pzt_names, stamp, effort=v)
+            self.last_msgs.append((self.pzt_pub, v_msg))
+            self.pzt_pub.publish(v_msg)
         self.steps += 1
 
     def _publish_status(self) -> None:
         ignored = self.counters.total_ignored()
-        vals = {'law': self.p['law'], 'steps': self.steps, 'ignored_total': ignored,
+        vals = {'law': self.p['law'], 'steps': self.steps, 'resends_answered': self.resends,
+                'ignored_total': ignored,
                 'pzt_saturated_steps': getattr(self.law, 'saturated_steps', 0)}
         vals.update(self.counters.values())
         if self.events:

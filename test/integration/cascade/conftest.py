@@ -1,0 +1,73 @@
+"""Helpers for the cascade integration tests: a lockstep graph run to a sim time, and the
+probe's recorded streams as arrays indexed by stamp."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from flexarm_msgs_py import convert as cv
+from flexarm_msgs_py.qos import topic_qos
+from flexarm_msgs_py.topics import topic
+
+
+def quoted(value: str) -> str:
+    """A string parameter for `-p`, quoted so YAML keeps e.g. 'off' a string."""
+    return f"'{value}'"
+
+
+def sim_time(probe, key: str = 'joint_states') -> float:
+    msgs = probe.msgs[key]
+    return cv.stamp_to_ns(msgs[-1].header.stamp) / 1e9 if msgs else -1.0
+
+
+def series(msgs, field: str, index: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """(t, value) of one field entry per unique stamp, in stamp order (resends dropped)."""
+    by = {}
+    for m in msgs:
+        by[cv.stamp_to_ns(m.header.stamp)] = m
+    keys = sorted(by)
+    t = np.array(keys) / 1e9
+    if field == 'accel':
+        vals = [getattr(by[k].linear_acceleration, 'xyz'[index]) for k in keys]
+    else:
+        vals = [getattr(by[k], field)[index] for k in keys]
+    return t, np.array(vals, dtype=float)
+
+
+def run_until(probe, t_end: float, timeout: float = 60.0, key: str = 'joint_states') -> None:
+    assert probe.spin_until(lambda: sim_time(probe, key) >= t_end - 1e-6, timeout), \
+        f'lockstep graph stalled at t = {sim_time(probe, key):.3f} s (wanted {t_end} s)'
+
+
+def reset(procs, probe) -> None:
+    """Stop every node of the previous run and forget what the probe received."""
+    procs.stop()
+    procs.children.clear()
+    for msgs in probe.msgs.values():
+        msgs.clear()
+    probe.hooks.clear()
+
+
+class Extra:
+    """Extra subscriptions/publishers on the probe node for topics it does not handle."""
+
+    def __init__(self, probe) -> None:
+        self.probe = probe
+        self.pub = {}
+
+    def listen(self, key: str) -> None:
+        spec = topic(key)
+        self.probe.node.create_subscription(spec.msg_class(), spec.name,
+                                            self.probe._recorder(key), topic_qos(key))
+
+    def publisher(self, key: str):
+        if key not in self.pub:
+            spec = topic(key)
+            self.pub[key] = self.probe.node.create_publisher(spec.msg_class(), spec.name,
+                                                             topic_qos(key))
+        return self.pub[key]
+
+
+@pytest.fixture
+def extra(probe):
+    return Extra(probe)
