@@ -4,7 +4,8 @@ Per file ``<name>_<i>.mcap``: header profile ``ros2``; zstd chunks with CRCs; pe
 one schema (name ``pkg/msg/Type``, encoding ``ros2msg``, full nested definition text); per topic
 one channel (message_encoding ``cdr``; metadata ``offered_qos_profiles`` = the YAML list as text
 and ``topic_type_hash`` = RIHS01); a ``rosbag2`` metadata record with ``serialized_metadata`` =
-the bag metadata YAML at the time the file is closed. ``metadata.yaml`` beside the files is
+the bag metadata YAML at the time the file is closed (and ``ROS_DISTRO``, which older
+rosbag2 readers look for). ``metadata.yaml`` beside the files is
 written when a file is split off and on close.
 """
 from __future__ import annotations
@@ -94,7 +95,8 @@ class BagWriter:
     def _close_file(self) -> None:
         if self._mcap is None:
             return
-        self._mcap.add_metadata(MCAP_RECORD_NAME, {MCAP_RECORD_KEY: self.metadata.dump()})
+        self._mcap.add_metadata(MCAP_RECORD_NAME, {MCAP_RECORD_KEY: self.metadata.dump(),
+                                                   'ROS_DISTRO': self.metadata.ros_distro})
         self._mcap.finish()
         self._fh.close()
         self._mcap, self._fh = None, None
