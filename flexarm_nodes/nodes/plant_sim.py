@@ -249,6 +249,8 @@ class PlantSim(Node):
         self.get_logger().info(f'disturbance on {wrench.link} for '
                                f'{self.loop.config.disturbance_duration:g} s from t = '
                                f'{self.loop.t:.4f} s')
+        if self._event_gate.due(time.monotonic()):
+            self._status(force=True)
 
     # ------------------------------------------------------------ driving
     def _advance(self, now: float) -> None:

@@ -1,6 +1,7 @@
 """`flexarm bringup` and `flexarm demo` as real processes over DDS."""
 from __future__ import annotations
 
+import signal
 import sys
 
 import pytest
@@ -17,7 +18,7 @@ def flexarm(*args: str) -> list[str]:
 def test_bringup_runs_the_scenario_nodes_and_sends_its_disturbance(procs, probe, tmp_path):
     out = tmp_path / 'run'
     child = procs.start('bringup', flexarm('bringup', 'piezo_link_plant_only', '--duration',
-                                           '4', '--out', str(out)))
+                                           '60', '--out', str(out)))
 
     def disturbed():
         for msg in probe.msgs['status']:
@@ -26,8 +27,10 @@ def test_bringup_runs_the_scenario_nodes_and_sends_its_disturbance(procs, probe,
         return False
 
     assert probe.spin_until(lambda: len(probe.msgs['joint_states']) > 50, 30)
-    assert probe.spin_until(disturbed, 10)
+    assert probe.spin_until(disturbed, 30)
+    child.proc.send_signal(signal.SIGINT)  # Ctrl-C: stop every node, exit 0
     assert child.proc.wait(timeout=30) == 0
+    assert 'stopped: plant_sim' in procs.log_text('bringup')
     assert (out / 'logs' / 'plant_sim.log').is_file() and (out / 'scenario.yaml').is_file()
 
 
