@@ -26,6 +26,8 @@ USABLE = ('ok', 'max_iter')
 #: cold-start nudge [rad] of the guess along the sign-preserving direction (see
 #: controllability.tie_break_direction); only decides which way a saddle is left
 TIE_BREAK = 0.01
+#: fatrop's initial barrier parameter (IPOPT/fatrop default 0.1 suits cold starts only)
+FATROP_MU_INIT = 1e-5
 
 
 @dataclass
@@ -121,8 +123,11 @@ class MpcPlanner:
         if s.solver == 'fatrop':
             opts.update(self.nlp.structure)
             opts['equality'] = self.nlp.equality
+            # warm-started interior point: start the barrier low and keep the shifted plan
+            # where it is (bound_push/frac tiny), so a solve takes ~2 iterations
             opts['fatrop'] = {'print_level': 0, 'tol': s.tol, 'max_iter': s.max_iter,
-                              'mu_init': 1e-3}
+                              'mu_init': FATROP_MU_INIT, 'bound_push': 1e-6,
+                              'bound_frac': 1e-6}
         else:
             opts['ipopt'] = {'print_level': 0, 'tol': s.tol, 'max_iter': s.max_iter,
                              'linear_solver': 'mumps', 'sb': 'yes'}
