@@ -26,7 +26,11 @@ def write_sample_bag(path: str | Path, robot: str = 'piezo_link',
                      poses: Sequence[float] = (0.3, 1.0), move_s: float = 0.5,
                      rest_s: float = 6.0, sensor_rate: float = 500.0, dt: float = 5e-4,
                      seed: int = 0) -> dict:
-    """Simulate and write the bag; returns {'frequencies': clamped f [Hz], 'gauges': names}."""
+    """Simulate and write the bag.
+
+    Returns {'frequencies': plant.natural_frequencies() at the start pose [Hz],
+    'at_pose': {pose: natural frequencies at that resting pose}, 'gauges': names}.
+    """
     from rclpy.serialization import serialize_message
 
     from flexarm_msgs_py.convert import make_joint_state
@@ -75,4 +79,7 @@ def write_sample_bag(path: str | Path, robot: str = 'piezo_link',
                 t += dt
                 k += 1
             q_from = q_to
-    return {'frequencies': np.asarray(plant.natural_frequencies(q_start)), 'gauges': gauges}
+    at_pose = {float(p): np.asarray(plant.natural_frequencies(np.full(n, float(p))))
+               for p in poses}
+    return {'frequencies': np.asarray(plant.natural_frequencies(q_start)), 'at_pose': at_pose,
+            'gauges': gauges}
