@@ -14,10 +14,12 @@ order) and becomes the message's publish_time; otherwise publish_time = log_time
 (rclpy's EventsExecutor cannot deliver message info to a callback, so the DDS source
 timestamp and publication sequence number are not available to the recorder.)
 
-Loss estimate per topic: for a stream that is periodic in its stamps (≥ 16 recent stamp
-steps, 90 % of them within ±10 % of their median T), a step Δ > 1.5·T counts
-round(Δ/T) − 1 lost messages; plus the middleware's sample-lost events. Both are reported live
-on ``status``.
+Loss figures per topic, reported live on ``status``:
+- ``lost``: the middleware's sample-lost events (samples the DDS reader knows it missed);
+- ``gaps``: for a stream that is periodic in its stamps (≥ 16 recent stamp steps, 90 % of
+  them within ±10 % of their median T), a step Δ > 1.5·T counts round(Δ/T) − 1 missing
+  messages. A gap is a message the recorder did not get — lost on the way *or never
+  published* (a node that skips samples under load shows up here too).
 """
 from __future__ import annotations
 
@@ -101,15 +103,11 @@ class TopicStats:
     """Live figures of one topic (see the module docstring for the loss estimate)."""
 
     count: int = 0
-    lost_gaps: int = 0
-    lost_events: int = 0
+    gaps: int = 0
+    lost: int = 0
     bytes: int = 0
     last_stamp: int | None = None
     steps: deque = field(default_factory=lambda: deque(maxlen=32))
-
-    @property
-    def lost(self) -> int:
-        return self.lost_gaps + self.lost_events
 
     def period_ns(self) -> int | None:
         """Median stamp step when the stream is periodic, else None."""
@@ -128,7 +126,7 @@ class TopicStats:
             step = stamp - self.last_stamp
             period = self.period_ns()
             if period and step > 1.5 * period:
-                self.lost_gaps += int(round(step / period)) - 1
+                self.gaps += int(round(step / period)) - 1
             else:
                 self.steps.append(step)
         if self.last_stamp is None or stamp > self.last_stamp:
@@ -170,7 +168,7 @@ class RecordSession:
         self.writer.write(topic, data, log_time, stamp if stamp > 0 else log_time, st.count)
 
     def message_lost(self, topic: str, n: int) -> None:
-        self.stats[topic].lost_events += int(n)
+        self.stats[topic].lost += int(n)
 
     @property
     def recorded(self) -> int:
@@ -179,6 +177,10 @@ class RecordSession:
     @property
     def lost(self) -> int:
         return sum(s.lost for s in self.stats.values())
+
+    @property
+    def gaps(self) -> int:
+        return sum(s.gaps for s in self.stats.values())
 
     def close(self) -> None:
         self.writer.close()

@@ -8,7 +8,8 @@
   RMS ratio between two runs: RMS_B / RMS_A per channel.
 - controllability over time (seed 002 §2): f(t) = |cos q₂(t)| — the share of joint-1 torque
   that reaches vibration plane 1 of a yaw-pitch arm (1 for one-joint robots).
-- solve-time statistics: every status value whose key contains 'solve' and 'time' (ms).
+- solve-time statistics: every positive status value whose key contains 'solve' and 'time'
+  (ms; 0 means no solve that tick).
 - events: status entries at level WARN/ERROR, or mentioning reject/watchdog/timeout/stale.
 """
 from __future__ import annotations
@@ -105,7 +106,8 @@ def solve_time_stats(status: list[tuple[float, list]]) -> dict[str, float]:
                         x = float(v)
                     except ValueError:
                         continue
-                    vals.append(x * 1e3 if k.endswith('_s') else x)
+                    if x > 0:  # 0 = no solve this tick (idle planner)
+                        vals.append(x * 1e3 if k.endswith('_s') else x)
     if not vals:
         return {}
     a = np.asarray(vals)

@@ -6,7 +6,8 @@ Thin wrapper around :class:`flexarm_nodes.bag.recording.RecordSession` (DESIGN Â
 - log_time = receive time on the node clock (sim time under ``use_sim_time``), publish_time =
   the message's header stamp when its type starts with one (else log_time), sequence = the
   per-topic receive count;
-- publishes per-topic counts and a loss estimate on ``status`` every ``status_period``;
+- publishes per-topic counts, sample-lost events (``lost``) and stamp-grid gaps (``gaps``, see
+  flexarm_nodes.bag.recording) on ``status`` every ``status_period``;
 - on SIGINT/SIGTERM (rclpy shutdown) the bag is finalised and metadata.yaml written.
 """
 from __future__ import annotations
@@ -140,15 +141,16 @@ class Recorder(Node):
     # -- status ----------------------------------------------------------------------------
     def status_entry(self) -> StatusEntry:
         s = self.session
-        values = {'recorded': str(s.recorded), 'lost': str(s.lost), 'topics': str(len(s.stats)),
-                  'file': str(s.writer.current_file)}
+        values = {'recorded': str(s.recorded), 'lost': str(s.lost), 'gaps': str(s.gaps),
+                  'topics': str(len(s.stats)), 'file': str(s.writer.current_file)}
         for name, st in sorted(s.stats.items()):
             values[f'{name}.count'] = str(st.count)
             values[f'{name}.lost'] = str(st.lost)
+            values[f'{name}.gaps'] = str(st.gaps)
         level = Level.WARN if s.lost else Level.OK
         return StatusEntry('recorder', level,
-                           f'{s.recorded} messages on {len(s.stats)} topics, {s.lost} lost',
-                           str(s.path), values)
+                           f'{s.recorded} messages on {len(s.stats)} topics, {s.lost} lost, '
+                           f'{s.gaps} stamp gaps', str(s.path), values)
 
     def _publish_status(self) -> None:
         self._status_pub.publish(make_status(self.get_clock().now().nanoseconds,
@@ -158,7 +160,7 @@ class Recorder(Node):
         """Finalise the bag (called by run_node on shutdown)."""
         self.session.close()
         print(f'recorder: {self.session.path}: recorded={self.session.recorded} '
-              f'lost={self.session.lost}', file=sys.stderr, flush=True)
+              f'lost={self.session.lost} gaps={self.session.gaps}', file=sys.stderr, flush=True)
 
 
 def main(argv: list[str] | None = None, parameter_overrides=None) -> int:

@@ -35,7 +35,7 @@ def test_live_recording_is_read_by_rosbags_with_counts_matching(tmp_path, procs,
     procs.start('talker', _talker(N))
     values = status_watch(lambda v: _count(v, 'joint_states') >= N
                           and _count(v, 'tip_accel') >= N, procs=procs)
-    assert values['lost'] == '0'
+    assert values['lost'] == '0' and values['gaps'] == '0'
     os.kill(rec.proc.pid, signal.SIGTERM)
     assert rec.proc.wait(timeout=20) == 0
 

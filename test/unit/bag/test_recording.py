@@ -46,11 +46,11 @@ def test_loss_estimate_counts_missing_steps_of_a_periodic_stream():
     stamps = [k * 2_000_000 for k in range(100) if k not in (50, 51, 70)]
     for s in stamps + stamps[-5:]:  # repeats (lockstep resends) are not losses
         st.observe_stamp(s)
-    assert st.lost == 3
+    assert st.gaps == 3 and st.lost == 0
 
 
 def test_irregular_stream_is_not_counted_as_loss():
     st = TopicStats()
     for s in [1, 5, 6, 30, 31, 90, 200, 201, 400, 1000] * 1:
         st.observe_stamp(s * 1_000_000)
-    assert st.lost == 0
+    assert st.gaps == 0
