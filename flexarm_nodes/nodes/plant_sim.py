@@ -160,16 +160,16 @@ class PlantSim(Node):
         self.pacer = RealtimePacer(config.period, time.monotonic(), p['max_catchup'])
         self.gate = LockstepGate(p['lockstep_inputs'], p['lockstep_resend'],
                                  p['lockstep_timeout'])
-        self.create_timer(1.0 / p['status_rate'], self._status_tick)
+        self.create_timer(1.0 / p['status_rate'], self._quiet(self._status_tick))
         self._publish_sample(self.loop.sample())
         if self.mode == 'realtime':
             self.pacer.start = time.monotonic()
-            self.create_timer(config.period, self._realtime_tick)
+            self.create_timer(config.period, self._quiet(self._realtime_tick))
         elif self.mode == 'lockstep':
             self.gate.begin(self.loop.t_ns, time.monotonic())
-            self.create_timer(POLL_S, self._lockstep_poll)
+            self.create_timer(POLL_S, self._quiet(self._lockstep_poll))
         else:
-            self.create_timer(0.001, self._freerun_tick)
+            self.create_timer(0.001, self._quiet(self._freerun_tick))
         self.get_logger().info(
             f'{plant.name}: {self.mode}, sensors {config.sensor_rate:g} Hz, internal '
             f'{1 / config.internal_dt:g} Hz, joints {", ".join(plant.joint_names)}')
@@ -202,7 +202,8 @@ class PlantSim(Node):
     def _subs(self) -> None:
         def sub(key, cb):
             spec = topic(key)
-            self.create_subscription(spec.msg_class(), spec.name, cb, topic_qos(key))
+            self.create_subscription(spec.msg_class(), spec.name, self._quiet(cb),
+                                     topic_qos(key))
 
         sub('motor_effort', self._on_torque)
         sub('pzt_voltage', self._on_pzt)
@@ -212,6 +213,20 @@ class PlantSim(Node):
     def _accel_variance(plant) -> float:
         chans = getattr(plant, 'accel_channels', ()) or ()
         return float(max((c.noise_std for c in chans), default=0.0)) ** 2
+
+    def _quiet(self, fn):
+        """Callback wrapper: Ctrl-C or the context shutting down mid-callback ends the node
+        cleanly (exit 0) instead of a traceback."""
+        def wrapped(*args):
+            try:
+                fn(*args)
+            except KeyboardInterrupt:
+                self.exit_code = 0 if self.exit_code is None else self.exit_code
+            except Exception:
+                if self.context.ok():
+                    raise
+                self.exit_code = 0 if self.exit_code is None else self.exit_code
+        return wrapped
 
     def _on_change(self, changed: dict) -> None:
         if 'marker_exaggeration' in changed:
@@ -265,7 +280,7 @@ class PlantSim(Node):
         if stop > 0 and self.loop.t >= stop - 1e-12 and self._stopped_at is None:
             self._status(force=True)
             self._stopped_at = time.monotonic()
-            self.create_timer(STOP_LINGER_S, self._finish)
+            self.create_timer(STOP_LINGER_S, self._quiet(self._finish))
 
     def _finish(self) -> None:
         """Exit after stop_after once the last messages had time to be delivered."""

@@ -205,3 +205,21 @@ def test_realtime_stamps_are_wall_clock_based_on_the_sample_grid(procs, probe):
     assert all(b > a and (b - a) % PERIOD_NS == 0 for a, b in zip(js, js[1:]))
     assert abs(js[-1] * 1e-9 - time.time()) < 5.0  # system-clock stamps, not sim time
     assert not probe.msgs['clock']  # realtime: no /clock
+
+
+def test_plant_owns_sim_time_and_never_subscribes_to_clock(procs, probe):
+    start_plant(procs, clock_mode='freerun', use_sim_time=True)
+    assert probe.spin_until(lambda: len(probe.msgs['clock']) > 10, 20)
+    node = probe.node
+
+    def graph_known():  # endpoint node names arrive after the endpoints themselves
+        eps = node.get_publishers_info_by_topic('/clock') + \
+            node.get_subscriptions_info_by_topic('/clock')
+        return any(e.node_name == 'plant_sim' for e in eps) and all(
+            not e.node_name.startswith('_NODE_NAME_UNKNOWN') for e in eps)
+
+    assert probe.spin_until(graph_known, 20)
+    subs = node.get_subscriptions_info_by_topic('/clock')
+    assert [s.node_name for s in subs if s.node_name == 'plant_sim'] == []
+    assert [s.node_name for s in subs] == ['probe']
+    assert 'use_sim_time ignored' in procs.log_text('plant_sim')
