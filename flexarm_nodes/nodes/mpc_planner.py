@@ -36,9 +36,9 @@ from flexarm_nodes.planning.settings import METRICS, SOLVERS, TERMINALS, MpcSett
 from flexarm_nodes.runtime.node_main import run_node
 
 
-def _three_finite(value) -> str | None:
-    if len(value) != 3 or not all(math.isfinite(float(v)) for v in value):
-        return 'expected 3 finite values (one per joint)'
+def _finite_list(value) -> str | None:
+    if len(value) == 0 or not all(math.isfinite(float(v)) for v in value):
+        return 'expected finite values, one per joint'
     return None
 
 
@@ -51,10 +51,11 @@ def planner_params() -> tuple[ParamSpec, ...]:
                   read_only=True),
         ParamSpec('horizon', s.horizon, 'number of control intervals K', '', 2, 1000,
                   read_only=True),
-        ParamSpec('x_min', list(s.x_min), 'lower joint-angle bound x_min', 'rad',
-                  read_only=True, check=_three_finite),
+        ParamSpec('x_min', list(s.x_min), 'lower joint-angle bound x_min (Table 1 '
+                  'defaults are tudora3\'s)', 'rad',
+                  read_only=True, check=_finite_list),
         ParamSpec('x_max', list(s.x_max), 'upper joint-angle bound x_max', 'rad',
-                  read_only=True, check=_three_finite),
+                  read_only=True, check=_finite_list),
         ParamSpec('u_max', s.u_max[0], 'velocity bound |u| ≤ u_max (all joints)', 'rad/s',
                   1e-3, 10.0, read_only=True),
         ParamSpec('a_max', s.a_max[0], 'acceleration bound |Δu|/Δt ≤ a_max', 'rad/s^2', 1e-3,

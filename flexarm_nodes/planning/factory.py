@@ -27,6 +27,12 @@ def robot_model(robot: str):
 def build_planner(robot: str, settings: MpcSettings) -> tuple[MpcPlanner, tuple[str, ...]]:
     """A set-up planner for `robot` and its joint names."""
     names, chain, plant = robot_model(robot)
+    if len(names) != settings.n:
+        from flexarm_nodes.planning.errors import PlanningConfigError
+
+        raise PlanningConfigError(
+            f'robot {robot!r} has {len(names)} joints but x_min/x_max give {settings.n}; '
+            'set x_min and x_max (one value per joint)')
     c_C = None
     if settings.metric == 'model':
         from flexarm_nodes.planning.errors import PlanningConfigError

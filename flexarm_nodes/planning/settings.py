@@ -15,8 +15,8 @@ METRICS = ('geometric', 'model')
 class MpcSettings:
     """Settings of :class:`flexarm_nodes.planning.mpc.MpcPlanner`; defaults = seed 002 Table 1.
 
-    Vectors have one entry per actuated joint (length N); a scalar in ``u_max``/``a_max``
-    applies to every joint.
+    Vectors have one entry per actuated joint (length N = len(x_min)); a scalar, or a vector
+    with all entries equal, in ``u_max``/``a_max``/``Q``/``R`` applies to every joint.
     """
 
     horizon: int = 80
@@ -71,6 +71,8 @@ class MpcSettings:
                 object.__setattr__(self, name, (float(value),) * n)
         for name in ('x_min', 'x_max', 'u_max', 'a_max', 'Q', 'R'):
             value = tuple(float(v) for v in getattr(self, name))
+            if name not in ('x_min', 'x_max') and len(value) != n and len(set(value)) == 1:
+                value = (value[0],) * n   # a uniform vector applies to every joint
             object.__setattr__(self, name, value)
             if len(value) != n:
                 raise PlanningConfigError(

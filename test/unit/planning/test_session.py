@@ -106,3 +106,15 @@ def test_residual_strain_removes_the_static_offset():
     values = [r.update(k * 0.002, [100.0 + 5.0 * np.sin(2 * np.pi * 3 * k * 0.002), 40.0])
               for k in range(3000)]
     assert 4.0 < max(values[-500:]) < 6.0
+
+
+def test_single_joint_robot_needs_its_own_box_and_then_plans():
+    from flexarm_nodes.planning.errors import PlanningConfigError
+    from flexarm_nodes.planning.factory import build_session
+
+    with pytest.raises(PlanningConfigError, match='has 1 joints but x_min/x_max give 3'):
+        build_session('piezo_link', {}, 0.01, 0.0)
+    s = build_session('piezo_link', dict(x_min=(-3.0,), x_max=(3.0,), u_max=1.0, a_max=5.0),
+                      0.01, 0.0)
+    assert s.on_goal((), [1.0], 'a').kind == 'accepted'
+    assert 0.0 < s.tick([0.0]).u0[0] <= 0.25 + 1e-9
