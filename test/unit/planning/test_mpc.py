@@ -133,7 +133,7 @@ def test_step_before_setup_raises():
 
 def test_settings_validate_one_line():
     with pytest.raises(PlanningConfigError, match='u_max: expected 3 values'):
-        MpcSettings(u_max=(0.5, 0.5))
+        MpcSettings(u_max=(0.5, 0.4))
     with pytest.raises(PlanningConfigError, match='solver'):
         MpcSettings(solver='snopt')
 
