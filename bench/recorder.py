@@ -96,6 +96,7 @@ def one_run(args, workdir: Path, k: int) -> dict:
     skipped = 0
     n = 0
     log_times, sizes, stream_times = [], [], []
+    js_times = []
     for m in reader.messages():
         n += 1
         if m.topic.endswith('/status'):
@@ -108,6 +109,8 @@ def one_run(args, workdir: Path, k: int) -> dict:
             if m.topic.endswith('/' + key):
                 stamps.setdefault(key, set()).add(cdr_stamp_ns(m.data))
                 stream_times.append(m.log_time)
+                if key == 'joint_states':
+                    js_times.append(m.log_time)
     # throughput over the span in which the plant streamed (not the settle/drain margins)
     t_first, t_last = min(stream_times), max(stream_times)
     inside = [b for t, b in zip(log_times, sizes) if t_first <= t <= t_last]
@@ -122,7 +125,9 @@ def one_run(args, workdir: Path, k: int) -> dict:
     if 'Traceback' in log:
         print(log[-2000:], file=sys.stderr)
     return {'recorded': n, 'lost': lost, 'gaps': gaps, 'plant_skipped': skipped,
-            'msgs_s': len(inside) / span, 'mb_s': nbytes / span / 1e6,
+            'msgs_s': len(inside) / span,
+            'js_hz': (len(js_times) - 1) / max(1e-9, (max(js_times) - min(js_times)) / 1e9),
+            'mb_s': nbytes / span / 1e6,
             'cpu_pct': 100.0 * cpu / wall, 'topics': len(reader.topics),
             'streams': {k: len(v) for k, v in stamps.items()},
             'counts': {k.rsplit('/', 1)[-1]: v for k, v in reader.metadata.counts.items() if v},
@@ -157,16 +162,18 @@ def main() -> int:
                 runs.append(r)
                 print(f'run {k}: recorded={r["recorded"]} lost={r["lost"]} (plant_sim '
                       f'skipped_samples {r["plant_skipped"]}) '
-                      f'{r["msgs_s"]:.0f} msg/s {r["mb_s"]:.3f} MB/s cpu={r["cpu_pct"]:.1f}% '
+                      f'{r["msgs_s"]:.0f} msg/s {r["mb_s"]:.3f} MB/s (joint_states received at '
+                      f'{r["js_hz"]:.0f} Hz wall) cpu={r["cpu_pct"]:.1f}% '
                       f'(plant_sim {r["plant_cpu_pct"]:.1f}%) '
                       f'topics={r["topics"]} counts={r["counts"]} nodes=plant_sim+'
                       f'{"+".join(r["extra"]) or "-"}', flush=True)
     finally:
         release_domain_id(did)
     med = {k: statistics.median(r[k] for r in runs)
-           for k in ('msgs_s', 'mb_s', 'cpu_pct', 'plant_cpu_pct')}
+           for k in ('msgs_s', 'mb_s', 'cpu_pct', 'plant_cpu_pct', 'js_hz')}
     print(f'median over {len(runs)} runs of {args.duration:g} s at {args.rate:g} Hz '
-          f'({args.robot}): {med["msgs_s"]:.0f} msg/s, {med["mb_s"]:.3f} MB/s, recorder CPU '
+          f'({args.robot}, joint_states at {med["js_hz"]:.0f} Hz wall): {med["msgs_s"]:.0f} msg/s, '
+          f'{med["mb_s"]:.3f} MB/s, recorder CPU '
           f'{med["cpu_pct"]:.1f} % of one core (plant_sim {med["plant_cpu_pct"]:.1f} %, ratio '
           f'{med["cpu_pct"] / max(med["plant_cpu_pct"], 1e-9):.2f})')
     print(f'lost={sum(r["lost"] for r in runs)} recorded={sum(r["recorded"] for r in runs)} '

@@ -182,14 +182,24 @@ def _qos_text(info: TopicInfo) -> str:
     return f'{q.reliability}/{q.durability}/{q.history}:{q.depth}'
 
 
-def bag_info(path: str | Path) -> BagInfo:
-    """Summarise a bag from metadata.yaml and the MCAP summaries (no message scan)."""
+def bag_info(path: str | Path, scan: bool = True) -> BagInfo:
+    """Summarise a bag from metadata.yaml and the MCAP summaries.
+
+    Rates: with `scan`, (n − 1) / (last − first log time) per topic from one pass over the
+    messages (which also checks every chunk CRC); without, n over the bag's duration.
+    """
     reader = BagReader(path)
     md = reader.metadata
-    dur_s = md.duration / 1e9
+    span: dict[str, tuple[int, int]] = {}
+    if scan:
+        for m in reader.messages():
+            a, b = span.get(m.topic, (m.log_time, m.log_time))
+            span[m.topic] = (min(a, m.log_time), max(b, m.log_time))
     topics = []
     for t in md.topics:
         n = md.counts.get(t.name, 0)
+        first, last = span.get(t.name, (md.starting_time, md.starting_time + md.duration))
+        dur_s = (last - first) / 1e9
         rate = (n - 1) / dur_s if n > 1 and dur_s > 0 else 0.0
         topics.append(TopicSummary(t.name, t.type, n, rate, _qos_text(t)))
     files = tuple((f.path, (reader.path / f.path).stat().st_size, f.message_count)
