@@ -48,6 +48,9 @@ def run_plant_over_dds(params: dict, namespace: str = '/flexarm', timeout: float
                              on_joints, topic_qos('joint_states'))
     node.create_subscription(topic('status').msg_class(), topic('status').name, on_status,
                              topic_qos('status'))
+    for key in ('strain', 'tip_accel'):  # plant_sim waits for readers on every sensor topic
+        node.create_subscription(topic(key).msg_class(), topic(key).name, lambda _m: None,
+                                 topic_qos(key))
     ex = EventsExecutor(context=ctx)
     ex.add_node(node)
     group = ProcessGroup(log_dir=log_dir)

@@ -104,8 +104,9 @@ def plant_sim_params() -> tuple[ParamSpec, ...]:
         ParamSpec('world_frame', 'world', 'frame id of arm_markers', read_only=True),
         ParamSpec('accel_frame', '', "frame id of tip_accel ('' = the robot's)",
                   read_only=True),
-        ParamSpec('wait_for_subscribers', 0, 'realtime/freerun: hold t = 0 until joint_states '
-                  'has this many subscribers (0 = start at once)', '', 0, 1000,
+        ParamSpec('wait_for_subscribers', 0, 'realtime/freerun: hold t = 0 until joint_states, '
+                  'strain (and tip_accel) each have this many subscribers (0 = start at once)',
+                  '', 0, 1000,
                   read_only=True),
         ParamSpec('stop_after', 0.0, 'exit (code 0) when sim time reaches this (0 = run '
                   'until stopped)', 's', 0.0, 1e6, read_only=True),
@@ -291,10 +292,14 @@ class PlantSim(Node):
         return self.exit_code is None and self._stopped_at is None
 
     def _waiting_for_subscribers(self) -> bool:
-        """realtime/freerun hold t = 0 until `wait_for_subscribers` readers have matched."""
+        """realtime/freerun hold t = 0 until every sensor topic has `wait_for_subscribers`
+        matched readers."""
         if self._started:
             return False
-        if self.pub_joints.get_subscription_count() < self.p['wait_for_subscribers']:
+        sensors = [self.pub_joints, self.pub_strain] + (
+            [self.pub_accel] if self.pub_accel is not None else [])
+        if min(pub.get_subscription_count() for pub in sensors) < \
+                self.p['wait_for_subscribers']:
             return True
         self._started = True
         self.pacer.start = time.monotonic()
