@@ -153,8 +153,15 @@ class Recorder(Node):
                            f'{s.gaps} stamp gaps', str(s.path), values)
 
     def _publish_status(self) -> None:
-        self._status_pub.publish(make_status(self.get_clock().now().nanoseconds,
-                                             [self.status_entry()]))
+        if not self.context.ok():  # shutting down (SIGINT/SIGTERM): the bag is being closed
+            return
+        from rclpy.impl.implementation_singleton import rclpy_implementation
+
+        try:
+            self._status_pub.publish(make_status(self.get_clock().now().nanoseconds,
+                                                 [self.status_entry()]))
+        except rclpy_implementation.RCLError:  # context invalidated after the check
+            pass
 
     def close(self) -> None:
         """Finalise the bag (called by run_node on shutdown)."""

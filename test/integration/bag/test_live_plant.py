@@ -24,13 +24,24 @@ def test_plant_sim_free_decay_recorded_and_identified(tmp_path, procs, status_wa
 
     bag = tmp_path / 'live'
     rec = procs.start('recorder', node_argv('recorder', params={'out': str(bag)}))
-    procs.start('plant_sim', node_argv('plant_sim', params={
+    plant = procs.start('plant_sim', node_argv('plant_sim', params={
         'robot': 'piezo_link', 'clock_mode': 'realtime', 'stale_behavior': 'zero_torque',
         'initial_elastic': [0.001, 0.0, 0.0], 'stop_after': STOP_AFTER,
         'wait_for_subscribers': 1}))
     n = int(STOP_AFTER * 500)
-    status_watch(lambda v: int(v.get('/flexarm/strain.count', 0)) >= n
-                 and int(v.get('/flexarm/joint_states.count', 0)) >= n, timeout=60)
+    seen, last = [], [None]
+
+    def done(v):
+        """plant_sim finished and the recorder's strain count is stable over two status
+        messages (the recorder may have subscribed to strain a few samples after
+        joint_states, whose subscription started the plant)."""
+        if v is not last[0]:
+            last[0] = v
+            seen.append(int(v.get('/flexarm/strain.count', 0)))
+        return plant.proc.poll() is not None and int(v.get('/flexarm/joint_states.count', 0)) \
+            >= n and len(seen) > 2 and seen[-1] == seen[-2] >= n - 100
+
+    status_watch(done, timeout=60)
     os.kill(rec.proc.pid, signal.SIGINT)
     assert rec.proc.wait(timeout=20) == 0
 
