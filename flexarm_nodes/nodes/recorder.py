@@ -127,7 +127,14 @@ class Recorder(Node):
         session, clock = self.session, self.get_clock()
 
         def on_message(data, _name=name):
-            session.record(_name, data, clock.now().nanoseconds)
+            if self.exit_code is not None:
+                return
+            try:
+                session.record(_name, data, clock.now().nanoseconds)
+            except OSError as err:  # disk full, directory removed: stop, keep what we have
+                self.get_logger().error(f'cannot write {session.writer.current_file}: '
+                                        f'{err.strerror or err}; stopping')
+                self.exit_code = 1
 
         def on_lost(event, _name=name):
             session.message_lost(_name, event.total_count_change)
@@ -165,7 +172,12 @@ class Recorder(Node):
 
     def close(self) -> None:
         """Finalise the bag (called by run_node on shutdown)."""
-        self.session.close()
+        try:
+            self.session.close()
+        except OSError as err:
+            print(f'recorder: {self.session.path}: could not finalise ({err}); run `flexarm '
+                  f'bag recover {self.session.path}`', file=sys.stderr, flush=True)
+            return
         print(f'recorder: {self.session.path}: recorded={self.session.recorded} '
               f'lost={self.session.lost} gaps={self.session.gaps}', file=sys.stderr, flush=True)
 

@@ -82,3 +82,20 @@ def test_recover_leaves_a_finalised_bag_untouched(tmp_path, write_bag):
     report = recover(bag)
     assert {f.status for f in report.files} == {'ok'} and report.messages == 100
     assert {p.name: p.read_bytes() for p in bag.glob('*.mcap')} == before
+
+
+def test_split_bag_with_a_cut_last_file_keeps_the_finished_files(tmp_path, write_bag):
+    from rosbags.rosbag2 import Reader
+
+    src = write_bag(tmp_path / 'run', n=3000, max_duration_ns=2_000_000_000, chunk_size=8192)
+    files = sorted(src.glob('*.mcap'))
+    assert len(files) == 3
+    last = files[-1]
+    last.write_bytes(last.read_bytes()[: last.stat().st_size // 2])
+    (src / 'metadata.yaml').unlink()
+    report = recover(src)
+    assert [f.status for f in report.files] == ['ok', 'ok', 'recovered']
+    assert report.files[0].messages == report.files[1].messages == 1000
+    assert 0 < report.files[2].messages < 1000
+    with Reader(src) as reader:
+        assert sum(1 for _ in reader.messages()) == report.messages
