@@ -88,6 +88,11 @@ class TopicFilter:
             (exc is None or exc.search(name) is None)
 
 
+def is_hidden(name: str) -> bool:
+    """ROS hidden topics (a name component starting with '_') are never recorded."""
+    return any(part.startswith('_') for part in name.split('/'))
+
+
 def request_qos(offers: list[QosProfile], depth: int = 1000) -> QosProfile:
     """The subscription QoS compatible with every offer (see module docstring)."""
     depth = max(int(depth), MIN_DEPTH)
@@ -149,7 +154,9 @@ class RecordSession:
         self.stamped: dict[str, bool] = {}
 
     def wants(self, name: str) -> bool:
-        return name not in self.stats and self.topic_filter.matches(name)
+        """A topic not recorded yet, not hidden, selected by the filter."""
+        return name not in self.stats and not is_hidden(name) and \
+            self.topic_filter.matches(name)
 
     def add_topic(self, info: TopicInfo, definition: str | None = None) -> None:
         """Add a topic; MessageDefinitionError when its definition is not installed."""

@@ -90,8 +90,7 @@ class Recorder(Node):
                 continue
             if name in self._subs:
                 continue
-            if any(part.startswith('_') for part in name.split('/')) or \
-                    not self.session.wants(name):
+            if not self.session.wants(name):
                 continue
             if len(types) != 1:
                 self.get_logger().warn(f'{name}: several types {types}; not recorded')

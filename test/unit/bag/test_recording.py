@@ -54,3 +54,12 @@ def test_irregular_stream_is_not_counted_as_loss():
     for s in [1, 5, 6, 30, 31, 90, 200, 201, 400, 1000] * 1:
         st.observe_stamp(s * 1_000_000)
     assert st.gaps == 0
+
+
+def test_hidden_topics_are_not_wanted(tmp_path):
+    from flexarm_nodes.bag.recording import RecordSession
+
+    s = RecordSession(tmp_path / 'b')
+    assert s.wants('/flexarm/strain')
+    assert not s.wants('/flexarm/_hidden') and not s.wants('/_action/x')
+    s.close()
