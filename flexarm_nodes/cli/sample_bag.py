@@ -4,7 +4,9 @@ Used by the identify/report tests and the docs sample: the hub follows quintic p
 moves through the given poses under a stiff PD hold (evaluated every internal step), rests
 `rest_s` seconds at each pose (free decay of the link), and the run is stored as the plant
 node would publish it: joint_states, strain, velocity_reference and pzt_voltage at
-`sensor_rate`, serialized with rclpy.serialization.serialize_message.
+`sensor_rate`, serialized with rclpy.serialization.serialize_message. With `sensors` the
+strain goes through the robot's gauge model (gain, offset, noise, quantisation, saturation:
+the same SensorBank plant_sim uses), else the plant's true strain is stored.
 """
 from __future__ import annotations
 
@@ -25,7 +27,7 @@ def quintic(t: float, q0: float, q1: float, T: float) -> tuple[float, float]:
 def write_sample_bag(path: str | Path, robot: str = 'piezo_link',
                      poses: Sequence[float] = (0.3, 1.0), move_s: float = 0.5,
                      rest_s: float = 6.0, sensor_rate: float = 500.0, dt: float = 5e-4,
-                     seed: int = 0) -> dict:
+                     seed: int = 0, sensors: bool = True) -> dict:
     """Simulate and write the bag.
 
     Returns {'frequencies': plant.natural_frequencies() at the start pose [Hz],
@@ -38,8 +40,11 @@ def write_sample_bag(path: str | Path, robot: str = 'piezo_link',
     from flexarm_nodes.bag.interfaces import QosProfile, TopicInfo
     from flexarm_nodes.bag.writer import BagWriter
     from flexarm_nodes.models.registry import build_plant
+    from flexarm_nodes.models.sensors import SensorBank
+    from flexarm_nodes.sim.loop import gauge_channels
 
     plant = build_plant(robot, seed)
+    bank = SensorBank(gauge_channels(plant), np.random.default_rng(seed)) if sensors else None
     n = plant.n_joints
     q_start = np.zeros(n)
     plant.reset(q_start, None, static=True)
@@ -68,7 +73,8 @@ def write_sample_bag(path: str | Path, robot: str = 'piezo_link',
                     msgs = {
                         'joint_states': make_joint_state(joints, ns, position=q, velocity=dq,
                                                          effort=plant.applied_torque()),
-                        'strain': make_joint_state(gauges, ns, position=plant.strain()),
+                        'strain': make_joint_state(gauges, ns, position=(
+                            bank.measure(plant.strain()) if bank else plant.strain())),
                         'velocity_reference': make_joint_state(joints, ns, velocity=dqr),
                         'pzt_voltage': make_joint_state(('pzt',), ns, effort=[0.0]),
                     }

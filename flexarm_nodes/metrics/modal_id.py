@@ -5,7 +5,9 @@ Free decay of one lightly damped mode (seed 000 §4 / seed 001 identify modes th
 so  ω_n = √(ω_d² + σ²),  ζ = σ / ω_n.
 
 Segments: the arm rests (every joint speed below `rest_speed` for at least `min_duration`;
-without joint data the whole record) and the strain oscillation is well above the noise.
+without joint data the whole record) and the strain oscillation is well above the noise;
+the decay is fitted from its largest early peak, or after the last sample at the channel's
+saturation level when the amplifier clipped (≥ 3 samples at |δ| ≥ 0.999 max |δ|).
 Per segment and channel: the dominant spectral peak (Hann window, zero padding, parabolic
 interpolation) gives ω_d; a zero-phase band-pass around it isolates the mode; the Hilbert
 envelope's log-linear fit gives σ (the log decrement per cycle is 2π σ/ω_d); a nonlinear
@@ -144,6 +146,9 @@ def identify_modes(strain: Series, joints: Series | None = None, *, rest_speed: 
         for c, name in enumerate(strain.names):
             x = strain.values[i0:i1, c]
             k0 = int(np.argmax(np.abs(x - x.mean())[: max(1, x.size // 4)]))
+            clipped = np.flatnonzero(np.abs(x) >= 0.999 * np.abs(x).max())
+            if clipped.size >= 3 and clipped[-1] < x.size // 2:
+                k0 = max(k0, int(clipped[-1]) + 1)  # amplifier saturation: fit after it
             x, tt = x[k0:], strain.t[i0 + k0:i1]
             if x.size < 32 or np.ptp(x) < 2 * min_amplitude:
                 continue

@@ -38,3 +38,11 @@ def test_segments_follow_rest_periods_and_poses():
     modes = identify_modes(Series(t, x[:, None], ('g',)), joints)
     assert sorted(round(m.joint_positions[0], 2) for m in modes) == [0.3, 1.0]
     assert all(m.frequency_hz == pytest.approx(3.9, rel=0.01) for m in modes)
+
+
+def test_clipped_start_of_the_decay_is_skipped():
+    t = np.arange(0, 8.0, 0.002)
+    x = np.clip(_decay(3.9, 0.023, t, amp=300.0, offset=0.0), -100.0, 100.0)
+    (m,) = identify_modes(Series(t, x[:, None], ('g',)))
+    assert m.frequency_hz == pytest.approx(3.9, rel=0.01)
+    assert m.damping_ratio == pytest.approx(0.023, rel=0.05)
