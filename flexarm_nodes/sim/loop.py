@@ -5,7 +5,8 @@ Per sensor period [t_k, t_{k+1}) (config: T, n_sub internal steps of dt = T / n_
 1. inputs: the held motor torque and PZT voltage (zero-order hold). If the watchdog finds the
    torque command stale (age > command_timeout at the caller's `now`), the safe behaviour
    replaces it: 'brake' → :class:`~flexarm_nodes.sim.safety.BrakeLaw` torque from the
-   measured joint velocities, 'zero_torque' → 0; a stale PZT voltage becomes 0 V.
+   measured joint velocities (plus the plant's static holding torque ``gravity_torque(q)``
+   if it has one), 'zero_torque' → 0; a stale PZT voltage becomes 0 V.
 2. integration: ``plant.step_n(dt, m, ...)`` per segment of constant inputs; segments break
    where a disturbance pulse starts or ends (quantised to internal steps).
 3. sample k+1: joint position/velocity/applied torque (exact), strain and tip acceleration
@@ -121,6 +122,8 @@ class SimLoop:
         self._timeout = float(c.command_timeout)
         self._brake_on_stale = c.stale_behavior == 'brake'
         self.has_accel = bool(getattr(plant, 'accel_frame', ''))
+        gravity = getattr(plant, 'gravity_torque', None)
+        self._gravity = gravity if callable(gravity) else None
         self._zero_v = np.zeros(len(plant.pzt_names)) if plant.pzt_names else None
 
     # ------------------------------------------------------------ time
@@ -185,7 +188,8 @@ class SimLoop:
         if not stale:
             tau = tc.values
         elif self._brake_on_stale:
-            tau = self.brake.torque(self.plant.joint_velocities(), self.period)
+            hold = self._gravity(self.plant.joint_positions()) if self._gravity else 0.0
+            tau = self.brake.torque(self.plant.joint_velocities(), self.period, hold)
         else:
             tau = self._zero_tau
         volts = self._zero_v

@@ -3,12 +3,15 @@
 Velocity-to-zero PI law per joint (the velocity loop of a servo with reference 0), evaluated
 once per sensor period T and held over it:
 
-    τ = sat(−K_d q̇ − K_i ∫ q̇ dt, ±τ_max),   K_d = 2 ζ ω J,   K_i = ω² J,   ω = 2π f_b, ζ = 1
+    τ = sat(g(q) − K_d q̇ − K_i ∫ q̇ dt, ±τ_max),   K_d = 2 ζ ω J,   K_i = ω² J,
+    ω = 2π f_b, ζ = 1
 
 J is the joint's effective inertia (diagonal of the linearised mass matrix at engagement),
-f_b the brake bandwidth. The integral term holds the joint where it came to rest against
-gravity; it is frozen while the torque saturates (anti-windup). A joint moving at v_0
-therefore stops after ≈ J v_0 / τ_max (torque-limited phase) plus a few 1/(ω ζ).
+f_b the brake bandwidth, g(q) the static holding torque when the plant provides it
+(``gravity_torque(q)``, else 0). The integral term holds the joint where it came to rest
+(and absorbs what g misses); it is frozen while the torque saturates (anti-windup). A joint
+moving at v_0 therefore stops after ≈ J v_0 / τ_max (torque-limited phase) plus a few
+1/(ω ζ).
 """
 from __future__ import annotations
 
@@ -33,10 +36,11 @@ class BrakeLaw:
         self.integral[:] = 0.0
         self.engaged = False
 
-    def torque(self, dq: np.ndarray, dt: float) -> np.ndarray:
-        """Brake torque [N·m] for joint velocities dq [rad/s], held for the next dt [s]."""
+    def torque(self, dq: np.ndarray, dt: float, hold: np.ndarray | float = 0.0) -> np.ndarray:
+        """Brake torque [N·m] for joint velocities dq [rad/s], held for the next dt [s];
+        `hold` = static holding torque g(q) [N·m] (feed-forward)."""
         self.engaged = True
-        raw = -self.kd * dq - self.ki * self.integral
+        raw = hold - self.kd * dq - self.ki * self.integral
         tau = np.clip(raw, -self.limit, self.limit)
         free = tau == raw  # not saturated: integrate (anti-windup)
         self.integral = self.integral + np.where(free, dq * dt, 0.0)
