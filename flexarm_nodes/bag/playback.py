@@ -4,11 +4,14 @@ A message logged at t (ns) is due at  wall_0 + (t − t_0 − offset)/rate  wher
 first log time, offset the start offset (messages before t_0 + offset are skipped) and wall_0
 the wall time playback (re)started; pausing shifts wall_0 by the paused span, so relative
 timing is kept. With loop, the sequence restarts after the last message (one period =
-t_last − t_0 − offset + one median message step).
+t_last − t_0 − offset + one mean message step). Messages are streamed from the bag, never all
+held in memory.
 """
 from __future__ import annotations
 
-from collections.abc import Sequence
+import queue
+import threading
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
 
 from flexarm_nodes.bag.interfaces import BagMessage
@@ -39,9 +42,13 @@ def remap_name(name: str, remaps: dict[str, str]) -> str:
 
 @dataclass
 class Playback:
-    """The wall-clock schedule of a list of messages (sorted by log_time)."""
+    """The wall-clock schedule of a message stream, read lazily (bags of any length).
 
-    messages: Sequence[BagMessage]
+    source: returns a fresh iterator over the messages in log-time order (called once per
+    loop lap). Only the next message is held in memory.
+    """
+
+    source: Callable[[], Iterable[BagMessage]]
     rate: float = 1.0
     start_offset_ns: int = 0
     loop: bool = False
@@ -51,16 +58,34 @@ class Playback:
             raise ConfigError(f'rate {self.rate!r}: must be > 0 and finite')
         if self.start_offset_ns < 0:
             raise ConfigError(f'start offset {self.start_offset_ns / 1e9} s: must be >= 0')
-        t0 = self.messages[0].log_time if self.messages else 0
-        self.t_begin = t0 + self.start_offset_ns
-        self.items = [m for m in self.messages if m.log_time >= self.t_begin]
-        steps = sorted(b.log_time - a.log_time for a, b in zip(self.items, self.items[1:]))
-        step = steps[len(steps) // 2] if steps else 0
-        self.period_ns = (self.items[-1].log_time - self.t_begin + step) if self.items else 0
-        self.index = 0
         self.lap = 0
+        self.period_ns = 0
         self.wall0: int | None = None
         self.paused_at: int | None = None
+        self.t_begin = 0
+        self._it = iter(self.source())
+        first = next(self._it, None)
+        self.t_begin = (first.log_time if first else 0) + self.start_offset_ns
+        self._next = first
+        while self._next is not None and self._next.log_time < self.t_begin:
+            self._next = next(self._it, None)
+        self._n_lap = 0  # messages of the first lap (for the loop period)
+        self._first_t = self._next.log_time if self._next else None
+        self._last_t = self._first_t
+
+    def _advance(self) -> None:
+        self._next = next(self._it, None)
+        if self._next is not None or not self.loop:
+            return
+        if self.lap == 0:  # the first lap is complete: one period = span + one mean step
+            n, span = self._n_lap, self._last_t - self.t_begin
+            step = (self._last_t - self._first_t) // (n - 1) if n > 1 else 0
+            self.period_ns = span + step
+        self.lap += 1
+        self._it = iter(self.source())
+        self._next = next(self._it, None)
+        while self._next is not None and self._next.log_time < self.t_begin:
+            self._next = next(self._it, None)
 
     def start(self, wall_ns: int) -> None:
         self.wall0 = int(wall_ns)
@@ -80,12 +105,11 @@ class Playback:
 
     @property
     def finished(self) -> bool:
-        return not self.items or (not self.loop and self.index >= len(self.items))
+        return self._next is None or (self.loop and self.lap > 0 and self.period_ns <= 0)
 
-    def bag_time(self, i: int | None = None) -> int:
-        """Log time (+ loop laps) of message i (default: the next one)."""
-        i = self.index if i is None else i
-        return self.items[i].log_time + self.lap * self.period_ns
+    def bag_time(self) -> int:
+        """Log time (+ loop laps) of the next message."""
+        return self._next.log_time + self.lap * self.period_ns
 
     def due_wall_ns(self) -> int | None:
         """Wall time the next message is due; None when finished or not started."""
@@ -102,10 +126,45 @@ class Playback:
             due = self.due_wall_ns()
             if due is None or due > wall_ns:
                 return out
-            out.append((self.items[self.index], self.bag_time()))
-            self.index += 1
-            if self.loop and self.index >= len(self.items):
-                self.index, self.lap = 0, self.lap + 1
+            out.append((self._next, self.bag_time()))
+            if self.lap == 0:
+                self._n_lap += 1
+                self._last_t = self._next.log_time
+            self._advance()
+
+
+_END = object()
+
+
+def prefetch(items: Iterable, maxsize: int = 20000) -> Iterator:
+    """Iterate `items` in a background thread, `maxsize` ahead of the consumer.
+
+    Chunk reads and decompression then happen off the timing-critical thread. An exception
+    raised by `items` is re-raised in the consumer.
+    """
+    q: queue.Queue = queue.Queue(maxsize=maxsize)
+
+    def fill() -> None:
+        try:
+            for item in items:
+                q.put(item)
+        except BaseException as err:  # noqa: BLE001 - handed to the consumer
+            q.put(_Failure(err))
+        q.put(_END)
+
+    threading.Thread(target=fill, name='bag-prefetch', daemon=True).start()
+    while True:
+        item = q.get()
+        if item is _END:
+            return
+        if isinstance(item, _Failure):
+            raise item.error
+        yield item
+
+
+@dataclass(frozen=True)
+class _Failure:
+    error: BaseException
 
 
 def select_topics(names: Sequence[str], include: str, exclude: str) -> list[str]:
@@ -116,4 +175,4 @@ def select_topics(names: Sequence[str], include: str, exclude: str) -> list[str]
     return [n for n in names if f.matches(n)]
 
 
-__all__ = ['Playback', 'parse_remaps', 'remap_name', 'select_topics']
+__all__ = ['Playback', 'parse_remaps', 'prefetch', 'remap_name', 'select_topics']

@@ -20,7 +20,13 @@ from flexarm_msgs_py.convert import make_clock
 from flexarm_msgs_py.qos import topic_qos
 from flexarm_msgs_py.topics import topic
 from flexarm_nodes.bag.errors import BagError
-from flexarm_nodes.bag.playback import Playback, parse_remaps, remap_name, select_topics
+from flexarm_nodes.bag.playback import (
+    Playback,
+    parse_remaps,
+    prefetch,
+    remap_name,
+    select_topics,
+)
 from flexarm_nodes.bag.reader import BagReader
 from flexarm_nodes.errors import ConfigError
 from flexarm_nodes.nodes.bag_qos import message_class, offer_for_playback
@@ -69,7 +75,6 @@ class Player(Node):
                                   p['exclude_regex'])
             if p['clock']:
                 names = [n for n in names if n != topic('clock').name]
-            messages = list(reader.messages(names))
         except BagError as err:
             raise ConfigError(str(err)) from None
         self._pubs = {}
@@ -83,8 +88,13 @@ class Player(Node):
                 continue
             self._pubs[info.name] = self.create_publisher(
                 cls, remap_name(info.name, remaps), offer_for_playback(info.offered_qos))
-        messages = [m for m in messages if m.topic in self._pubs]
-        self.playback = Playback(messages, p['rate'], int(p['start_offset'] * 1e9), p['loop'])
+        played = list(self._pubs)
+        try:
+            self.playback = Playback(lambda: prefetch(reader.messages(played)), p['rate'],
+                                     int(p['start_offset'] * 1e9), p['loop'])
+        except BagError as err:
+            raise ConfigError(str(err)) from None
+        n_msgs = sum(reader.metadata.counts.get(n, 0) for n in played)
         self._clock_pub = self.create_publisher(topic('clock').msg_class(),
                                                 topic('clock').name, topic_qos('clock')) \
             if p['clock'] else None
@@ -94,7 +104,7 @@ class Player(Node):
         sys.setswitchinterval(SWITCH_INTERVAL_S)
         self._thread = threading.Thread(target=self._run, name='playback', daemon=True)
         self._thread.start()
-        self.get_logger().info(f'playing {p["bag"]}: {len(self.playback.items)} messages on '
+        self.get_logger().info(f'playing {p["bag"]}: {n_msgs} messages on '
                                f'{len(self._pubs)} topics at rate {p["rate"]}')
 
     def _on_change(self, changed: dict) -> None:
@@ -120,7 +130,12 @@ class Player(Node):
                 self.playback.pause(time.monotonic_ns())
         while not self._stop.is_set():
             with self._lock:
-                batch = self.playback.pop_due(time.monotonic_ns())
+                try:
+                    batch = self.playback.pop_due(time.monotonic_ns())
+                except BagError as err:
+                    self.get_logger().error(f'stopping: {err}')
+                    self.exit_code = 1
+                    return
                 finished = self.playback.finished
                 due = self.playback.due_wall_ns()
             for msg, bag_time in batch:

@@ -11,7 +11,8 @@ MS = 1_000_000
 
 
 def _msgs(times_ms):
-    return [BagMessage('/a', t * MS, t * MS, b'') for t in times_ms]
+    items = [BagMessage('/a', t * MS, t * MS, b'') for t in times_ms]
+    return lambda: iter(items)
 
 
 def _drain(pb, until_ms, step_ms=1):
@@ -68,3 +69,30 @@ def test_remaps():
     assert remap_name('/flexarm/strain', r) == '/flexarm/strain'
     with pytest.raises(ConfigError, match='FROM:=TO'):
         parse_remaps(['x'])
+
+
+def test_empty_stream_is_finished():
+    pb = Playback(_msgs([]), loop=True)
+    pb.start(0)
+    assert pb.finished and pb.pop_due(10**9) == []
+
+
+def test_single_message_loop_does_not_spin_forever():
+    pb = Playback(_msgs([5]), loop=True)
+    pb.start(0)
+    assert len(pb.pop_due(10**9)) == 1 and pb.finished
+
+
+def test_prefetch_yields_everything_and_reraises():
+    from flexarm_nodes.bag.playback import prefetch
+
+    assert list(prefetch(range(1000), maxsize=7)) == list(range(1000))
+
+    def broken():
+        yield 1
+        raise ValueError('bad chunk')
+
+    it = prefetch(broken())
+    assert next(it) == 1
+    with pytest.raises(ValueError, match='bad chunk'):
+        next(it)
