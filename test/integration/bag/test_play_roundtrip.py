@@ -105,3 +105,27 @@ def test_player_starts_paused_and_resumes_on_parameter(tmp_path, procs, status_w
         status_watch.executor.spin_once(timeout_sec=0.05)
     assert future.done() and future.result().results[0].successful
     status_watch(lambda v: int(v.get('/flexarm/joint_states.count', 0)) >= N, timeout=30)
+
+
+def test_player_stops_with_exit_1_on_a_corrupt_chunk(tmp_path, procs):
+    from mcap.reader import make_reader
+
+    from flexarm_nodes.bag.interfaces import TopicInfo
+    from flexarm_nodes.bag.reader import BagReader
+    from flexarm_nodes.bag.writer import BagWriter
+
+    src = _source_bag(tmp_path / 'src')
+    bag = tmp_path / 'bad'
+    with BagWriter(bag, chunk_size=4096) as w:  # small chunks: several to damage one of
+        w.add_topic(TopicInfo('/flexarm/joint_states', 'sensor_msgs/msg/JointState'))
+        for m in BagReader(src).messages(['/flexarm/joint_states']):
+            w.write(m.topic, m.data, m.log_time)
+    path = bag / 'bad_0.mcap'
+    with open(path, 'rb') as fh:
+        chunk = make_reader(fh).get_summary().chunk_indexes[2]
+    data = bytearray(path.read_bytes())
+    data[chunk.chunk_start_offset + chunk.chunk_length // 2] ^= 0xFF
+    path.write_bytes(bytes(data))
+    player = procs.start('player', node_argv('player', params={'bag': str(bag), 'rate': 10.0}))
+    assert player.proc.wait(timeout=60) == 1
+    assert 'corrupt data' in procs.log_text('player')
