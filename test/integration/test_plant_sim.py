@@ -223,3 +223,31 @@ def test_plant_owns_sim_time_and_never_subscribes_to_clock(procs, probe):
     assert [s.node_name for s in subs if s.node_name == 'plant_sim'] == []
     assert [s.node_name for s in subs] == ['probe']
     assert 'use_sim_time ignored' in procs.log_text('plant_sim')
+
+
+def test_lockstep_runs_are_deterministic(procs, probe):
+    names = joint_names()
+
+    def run():
+        probe.msgs.clear()
+        probe.hooks.clear()
+        child = start_plant(procs, clock_mode='lockstep', seed=7, stop_after=0.3,
+                            initial_elastic=[0.001, 0.0, 0.0])
+
+        def controller(msg):  # feedback on the measurement: any reordering would show
+            probe.pub['motor_effort'].publish(cv.make_joint_state(
+                names, cv.stamp_to_ns(msg.header.stamp),
+                effort=[-0.2 * msg.velocity[0] + 0.01] * len(names)))
+
+        probe.on('joint_states', controller)
+        assert probe.spin_until(lambda: child.proc.poll() is not None, 30)
+        by_stamp = {}
+        for m in probe.msgs['strain']:
+            by_stamp[cv.stamp_to_ns(m.header.stamp)] = tuple(m.position)
+        for m in probe.msgs['joint_states']:
+            by_stamp[('q', cv.stamp_to_ns(m.header.stamp))] = tuple(m.position)
+        procs.stop()
+        return by_stamp
+
+    a, b = run(), run()
+    assert len(a) > 250 and a == b
