@@ -308,7 +308,11 @@ class PlantSim(Node):
     def _realtime_tick(self) -> None:
         if self._waiting_for_subscribers():
             return
+        before = self.pacer.overruns
         n = self.pacer.due(time.monotonic())
+        if self.pacer.overruns != before:
+            self._event(f'realtime overrun at t = {self.loop.t:.3f} s: {self.pacer.skipped} '
+                        'samples skipped so far (sim time lags wall time)')
         for _ in range(n):
             if not self._running:
                 return
