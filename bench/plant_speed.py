@@ -11,9 +11,10 @@ For each robot (defaults: 2 kHz internal steps, 500 Hz sensors):
 - node: plant_sim in its own process, `clock_mode: freerun`, one subscriber in this
   process; the node's own real-time factor (status, 2 s window) and the samples delivered.
 Figures: internal steps per wall second and real-time factor (sim s per wall s), median of
-`--repeats` runs after a warm-up; also per CPU second (process time), the steadier figure on
-a shared machine. Last line: `tudora3_rtf=<x> piezo_link_rtf=<y> fem_link_rtf=<z>` with the
-in-process SimLoop real-time factors (wall clock).
+`--repeats` runs after a warm-up; also per CPU second (process time, all threads) and the
+fastest repeat (the least disturbed one on a shared machine). Last line:
+`tudora3_rtf=<x> piezo_link_rtf=<y> fem_link_rtf=<z>` with the in-process SimLoop real-time
+factors (wall clock, medians).
 """
 from __future__ import annotations
 
@@ -62,8 +63,9 @@ def plant_only(robot: str, seconds: float, repeats: int) -> tuple[float, float, 
     return n * sub / w, seconds / w, seconds / c
 
 
-def sim_loop(robot: str, seconds: float, repeats: int) -> tuple[float, float, float]:
-    """(steps/s, RTF wall, RTF cpu) of SimLoop.advance with sensors sampled every period."""
+def sim_loop(robot: str, seconds: float, repeats: int) -> tuple[float, float, float, float]:
+    """(steps/s, RTF wall, RTF cpu, RTF of the fastest repeat) of SimLoop.advance with
+    sensors sampled every period."""
     loop = SimLoop(build_plant(robot), SimConfig(command_timeout=0.0))
     amp = _amplitude(loop)
     n = int(round(seconds / loop.period))
@@ -80,7 +82,7 @@ def sim_loop(robot: str, seconds: float, repeats: int) -> tuple[float, float, fl
         walls.append(time.perf_counter() - w0)
         cpus.append(max(time.process_time() - c0, 1e-9))
     w, c = statistics.median(walls), statistics.median(cpus)
-    return n * loop.substeps / w, seconds / w, seconds / c
+    return n * loop.substeps / w, seconds / w, seconds / c, seconds / min(walls)
 
 
 def node_over_dds(robot: str, sim_seconds: float):
@@ -101,14 +103,15 @@ def main(argv: list[str] | None = None) -> int:
     robots = [r for r in ORDER if r in shipped_robots()]
     rtf = {}
     print(f'{"robot":12s} {"plant steps/s":>14s} {"plant RTF":>10s} {"(cpu)":>8s} '
-          f'{"loop steps/s":>13s} {"loop RTF":>9s} {"(cpu)":>8s} {"loop/plant":>10s}')
+          f'{"loop steps/s":>13s} {"loop RTF":>9s} {"(cpu)":>8s} {"(best)":>8s} '
+          f'{"loop/plant":>10s}')
     for robot in robots:
         secs = a.seconds / 2 if robot == 'tudora3' else a.seconds
         ps, pw, pc = plant_only(robot, secs, a.repeats)
-        ls, lw, lc = sim_loop(robot, secs, a.repeats)
+        ls, lw, lc, lb = sim_loop(robot, secs, a.repeats)
         rtf[robot] = lw
         print(f'{robot:12s} {ps:14,.0f} {pw:9.1f}x {pc:7.1f}x {ls:13,.0f} {lw:8.1f}x '
-              f'{lc:7.1f}x {lw / pw:10.2f}')
+              f'{lc:7.1f}x {lb:7.1f}x {lw / pw:10.2f}')
     if not a.no_dds:
         print('\nplant_sim node, freerun over DDS (own process, one subscriber):')
         for robot in robots:

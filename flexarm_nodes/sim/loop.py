@@ -32,6 +32,7 @@ from flexarm_nodes.sim.errors import SimError
 from flexarm_nodes.sim.safety import BrakeLaw
 
 ACCEL_AXES = ('x', 'y', 'z')
+FINITE_CHECK_EVERY = 25  # samples between divergence checks of the joint state
 
 
 class SensorSample:
@@ -237,7 +238,7 @@ class SimLoop:
         """Sensor values at the current sample t_k (the plant's output arrays are copied)."""
         p = self.plant
         q = np.array(p.joint_positions(), dtype=float)
-        if not math.isfinite(q.sum()):
+        if self.k % FINITE_CHECK_EVERY == 0 and not math.isfinite(q.sum()):
             raise SimError(f'{p.name}: joint positions became non-finite at t = {self.t:.6g} s')
         accel = self.accel_bank.measure(p.tip_acceleration()) if self.has_accel \
             else self._zero_acc
