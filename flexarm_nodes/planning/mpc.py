@@ -19,6 +19,7 @@ from flexarm_nodes.models.kinematics import Chain
 from flexarm_nodes.planning import controllability as ctrl
 from flexarm_nodes.planning.errors import GoalRejected, PlannerNotReady, PlanningConfigError
 from flexarm_nodes.planning.formulation import Nlp, build
+from flexarm_nodes.planning.goal import check_configuration, validate_goal
 from flexarm_nodes.planning.settings import MpcSettings
 
 #: statuses whose iterate is used as the plan
@@ -147,13 +148,16 @@ class MpcPlanner:
 
     def set_goal(self, x_f) -> None:
         """Set the set-point x_f (raises GoalRejected if not inside the box limits)."""
-        from flexarm_nodes.planning.goal import validate_goal
-
         self._goal = validate_goal(x_f, self.settings)
 
     def clear_goal(self) -> None:
         """Drop the goal; step() then decelerates to rest."""
         self._goal = None
+
+    @property
+    def beta(self) -> float:
+        """The current β (an NLP parameter)."""
+        return self._beta
 
     def set_beta(self, beta: float) -> None:
         """Change β at run time (no rebuild: β is an NLP parameter)."""
@@ -205,8 +209,6 @@ class MpcPlanner:
         if self._solver is None:
             raise PlannerNotReady('MpcPlanner.step() called before setup()')
         s = self.settings
-        from flexarm_nodes.planning.goal import check_configuration
-
         q = check_configuration(q, s.n, 'measured q')
         if self._goal is None:
             return self._idle(q)

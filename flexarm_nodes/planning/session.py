@@ -125,7 +125,7 @@ class PlannerSession:
             'f11': f'{f11:.4f}',
             'c_C': f'{res.c_C:.4f}',
             'distance': f'{res.distance:.5f}',
-            'beta': f'{self.planner._beta:g}',
+            'beta': f'{self.planner.beta:g}',
             'command': ' '.join(f'{v:.5g}' for v in res.u0),
             'last_rejection': self.last_reason,
         }
