@@ -120,7 +120,9 @@ class MpcPlanner:
             raise PlanningConfigError('clearance constraints need a kinematic chain')
         layout = 'stages' if s.solver == 'fatrop' else 'plain'
         self.nlp: Nlp = build(s, c_C, layout, tip)
-        opts: dict = {'expand': True, 'print_time': False, 'error_on_fail': False}
+        # calc_lam_p off: the parameter multipliers are never used (saves ≈ 0.3 ms a call)
+        opts: dict = {'expand': True, 'print_time': False, 'error_on_fail': False,
+                      'calc_lam_p': False}
         if s.solver == 'fatrop':
             opts.update(self.nlp.structure)
             opts['equality'] = self.nlp.equality
