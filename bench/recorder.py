@@ -38,7 +38,6 @@ from flexarm_nodes.runtime.launcher import ProcessGroup, node_argv
 
 STREAMS = ('joint_states', 'strain', 'tip_accel')
 CASCADE = ('velocity_controller', 'vibration_damping', 'estimator')
-JS_SUBSCRIBERS = ('mpc_planner', 'velocity_controller')  # nodes subscribing joint_states
 
 
 def cpu_seconds(pid: int) -> float:
@@ -67,8 +66,7 @@ def one_run(args, workdir: Path, k: int) -> dict:
         cpu0 = cpu_seconds(rec.proc.pid)
         plant = group.start('plant_sim', node_argv('plant_sim', params={
             'robot': args.robot, 'clock_mode': 'realtime', 'sensor_rate': args.rate,
-            'stop_after': args.duration,
-            'wait_for_subscribers': 1 + sum(c.name in JS_SUBSCRIBERS for c in extra)}))
+            'stop_after': args.duration, 'wait_for_subscribers': 1}))
         plant_cpu, deadline = 0.0, time.monotonic() + args.duration * 5 + 60
         while plant.proc.poll() is None and time.monotonic() < deadline:
             try:  # last reading before it exits = its CPU time (baseline)
@@ -93,7 +91,7 @@ def one_run(args, workdir: Path, k: int) -> dict:
     from flexarm_msgs_py.topics import topic
 
     status_cls = topic('status').msg_class()
-    skipped = 0
+    skipped = rec_events = 0
     n = 0
     log_times, sizes, stream_times = [], [], []
     js_times = []
@@ -103,6 +101,8 @@ def one_run(args, workdir: Path, k: int) -> dict:
             for e in read_status(deserialize_message(m.data, status_cls)):
                 if e.name == 'plant_sim' and 'skipped_samples' in e.values:
                     skipped = int(e.values['skipped_samples'])
+                if e.name == 'recorder':
+                    rec_events = int(e.values.get('lost', 0))
         log_times.append(m.log_time)
         sizes.append(len(m.data))
         for key in STREAMS:
@@ -111,6 +111,8 @@ def one_run(args, workdir: Path, k: int) -> dict:
                 stream_times.append(m.log_time)
                 if key == 'joint_states':
                     js_times.append(m.log_time)
+    if not stream_times:
+        raise SystemExit(f'bench: no plant stream recorded in {bag}; logs in {workdir}')
     # throughput over the span in which the plant streamed (not the settle/drain margins)
     t_first, t_last = min(stream_times), max(stream_times)
     inside = [b for t, b in zip(log_times, sizes) if t_first <= t <= t_last]
@@ -125,6 +127,7 @@ def one_run(args, workdir: Path, k: int) -> dict:
     if 'Traceback' in log:
         print(log[-2000:], file=sys.stderr)
     return {'recorded': n, 'lost': lost, 'gaps': gaps, 'plant_skipped': skipped,
+            'dds_lost_events': rec_events,
             'msgs_s': len(inside) / span,
             'js_hz': (len(js_times) - 1) / max(1e-9, (max(js_times) - min(js_times)) / 1e9),
             'mb_s': nbytes / span / 1e6,
@@ -160,8 +163,9 @@ def main() -> int:
             for k in range(args.repeats):
                 r = one_run(args, Path(tmp), k)
                 runs.append(r)
-                print(f'run {k}: recorded={r["recorded"]} lost={r["lost"]} (plant_sim '
-                      f'skipped_samples {r["plant_skipped"]}) '
+                print(f'run {k}: recorded={r["recorded"]} lost={r["lost"]} (DDS sample-lost '
+                      f'events {r["dds_lost_events"]}; plant_sim skipped_samples '
+                      f'{r["plant_skipped"]}) '
                       f'{r["msgs_s"]:.0f} msg/s {r["mb_s"]:.3f} MB/s (joint_states received at '
                       f'{r["js_hz"]:.0f} Hz wall) cpu={r["cpu_pct"]:.1f}% '
                       f'(plant_sim {r["plant_cpu_pct"]:.1f}%) '
