@@ -19,8 +19,9 @@ def register(sub) -> None:
     p.add_argument('--lqr-q0', type=float, default=1e10,
                    help='fem study: LQR state weight Q0 (default 1e10)')
     p.add_argument('--strain-gains', type=float, nargs=6, metavar='K',
-                   default=[0.0014, 0, 0, 0, 0, 0.0024],
-                   help='tudora study: strain_gains (3x2 row-major; default: flexarm tune)')
+                   default=[0.0014, 0, 0, 0, 0, -0.0024],
+                   help='tudora study: strain_gains (3x2 row-major; default near the best '
+                   'free-decay k_11 at q2 = 0)')
     p.set_defaults(func=run)
 
 

@@ -25,8 +25,9 @@ def register(sub) -> None:
                    help='shipped robot name or robot YAML (default tudora3)')
     p.add_argument('--q', type=float, nargs='+', metavar='RAD',
                    help='tuning configuration (default: highest controllability)')
-    p.add_argument('--k-max', type=float, default=0.01, metavar='RAD_S_PER_UE',
-                   help='search range |k| <= K_MAX rad/s per µε (default 0.01)')
+    p.add_argument('--k-max', type=float, default=0.003, metavar='RAD_S_PER_UE',
+                   help='search range |k| <= K_MAX rad/s per µε (default 0.003, the order '
+                   'of seed 002 Table 1)')
     p.add_argument('--population', type=int, default=10, help='GA population (default 10)')
     p.add_argument('--generations', type=int, default=6, help='GA generations (default 6)')
     p.add_argument('--seed', type=int, default=0, help='GA random seed (default 0)')
@@ -81,8 +82,8 @@ def run(args: argparse.Namespace) -> int:
     ga = GaSettings(population=args.population, generations=args.generations, seed=args.seed)
 
     def progress(gen: int, best: float) -> None:
-        print(f'  generation {gen}/{ga.generations}: best residual energy {best:.4g} µε²·s',
-              flush=True)
+        print(f'  generation {gen}/{ga.generations}: best relative residual energy '
+              f'{best:.4g}', flush=True)
 
     print(f'{plant.name}: tuning strain_feedback gains (GA {ga.population} x '
           f'{ga.generations}, |k| <= {args.k_max:g} rad/s/µε)')
@@ -93,7 +94,8 @@ def run(args: argparse.Namespace) -> int:
     for (j, i), d, d0 in zip(res.pairs, res.decay, res.baseline_decay):
         print(f'k_{j + 1},{i + 1} ({plant.joint_names[j]} <- {plant.gauge_names[i]}) = '
               f'{res.gains[j, i]:.5g} rad/s/µε   decay rate {d:.3g} 1/s (gains 0: {d0:.3g} 1/s)')
-    print(f'residual energy {res.fitness:.4g} µε²·s (gains 0: {res.baseline_fitness:.4g})')
+    print(f'relative residual energy {res.fitness:.4g} (gains 0: {res.baseline_fitness:.4g}, '
+          'one per plane)')
     print('strain_gains: [' + ', '.join(f'{v:.6g}' for v in res.gains.reshape(-1)) + ']')
     if args.out:
         doc = {'/**': {'ros__parameters': {

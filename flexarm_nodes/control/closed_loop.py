@@ -152,13 +152,14 @@ def rms_ratio(controlled: np.ndarray, uncontrolled: np.ndarray) -> float:
                  np.sqrt(np.mean(np.square(uncontrolled))))
 
 
-def decay_rate(t: np.ndarray, x: np.ndarray, t_from: float = 0.0, floor: float = 0.0,
-               window: float = 0.4) -> float:
+def decay_rate(t: np.ndarray, x: np.ndarray, t_from: float = 0.0, floor: float = 3.0,
+               window: float = 0.2) -> float:
     """Exponential decay rate σ [1/s] of the oscillation in x after t_from.
 
-    The envelope is max|x − mean| over consecutive windows of `window` s (at least one period
-    of the mode); σ is the least-squares slope of log(envelope) over the windows up to the
-    first one below `floor` (the noise floor is never fitted). 0 if fewer than 2 windows."""
+    The envelope is max|x − mean| over consecutive windows of `window` s (about half a period
+    of the mode or more); σ is the least-squares slope of log(envelope) over the windows up
+    to the first one below `floor` (same unit as x: the noise floor is never fitted). 0 if
+    fewer than 2 windows qualify."""
     m = t >= t_from
     tt, xx = t[m], x[m] - np.mean(x[m])
     if tt.size < 2:

@@ -137,6 +137,6 @@ def tudora_decay(gains, q2_values=(0.0, -np.pi / 4, -np.pi / 2), duration: float
         for law in ('off', 'strain_feedback'):
             res = run_closed_loop(plant, RunSpec(**spec, law=LawSettings(
                 law=law, strain_gains=tuple(np.asarray(gains, float).reshape(-1)))))
-            rates.append(decay_rate(res.t, res.strain[:, 0], 0.0, 3.0, 0.2))
+            rates.append(decay_rate(res.t, res.strain[:, 0]))
         out[float(q2)] = (rates[0], rates[1])
     return out

@@ -5,9 +5,10 @@ genetic algorithm during movements around the configuration of highest controlla
    the geometric controllability (seed 002 eq. 9), nearest to the start configuration.
 2. Pairs: for each vibration plane i (gauge i) the joint j with the largest f_{j,i} there
    (ties: the joint nearest to the plane, as k_{3,2} in seed 002 Table 1).
-3. Fitness of a gain vector: residual vibration energy Σ_i ∫ δ_i² dt after a short
-   rest-to-rest move of every tuned joint (trapezoidal velocity, within the limits),
-   simulated in-process (:mod:`.closed_loop`). Lower is better.
+3. Fitness of a gain vector: Σ_i E_i / E_i(0), the residual vibration energy
+   E_i = ∫ δ_i² dt of each tuned plane after a short rest-to-rest move of every tuned joint
+   (trapezoidal velocity, within the limits), relative to the same move without damping;
+   simulated in-process (:mod:`.closed_loop`). Lower is better; zero gains score P.
 4. GA (real-coded): tournament selection, blend crossover (BLX-α), Gaussian mutation,
    elitism; seeded, so a run is reproducible.
 """
@@ -145,11 +146,15 @@ def tune_strain_gains(plant: Plant, base: RunSpec, *, k_max: float = 0.01,
         return run_closed_loop(plant, replace(base, q0=tuple(q), reference=mu,
                                               reference_period=0.002, law=law))
 
+    zero = simulate(np.zeros(len(pairs)))
+    scale = [max(residual_energy(zero, move_time, [i]), 1e-12) for i in gauges]
+
     def fitness(x) -> float:
         r = simulate(x)
         if not np.all(np.isfinite(r.strain)):
             return float('inf')
-        return residual_energy(r, move_time, gauges)
+        return float(sum(residual_energy(r, move_time, [i]) / e0
+                         for i, e0 in zip(gauges, scale)))
 
     rng = np.random.default_rng(ga.seed)
     d = len(pairs)
@@ -180,17 +185,12 @@ def tune_strain_gains(plant: Plant, base: RunSpec, *, k_max: float = 0.01,
         if progress is not None:
             progress(gen + 1, float(fit.min()))
     best = pop[int(np.argmin(fit))]
-    r_best, r_zero = simulate(best), simulate(np.zeros(d))
-    window = 0.4
+    r_best, r_zero = simulate(best), zero
+    floor = 3.0 * max(float(np.max([c.noise_std for c in getattr(plant, 'gauge_channels', ())]
+                                    or [0.5])), 0.05)
 
     def decays(r: RunResult) -> np.ndarray:
-        out = []
-        for i in gauges:
-            x = r.strain[:, i]
-            m = r.t >= move_time
-            floor = 3.0 * float(np.std(x[m][-max(10, m.sum() // 5):]))
-            out.append(decay_rate(r.t, x, move_time, floor, window))
-        return np.array(out)
+        return np.array([decay_rate(r.t, r.strain[:, i], move_time, floor) for i in gauges])
 
     return TuneResult(q, pairs, gains_of(best), float(fit.min()), baseline, decays(r_best),
                       decays(r_zero), evaluations, tuple(history))

@@ -79,7 +79,6 @@ class EstimatorNode(Node):
         self.period_ns = int(round(self.p['sensor_period'] * NS))
         self.steps = 0
         self.last_msg = None
-        self._answered = False
         self.resends = 0
         self.relinearizations = 0
         self.now_ns = 0
@@ -154,13 +153,14 @@ class EstimatorNode(Node):
         self._try_step()
 
     def _measurement(self, key: str, stamp: int, value: np.ndarray) -> None:
+        again = key in self.meas and self.meas[key][0] == stamp
         self.meas[key] = (stamp, value)
         self.gate.arrived(key, stamp)
         self.now_ns = max(self.now_ns, stamp)
-        self._try_step()
+        self._try_step(resend=again)
 
     # ------------------------------------------------------------ step
-    def _try_step(self) -> None:
+    def _try_step(self, resend: bool = False) -> None:
         keys = [k for k, need in (('strain', self.need_strain), ('tip_accel', self.need_accel))
                 if need]
         if not keys or any(k not in self.meas for k in keys):
@@ -170,9 +170,8 @@ class EstimatorNode(Node):
             return
         if stamp <= self.done_ns:
             # a lockstep resend of a step already computed: answer it again, never re-step
-            if stamp == self.done_ns and self.last_msg is not None and not self._answered:
+            if stamp == self.done_ns and self.last_msg is not None and resend:
                 self.pub.publish(self.last_msg)
-                self._answered = True
                 self.resends += 1
             return
         needs = [('joint_states', stamp)]
@@ -199,7 +198,6 @@ class EstimatorNode(Node):
         nf = len(self.est.dist_names)
         self.last_msg = make_estimate(stamp, self.est.mode_names, self.est.dist_names,
                                       est.x[:m], est.x[m:], est.f[:nf])
-        self._answered = False
         self.pub.publish(self.last_msg)
         self.steps += 1
 

@@ -71,3 +71,11 @@ class Extra:
 @pytest.fixture
 def extra(probe):
     return Extra(probe)
+
+
+def wait_for_plant(probe, keys=('joint_states', 'strain'), timeout: float = 30.0) -> None:
+    """Wait until the probe sees the plant's publishers, so (with the controllers started
+    after this) it receives every sample from t_0: a lockstep plant holds t_0 until answered."""
+    names = [probe.node.resolve_topic_name(topic(k).name) for k in keys]
+    assert probe.spin_until(lambda: all(probe.node.count_publishers(n) > 0 for n in names),
+                            timeout), f'plant publishers {names} not seen'

@@ -9,6 +9,8 @@ import pytest
 from flexarm_msgs_py import convert as cv
 from flexarm_nodes.control.closed_loop import settling_time
 
+from .conftest import wait_for_plant
+
 pytestmark = pytest.mark.ros
 
 SIM_S = 5.0
@@ -19,12 +21,12 @@ def run(procs, probe, law: str, tag: str) -> tuple[np.ndarray, np.ndarray]:
         'robot': 'piezo_link', 'clock_mode': 'lockstep', 'initial_elastic': [8e-4, 0.0, 0.0],
         'lockstep_inputs': ['motor_effort', 'pzt_voltage'], 'marker_rate': 0.0,
         'stop_after': SIM_S})
+    wait_for_plant(probe)
     procs.start_node(f'vc_{tag}', 'velocity_controller', params={
         'robot': 'piezo_link', 'bandwidth_hz': 10.0, 'lockstep': True,
         'wait_for_damping': True})
     procs.start_node(f'vd_{tag}', 'vibration_damping', params={  # law quoted: YAML off = false
         'robot': 'piezo_link', 'law': f"'{law}'", 'pzt_gains': [-0.02]})
-    probe.msgs['strain'].clear()
 
     def sim_t():
         s = probe.msgs['strain']
@@ -37,6 +39,8 @@ def run(procs, probe, law: str, tag: str) -> tuple[np.ndarray, np.ndarray]:
     x = np.array([by_stamp[k] for k in sorted(by_stamp)])
     procs.stop()
     procs.children.clear()
+    for msgs in probe.msgs.values():
+        msgs.clear()
     return t, x
 
 

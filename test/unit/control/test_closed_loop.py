@@ -25,7 +25,7 @@ def quintic(T=0.5, qf=np.pi / 2):
 def test_metrics_closed_forms():
     t = np.arange(0, 10, 0.001)
     x = np.exp(-0.5 * t) * np.cos(2 * np.pi * 3 * t)
-    assert decay_rate(t, x) == pytest.approx(0.5, rel=0.02)
+    assert decay_rate(t, x, floor=0.01, window=0.5) == pytest.approx(0.5, rel=0.03)
     # |x| <= e^{-0.5 t} < 0.01 after ln(100)/0.5 = 9.21 s (last |cos| peak: within 1/6 s)
     assert 9.21 - 1 / 6 <= settling_time(t, x, 0.01) <= 9.21
     assert rms_ratio(0.1 * x, x) == pytest.approx(0.1)

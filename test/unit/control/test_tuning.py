@@ -41,4 +41,4 @@ def test_ga_improves_on_zero_gains_for_piezo_link():
                             move_time=0.6)
     assert res.pairs == ((0, 0),)
     assert res.fitness <= res.baseline_fitness
-    assert res.evaluations == 4 + 2 + 2
+    assert res.evaluations == 1 + 4 + 2 + 1

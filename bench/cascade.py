@@ -1,0 +1,270 @@
+"""Inner-cascade benchmark: core step costs, the cascade over DDS in realtime, lockstep speed.
+
+1. µs per step of each core, in-process (median of --repeats timings of --steps calls):
+   PI velocity loop (3 joints), the velocity_controller core step (watchdogs + shaper + PI),
+   strain_feedback, pzt_velocity, lqr_hybrid (6 modes) and the Kalman filter update
+   (fem_link, 6 modes, strain + accel, disturbance state).
+2. plant_sim (fem_link, realtime, sensors at R Hz) + estimator + vibration_damping
+   (lqr_hybrid) + velocity_controller, each in its own process over DDS (loopback), for
+   --duration s. A probe node records the receive time of every joint_states(t_k),
+   motor_effort(t_k), tip_accel(t_k) and pzt_voltage(t_k):
+   - sensor-to-torque latency = motor_effort(t_k) − joint_states(t_k) receive times;
+   - sensor-to-PZT latency (estimator → damping chain) = pzt_voltage(t_k) − tip_accel(t_k);
+   - a cycle is late when its torque (or voltage) was not received within one sensor period
+     of its sensor sample (the plant then holds the previous command), or never.
+   Run at 500 Hz and (unless --no-1khz) 1000 Hz.
+3. The same graph in lockstep (plant waits for motor_effort and pzt_voltage of every step;
+   velocity_controller waits for damping_velocity): simulated steps per wall second.
+
+Last line (500 Hz run): ``rate_hz=<r> late_pct=<p> latency_p99_ms=<l> lockstep_steps_per_s=<s>``
+with late_pct the torque late-cycle percentage and latency_p99_ms the sensor-to-torque p99.
+
+    .venv/bin/python bench/cascade.py [--duration 10] [--repeats 5] [--no-1khz]
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import sys
+import time
+
+import numpy as np
+
+from flexarm_nodes.runtime.domain import acquire_domain_id, release_domain_id
+from flexarm_nodes.runtime.env import apply_ros_defaults
+from flexarm_nodes.runtime.launcher import ProcessGroup, node_argv
+
+ROBOT = 'fem_link'
+MODEL = {'robot': ROBOT, 'n_modes': 6}
+
+
+# ------------------------------------------------------------------ 1. cores
+def time_call(fn, steps: int, repeats: int) -> float:
+    """Median µs per call."""
+    out = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            fn()
+        out.append((time.perf_counter() - t0) / steps * 1e6)
+    return statistics.median(out)
+
+
+def bench_cores(steps: int, repeats: int) -> dict[str, float]:
+    from flexarm_nodes.control.cascade import LawSettings, build_law
+    from flexarm_nodes.control.damping import DampingInput
+    from flexarm_nodes.control.limits import JointLimits
+    from flexarm_nodes.control.pi import PIVelocityLoop
+    from flexarm_nodes.control.velocity_loop import VelocityController
+    from flexarm_nodes.estimation.estimator import EstimatorSettings, ModalEstimator
+    from flexarm_nodes.models.registry import build_plant
+
+    rng = np.random.default_rng(0)
+    pi = PIVelocityLoop([2.0] * 3, [20.0] * 3, [50.0] * 3)
+    v = rng.normal(size=3)
+    ctl = VelocityController(('a', 'b', 'c'), PIVelocityLoop([2.0] * 3, [20.0] * 3, [50.0] * 3),
+                             JointLimits.build(3, -3, 3, 2, 10))
+    ctl.set_reference(0.0, np.array([0.1, 0.2, 0.3]))
+    ctl.set_damping(0.0, np.array([0.01, 0.0, 0.0]))
+    fem = build_plant(ROBOT)
+    lm = fem.linearize()
+    est_s = EstimatorSettings(n_modes=6, torque_input='unknown', strain_noise_std=0.05,
+                              accel_noise_std=0.02, disturbance_rate_std=0.5)
+    sf = build_law(LawSettings(law='strain_feedback', strain_gains=(0.001,)), lm, 1)
+    pz = build_law(LawSettings(law='pzt_velocity', pzt_gains=(-0.02,)), lm, 1)
+    lq = build_law(LawSettings(law='lqr_hybrid', lqr_q0=1e10, estimator=est_s), lm, 1)
+    est = ModalEstimator(lm, est_s)
+    strain = np.array([3.0])
+    acc = np.array([0.0, 0.3, 0.0])
+    x = rng.normal(size=12) * 1e-4
+    f = np.array([0.01])
+    return {
+        'PI velocity loop (3 joints)': time_call(lambda: pi.update(v, v * 0.9, 0.002),
+                                                 steps, repeats),
+        'velocity_controller core step (3 joints)': time_call(
+            lambda: ctl.step(0.001, 0.002, v, v), steps, repeats),
+        'strain_feedback step': time_call(
+            lambda: sf.step(0.0, 0.002, DampingInput(strain=strain)), steps, repeats),
+        'pzt_velocity step': time_call(
+            lambda: pz.step(0.0, 0.002, DampingInput(strain=strain)), steps, repeats),
+        'lqr_hybrid step (6 modes)': time_call(
+            lambda: lq.step(0.0, 0.002, DampingInput(modal_state=x, disturbance=f)),
+            steps, repeats),
+        'Kalman filter update (6 modes + 1 disturbance, 2 outputs)': time_call(
+            lambda: est.step(strain, acc, pzt=np.zeros(1)), steps, repeats),
+    }
+
+
+# ------------------------------------------------------------------ 2./3. graph
+class Probe:
+    """Receive times per stamp of the cascade's streams."""
+
+    KEYS = ('joint_states', 'motor_effort', 'tip_accel', 'pzt_voltage')
+
+    def __init__(self) -> None:
+        import rclpy
+        from rclpy.experimental import EventsExecutor
+
+        from flexarm_msgs_py.convert import stamp_to_ns
+        from flexarm_msgs_py.qos import topic_qos
+        from flexarm_msgs_py.topics import topic
+
+        self.node = rclpy.create_node('cascade_bench', namespace='/flexarm')
+        self.recv: dict[str, dict[int, int]] = {k: {} for k in self.KEYS}
+        for key in self.KEYS:
+            spec = topic(key)
+
+            def cb(msg, key=key):
+                t = time.monotonic_ns()
+                self.recv[key].setdefault(stamp_to_ns(msg.header.stamp), t)
+            self.node.create_subscription(spec.msg_class(), spec.name, cb, topic_qos(key))
+        self.ex = EventsExecutor()
+        self.ex.add_node(self.node)
+
+    def spin_until(self, cond, timeout: float) -> bool:
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if cond():
+                return True
+            self.ex.spin_once(timeout_sec=0.01)
+        return cond()
+
+    def clear(self) -> None:
+        for d in self.recv.values():
+            d.clear()
+
+    def close(self) -> None:
+        self.ex.shutdown()
+        self.node.destroy_node()
+
+
+def start_graph(group: ProcessGroup, probe: Probe, rate: float, mode: str,
+                duration: float) -> None:
+    lock = mode == 'lockstep'
+    est = {**MODEL, 'torque_input': "'known'", 'strain_noise_std': 0.05,
+           'accel_noise_std': 0.02, 'lockstep': lock, 'sensor_period': 1.0 / rate}
+    plant = {'robot': ROBOT, 'clock_mode': mode, 'sensor_rate': rate,
+             'internal_rate': max(2000.0, rate), 'marker_rate': 0.0, 'status_rate': 1.0,
+             'stop_after': duration, 'command_timeout': 0.0}
+    if lock:
+        plant['lockstep_inputs'] = ['motor_effort', 'pzt_voltage']
+    else:
+        plant['wait_for_subscribers'] = 3       # velocity_controller, estimator, probe
+    group.start('estimator', node_argv('estimator', est))
+    group.start('vibration_damping', node_argv('vibration_damping', {
+        **MODEL, 'law': "'lqr_hybrid'", 'lqr_q0': 1e10, 'sensor_period': 1.0 / rate}))
+    group.start('velocity_controller', node_argv('velocity_controller', {
+        'robot': ROBOT, 'lockstep': lock, 'wait_for_damping': lock, 'nominal_dt': 1.0 / rate}))
+    names = [probe.node.resolve_topic_name(t) for t in
+             ('motor_effort', 'pzt_voltage', 'estimate', 'damping_velocity')]
+    if not probe.spin_until(lambda: all(probe.node.count_publishers(n) > 0 for n in names), 60):
+        raise RuntimeError('cascade nodes did not come up within 60 s')
+    group.start('plant_sim', node_argv('plant_sim', plant))
+
+
+def latencies(probe: Probe, src: str, dst: str, period_ns: int, t_from_ns: int):
+    stamps = sorted(s for s in probe.recv[src] if s >= t_from_ns)
+    lat, late = [], 0
+    for s in stamps:
+        r = probe.recv[dst].get(s)
+        if r is None:
+            late += 1
+            continue
+        d = r - probe.recv[src][s]
+        lat.append(d / 1e6)
+        if d > period_ns:
+            late += 1
+    n = len(stamps)
+    if not lat:
+        return n, 100.0, float('nan'), float('nan')
+    return n, 100.0 * late / max(n, 1), float(np.percentile(lat, 50)), \
+        float(np.percentile(lat, 99))
+
+
+def run_realtime(probe: Probe, rate: float, duration: float, log_dir: str) -> dict:
+    probe.clear()
+    with ProcessGroup(log_dir=log_dir) as group:
+        start_graph(group, probe, rate, 'realtime', duration)
+        period = int(round(1e9 / rate))
+        end = int(duration * 1e9) - period
+        ok = probe.spin_until(lambda: max(probe.recv['joint_states'], default=-1) >= end,
+                              duration + 60)
+        probe.spin_until(lambda: False, 0.3)
+        group.stop()
+    skip = int(1e9)       # first second: start-up
+    n, late_t, p50_t, p99_t = latencies(probe, 'joint_states', 'motor_effort', period, skip)
+    _, late_v, p50_v, p99_v = latencies(probe, 'tip_accel', 'pzt_voltage', period, skip)
+    return dict(ok=ok, samples=n, late_torque=late_t, p50_torque=p50_t, p99_torque=p99_t,
+                late_pzt=late_v, p50_pzt=p50_v, p99_pzt=p99_v)
+
+
+def run_lockstep(probe: Probe, rate: float, duration: float, log_dir: str) -> float:
+    probe.clear()
+    with ProcessGroup(log_dir=log_dir) as group:
+        start_graph(group, probe, rate, 'lockstep', duration)
+        first = {}
+
+        def started():
+            if probe.recv['motor_effort'] and 'w' not in first:
+                first['w'] = time.monotonic()
+                first['n'] = len(probe.recv['joint_states'])
+            return max(probe.recv['joint_states'], default=-1) >= int((duration - 0.01) * 1e9)
+        ok = probe.spin_until(started, 600)
+        wall = time.monotonic() - first.get('w', time.monotonic())
+        steps = len(probe.recv['joint_states']) - first.get('n', 0)
+        group.stop()
+    return steps / wall if ok and wall > 0 else float('nan')
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument('--duration', type=float, default=10.0, help='sim seconds per graph run')
+    ap.add_argument('--lockstep-duration', type=float, default=10.0)
+    ap.add_argument('--repeats', type=int, default=5)
+    ap.add_argument('--steps', type=int, default=2000)
+    ap.add_argument('--no-1khz', action='store_true')
+    args = ap.parse_args()
+
+    print(f'core step cost (median of {args.repeats} x {args.steps} calls):')
+    for name, us in bench_cores(args.steps, args.repeats).items():
+        print(f'  {name:58s} {us:8.1f} µs')
+
+    apply_ros_defaults()
+    domain = acquire_domain_id()
+    os.environ['ROS_DOMAIN_ID'] = str(domain)
+    import rclpy
+
+    rclpy.init()
+    import tempfile
+
+    results = {}
+    try:
+        probe = Probe()
+        log_dir = tempfile.mkdtemp(prefix='cascade_bench_')
+        rates = (500.0,) if args.no_1khz else (500.0, 1000.0)
+        for rate in rates:
+            r = run_realtime(probe, rate, args.duration, log_dir)
+            results[rate] = r
+            flag = '' if r['ok'] else ' (INCOMPLETE)'
+            print(f'realtime {rate:g} Hz, {ROBOT} + estimator + vibration_damping (lqr_hybrid) + '
+                  f'velocity_controller, {r["samples"]} cycles{flag}:')
+            print(f'  sensor->torque: late {r["late_torque"]:.3f} %, latency p50 '
+                  f'{r["p50_torque"]:.3f} ms, p99 {r["p99_torque"]:.3f} ms')
+            print(f'  sensor->estimator->damping->PZT: late {r["late_pzt"]:.3f} %, latency p50 '
+                  f'{r["p50_pzt"]:.3f} ms, p99 {r["p99_pzt"]:.3f} ms')
+        sps = run_lockstep(probe, 500.0, args.lockstep_duration, log_dir)
+        print(f'lockstep (4 processes, plant waits for motor_effort + pzt_voltage, controller '
+              f'waits for damping_velocity): {sps:.0f} steps/s')
+        probe.close()
+    finally:
+        rclpy.shutdown()
+        release_domain_id(domain)
+    r = results[500.0]
+    print(f'rate_hz=500 late_pct={r["late_torque"]:.3f} latency_p99_ms={r["p99_torque"]:.3f} '
+          f'lockstep_steps_per_s={sps:.0f}')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

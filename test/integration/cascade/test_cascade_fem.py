@@ -1,0 +1,56 @@
+"""(c) fem_link over DDS in lockstep (seed 001 §5.4): a two-tone hub torque at the first two
+free resonances (published by the test as motor_effort, unknown to the estimator); estimator
++ vibration_damping lqr_hybrid in their own processes drive the PZT. The RMS ratio of the tip
+acceleration, lqr_hybrid vs off, with and without the Moore–Penrose feed-forward."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from flexarm_msgs_py import convert as cv
+from flexarm_nodes.control.closed_loop import rms_ratio
+from flexarm_nodes.control.paper_runs import fem_excitation
+from flexarm_nodes.models.registry import build_plant
+
+from .conftest import quoted, reset, run_until, series
+
+pytestmark = pytest.mark.ros
+
+SIM_S = 2.0
+MODEL = {'robot': 'fem_link', 'n_modes': 6, 'torque_input': quoted('unknown')}
+
+
+def tip_accel(procs, probe, law: str, feedforward: bool = True) -> np.ndarray:
+    plant = build_plant('fem_link')
+    exc, _ = fem_excitation(plant)
+    names = plant.joint_names
+
+    def motor(msg):
+        ns = cv.stamp_to_ns(msg.header.stamp)
+        probe.pub['motor_effort'].publish(cv.make_joint_state(names, ns,
+                                                              effort=exc(ns / 1e9)))
+
+    probe.on('joint_states', motor)
+    procs.start_node('plant', 'plant_sim', params={
+        'robot': 'fem_link', 'clock_mode': 'lockstep', 'marker_rate': 0.0,
+        'lockstep_inputs': ['motor_effort', 'pzt_voltage'], 'stop_after': SIM_S})
+    procs.start_node('est', 'estimator', params={
+        **MODEL, 'lockstep': True, 'strain_noise_std': 0.05, 'accel_noise_std': 0.02,
+        'disturbance_rate_std': 0.5})
+    procs.start_node('vd', 'vibration_damping', params={
+        **MODEL, 'law': quoted(law), 'lqr_q0': 1e10, 'lqr_r': 1.0,
+        'feedforward': feedforward})
+    run_until(probe, SIM_S, key='tip_accel')
+    t, a = series(probe.msgs['tip_accel'], 'accel', 1)
+    reset(procs, probe)
+    assert t[0] == 0.0 and np.all(np.abs(np.diff(t) - 0.002) < 1e-9)   # every sample
+    return a[t >= 0.5]
+
+
+def test_lqr_hybrid_cuts_tip_acceleration_rms(procs, probe):
+    off = tip_accel(procs, probe, 'off')
+    fb = tip_accel(procs, probe, 'lqr_hybrid', feedforward=False)
+    hybrid = tip_accel(procs, probe, 'lqr_hybrid', feedforward=True)
+    r_fb, r_h = rms_ratio(fb, off), rms_ratio(hybrid, off)
+    print(f'RMS ratio tip accel: LQR {100 * r_fb:.1f} %, hybrid {100 * r_h:.1f} %')
+    assert r_fb < 0.3 and r_h < 0.3
