@@ -164,8 +164,16 @@ def start_graph(group: ProcessGroup, probe: Probe, rate: float, mode: str,
 
 
 def latencies(probe: Probe, src: str, dst: str, period_ns: int, t_from_ns: int):
+    """(expected cycles, late %, skipped by the plant, p50 ms, p99 ms). Expected cycles span
+    the sample grid between the first and last received sensor stamp; a cycle the plant
+    skipped (realtime overrun) or whose command came later than one period (or never) is
+    late."""
     stamps = sorted(s for s in probe.recv[src] if s >= t_from_ns)
-    lat, late = [], 0
+    if not stamps:
+        return 0, 100.0, 0, float('nan'), float('nan')
+    expected = (stamps[-1] - stamps[0]) // period_ns + 1
+    skipped = expected - len(stamps)
+    lat, late = [], skipped
     for s in stamps:
         r = probe.recv[dst].get(s)
         if r is None:
@@ -175,10 +183,9 @@ def latencies(probe: Probe, src: str, dst: str, period_ns: int, t_from_ns: int):
         lat.append(d / 1e6)
         if d > period_ns:
             late += 1
-    n = len(stamps)
     if not lat:
-        return n, 100.0, float('nan'), float('nan')
-    return n, 100.0 * late / max(n, 1), float(np.percentile(lat, 50)), \
+        return expected, 100.0, skipped, float('nan'), float('nan')
+    return expected, 100.0 * late / expected, skipped, float(np.percentile(lat, 50)), \
         float(np.percentile(lat, 99))
 
 
@@ -193,10 +200,11 @@ def run_realtime(probe: Probe, rate: float, duration: float, log_dir: str) -> di
         probe.spin_until(lambda: False, 0.3)
         group.stop()
     skip = int(1e9)       # first second: start-up
-    n, late_t, p50_t, p99_t = latencies(probe, 'joint_states', 'motor_effort', period, skip)
-    _, late_v, p50_v, p99_v = latencies(probe, 'tip_accel', 'pzt_voltage', period, skip)
-    return dict(ok=ok, samples=n, late_torque=late_t, p50_torque=p50_t, p99_torque=p99_t,
-                late_pzt=late_v, p50_pzt=p50_v, p99_pzt=p99_v)
+    n, late_t, skipped, p50_t, p99_t = latencies(probe, 'joint_states', 'motor_effort',
+                                                 period, skip)
+    _, late_v, _, p50_v, p99_v = latencies(probe, 'tip_accel', 'pzt_voltage', period, skip)
+    return dict(ok=ok, samples=n, skipped=skipped, late_torque=late_t, p50_torque=p50_t,
+                p99_torque=p99_t, late_pzt=late_v, p50_pzt=p50_v, p99_pzt=p99_v)
 
 
 def run_lockstep(probe: Probe, rate: float, duration: float, log_dir: str) -> float:
@@ -248,7 +256,8 @@ def main() -> int:
             results[rate] = r
             flag = '' if r['ok'] else ' (INCOMPLETE)'
             print(f'realtime {rate:g} Hz, {ROBOT} + estimator + vibration_damping (lqr_hybrid) + '
-                  f'velocity_controller, {r["samples"]} cycles{flag}:')
+                  f'velocity_controller, {r["samples"]} cycles ({r["skipped"]} skipped by the '
+                  f'plant: realtime overruns){flag}:')
             print(f'  sensor->torque: late {r["late_torque"]:.3f} %, latency p50 '
                   f'{r["p50_torque"]:.3f} ms, p99 {r["p99_torque"]:.3f} ms')
             print(f'  sensor->estimator->damping->PZT: late {r["late_pzt"]:.3f} %, latency p50 '
