@@ -3,7 +3,8 @@ from __future__ import annotations
 
 from flexarm_msgs_py.topics import topic
 
-STREAM_DEPTH = 100
+STREAM_DEPTH = 1000  # 2 s at 500 Hz: a subscriber starved for a moment (e.g. the
+# recorder on a loaded machine) still gets every sample from the reliable history
 
 
 def qos_profile(qos_class: str):

@@ -7,9 +7,10 @@ topic name.
 QoS classes (see :mod:`flexarm_msgs_py.qos`):
 
 ``stream``
-    control-loop streams (sensors, commands, estimates): RELIABLE, KEEP_LAST 100, VOLATILE.
-    Reliable so that lockstep simulation never loses a step; depth 100 so bursts at 2 kHz are
-    not dropped (DESIGN §8).
+    control-loop streams (sensors, commands, estimates): RELIABLE, KEEP_LAST 1000, VOLATILE.
+    Reliable so that lockstep simulation never loses a step; depth 1000 (2 s at 500 Hz) so
+    bursts at 2 kHz, or a subscriber starved for a moment on a loaded machine (the recorder),
+    lose nothing (DESIGN §8: depth 10 loses bursts).
 ``event``
     operator commands (goal, trajectory, disturbance): RELIABLE, KEEP_LAST 10, VOLATILE.
 ``latched``
@@ -19,7 +20,7 @@ QoS classes (see :mod:`flexarm_msgs_py.qos`):
 ``view``
     visualisation (markers, planned trajectory): BEST_EFFORT, KEEP_LAST 5.
 ``clock``
-    /clock: RELIABLE, KEEP_LAST 100 (rclpy's best-effort clock subscription accepts it).
+    /clock: RELIABLE, KEEP_LAST 1000 (rclpy's best-effort clock subscription accepts it).
 """
 from __future__ import annotations
 
