@@ -146,13 +146,10 @@ class PlantSim(Node):
         self._msgs = _SampleMessages(plant.joint_names, plant.gauge_names, self.accel_frame,
                                      self._accel_variance(plant))
         self.rtf = RtfMeter()
-        self._wall0 = time.monotonic()
-        self._status_gate = RateGate(1.0 / p['status_rate'])
         self._event_gate = RateGate(EVENT_MIN_S)
         self._marker_gate = RateGate(1.0 / p['marker_rate']) if p['marker_rate'] > 0 else None
         self._events: list[str] = []
         self._stale_seen = 0
-        self._dropped_seen = 0
         self.bad_disturbances = 0
         self.stamp_base_ns = self.get_clock().now().nanoseconds if self.mode == 'realtime' \
             else 0
