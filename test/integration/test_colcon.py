@@ -91,3 +91,17 @@ def test_installed_plant_sim_runs_and_rejects_bad_parameters(install_space, proc
                             'clock_mode:=freerun', '-p', 'stop_after:=0.5'], env=env)
     assert ok.proc.wait(timeout=60) == 0
     assert 'piezo_link: freerun' in procs.log_text('ok')
+
+
+def test_colcon_test_runs_the_package_tests_and_reports_results(install_space):
+    exe = colcon()
+    ws = install_space.parent
+    env = dict(os.environ, PATH=f'{Path(sys.executable).parent}{os.pathsep}'
+               f'{os.environ.get("PATH", "")}')
+    r = subprocess.run([exe, 'test', '--base-paths', 'src', '--pytest-args',
+                        'test/unit/sim/test_config.py', '-q'], cwd=ws, env=env,
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+    res = subprocess.run([exe, 'test-result', '--all'], cwd=ws, env=env,
+                         capture_output=True, text=True, timeout=60)
+    assert res.returncode == 0 and '0 failures' in res.stdout
