@@ -7,7 +7,8 @@ Conventions: joint order = spec joint order; torque = motor torque at the joint 
 gear [N·m] (the plant clips it at the actuator limit and reports the applied value); PZT
 voltages [V] clipped at the PZT limit; strain = surface strain at each gauge [µε] (true,
 noise-free, including static offsets due to gravity); tip acceleration = specific force
-(a − g) at the accelerometer, in the sensor frame [m/s²].
+(a − g) at the accelerometer, in the sensor frame [m/s²]. Output methods return new arrays
+(callers may keep them; plant_sim does not copy them again).
 """
 from __future__ import annotations
 

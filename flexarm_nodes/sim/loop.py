@@ -235,14 +235,15 @@ class SimLoop:
         self.pulses.prune(t0 + self.period)
 
     def sample(self) -> SensorSample:
-        """Sensor values at the current sample t_k (the plant's output arrays are copied)."""
+        """Sensor values at the current sample t_k (the plant's output arrays, which are new
+        arrays per call by the Plant contract, are used as they are)."""
         p = self.plant
-        q = np.array(p.joint_positions(), dtype=float)
+        q = np.asarray(p.joint_positions(), dtype=float)
         if self.k % FINITE_CHECK_EVERY == 0 and not math.isfinite(q.sum()):
             raise SimError(f'{p.name}: joint positions became non-finite at t = {self.t:.6g} s')
         accel = self.accel_bank.measure(p.tip_acceleration()) if self.has_accel \
             else self._zero_acc
         return SensorSample(
-            self.k * self.period_ns, q, np.array(p.joint_velocities(), dtype=float),
-            np.array(p.applied_torque(), dtype=float), self.gauges.measure(p.strain()),
+            self.k * self.period_ns, q, np.asarray(p.joint_velocities(), dtype=float),
+            np.asarray(p.applied_torque(), dtype=float), self.gauges.measure(p.strain()),
             accel, self.stale)
