@@ -150,7 +150,7 @@ def start_graph(group: ProcessGroup, probe: Probe, rate: float, mode: str,
     if lock:
         plant['lockstep_inputs'] = ['motor_effort', 'pzt_voltage']
     else:
-        plant['wait_for_subscribers'] = 3       # velocity_controller, estimator, probe
+        plant['wait_for_subscribers'] = 2       # every sensor topic has >= 2 readers here
     group.start('estimator', node_argv('estimator', est))
     group.start('vibration_damping', node_argv('vibration_damping', {
         **MODEL, 'law': "'lqr_hybrid'", 'lqr_q0': 1e10, 'sensor_period': 1.0 / rate}))
@@ -194,12 +194,15 @@ def run_realtime(probe: Probe, rate: float, duration: float, log_dir: str) -> di
     with ProcessGroup(log_dir=log_dir) as group:
         start_graph(group, probe, rate, 'realtime', duration)
         period = int(round(1e9 / rate))
-        end = int(duration * 1e9) - period
-        ok = probe.spin_until(lambda: max(probe.recv['joint_states'], default=-1) >= end,
-                              duration + 60)
+        span = int(duration * 1e9) - 2 * period     # realtime stamps: start time + t_k
+
+        def done():
+            js = probe.recv['joint_states']
+            return bool(js) and max(js) - min(js) >= span
+        ok = probe.spin_until(done, duration + 60)
         probe.spin_until(lambda: False, 0.3)
         group.stop()
-    skip = int(1e9)       # first second: start-up
+    skip = min(probe.recv['joint_states'], default=0) + int(1e9)   # first second: start-up
     n, late_t, skipped, p50_t, p99_t = latencies(probe, 'joint_states', 'motor_effort',
                                                  period, skip)
     _, late_v, _, p50_v, p99_v = latencies(probe, 'tip_accel', 'pzt_voltage', period, skip)
@@ -219,6 +222,9 @@ def run_lockstep(probe: Probe, rate: float, duration: float, log_dir: str) -> fl
                 first['n'] = len(probe.recv['joint_states'])
             return max(probe.recv['joint_states'], default=-1) >= int((duration - 0.01) * 1e9)
         ok = probe.spin_until(started, 600)
+        if not ok:
+            print(f'  lockstep run incomplete: last stamp '
+                  f'{max(probe.recv["joint_states"], default=-1) / 1e9:.3f} s', flush=True)
         wall = time.monotonic() - first.get('w', time.monotonic())
         steps = len(probe.recv['joint_states']) - first.get('n', 0)
         group.stop()
