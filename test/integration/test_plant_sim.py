@@ -251,3 +251,34 @@ def test_lockstep_runs_are_deterministic(procs, probe):
 
     a, b = run(), run()
     assert len(a) > 250 and a == b
+
+
+def test_parameters_are_described_and_runtime_changes_validated(procs, probe):
+    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+    from rcl_interfaces.srv import DescribeParameters, SetParameters
+
+    start_plant(procs, clock_mode='freerun', wait_for_subscribers=0)
+    node = probe.node
+    describe = node.create_client(DescribeParameters, '/flexarm/plant_sim/describe_parameters')
+    setp = node.create_client(SetParameters, '/flexarm/plant_sim/set_parameters')
+    assert probe.spin_until(lambda: describe.service_is_ready() and setp.service_is_ready(), 30)
+
+    def call(client, request):
+        future = client.call_async(request)
+        assert probe.spin_until(future.done, 10)
+        return future.result()
+
+    desc = call(describe, DescribeParameters.Request(names=['sensor_rate', 'stale_behavior']))
+    rate, stale = desc.descriptors
+    assert '[Hz]' in rate.description and '[1, 10000]' in rate.description and rate.read_only
+    assert 'brake, zero_torque' in stale.description
+
+    def set_double(name, value):
+        v = ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=value)
+        return call(setp, SetParameters.Request(parameters=[Parameter(name=name, value=v)]))
+
+    assert set_double('marker_exaggeration', 50.0).results[0].successful
+    bad = set_double('marker_exaggeration', -1.0).results[0]
+    assert not bad.successful and 'out of range [0, 1000]' in bad.reason
+    ro = set_double('sensor_rate', 100.0).results[0]
+    assert not ro.successful
