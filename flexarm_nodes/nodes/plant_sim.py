@@ -87,6 +87,8 @@ def plant_sim_params() -> tuple[ParamSpec, ...]:
         ParamSpec('lockstep_timeout', 0.0, 'give up waiting after this and proceed with the '
                   'held commands, counting a miss (0 = wait forever)', 's', 0.0, 3600.0,
                   read_only=True),
+        ParamSpec('max_rtf', 0.0, 'freerun: cap the real-time factor, e.g. so recorders keep '
+                  'up (0 = as fast as possible)', '', 0.0, 1e4, read_only=True),
         ParamSpec('max_catchup', 20, 'realtime: most sensor periods simulated per timer tick; '
                   'a larger backlog is skipped and counted as an overrun', 'samples', 1, 10000,
                   read_only=True),
@@ -156,6 +158,9 @@ class PlantSim(Node):
         self._started = p['wait_for_subscribers'] == 0
         self._stopped_at: float | None = None
         self.pacer = RealtimePacer(config.period, time.monotonic(), p['max_catchup'])
+        # freerun with max_rtf > 0: paced at max_rtf × real time, never skipping samples
+        self.rtf_cap = RealtimePacer(config.period / p['max_rtf'], time.monotonic(),
+                                     2**62) if p['max_rtf'] > 0 else None
         self.gate = LockstepGate(p['lockstep_inputs'], p['lockstep_resend'],
                                  p['lockstep_timeout'])
         self.create_timer(1.0 / p['status_rate'], self._quiet(self._status_tick))
@@ -300,6 +305,8 @@ class PlantSim(Node):
             return True
         self._started = True
         self.pacer.start = time.monotonic()
+        if self.rtf_cap is not None:
+            self.rtf_cap.start = self.pacer.start
         return False
 
     def _realtime_tick(self) -> None:
@@ -320,7 +327,12 @@ class PlantSim(Node):
         if self._waiting_for_subscribers():
             return
         end = time.monotonic() + FREERUN_BATCH_S
+        cap = self.rtf_cap
         while self._running:
+            if cap is not None:
+                if cap.due(time.monotonic()) == 0:
+                    break
+                cap.advanced(1)
             self._advance(time.monotonic())
             if time.monotonic() >= end:
                 break

@@ -282,3 +282,13 @@ def test_parameters_are_described_and_runtime_changes_validated(procs, probe):
     assert not bad.successful and 'out of range [0, 1000]' in bad.reason
     ro = set_double('sensor_rate', 100.0).results[0]
     assert not ro.successful
+
+
+def test_freerun_max_rtf_caps_the_speed(procs, probe):
+    child = start_plant(procs, clock_mode='freerun', max_rtf=4.0, stop_after=6.0)
+    assert probe.spin_until(lambda: child.proc.poll() is not None, 60)
+    assert child.proc.returncode == 0
+    rtfs = [float(cv.read_status(m)[0].values['real_time_factor'])
+            for m in probe.msgs['status']]
+    finite = [r for r in rtfs if math.isfinite(r)]
+    assert finite and max(finite) <= 4.4  # never faster than the cap (+ window jitter)
