@@ -6,6 +6,7 @@ SIGINT/SIGTERM are honoured (DESIGN §8), and tears down cleanly.
 """
 from __future__ import annotations
 
+import signal
 import sys
 from collections.abc import Callable
 
@@ -16,13 +17,23 @@ SPIN_TIMEOUT_S = 0.1
 
 
 def run_node(factory: Callable[[], object], prog: str, argv: list[str] | None = None) -> int:
-    """Create the node with `factory()` and spin it until shutdown. Returns an exit code."""
+    """Create the node with `factory()` and spin it until shutdown. Returns an exit code.
+
+    SIGINT/SIGTERM only set a flag that the spin loop checks between finite spins: no
+    KeyboardInterrupt is ever raised inside a callback (which, under the EventsExecutor, would
+    abort the interpreter), and the node's `close()` always runs (bags are finalised).
+    """
     apply_ros_defaults()
     import rclpy
     from rclpy.executors import ExternalShutdownException
     from rclpy.experimental import EventsExecutor
+    from rclpy.signals import SignalHandlerOptions
 
-    rclpy.init(args=sys.argv if argv is None else argv)
+    stop: list[int] = []
+    previous = {sig: signal.signal(sig, lambda signum, _frame: stop.append(signum))
+                for sig in (signal.SIGINT, signal.SIGTERM)}
+    rclpy.init(args=sys.argv if argv is None else argv,
+               signal_handler_options=SignalHandlerOptions.NO)
     node = None
     code = 0
     try:
@@ -33,7 +44,7 @@ def run_node(factory: Callable[[], object], prog: str, argv: list[str] | None = 
             return 2
         executor = EventsExecutor()
         executor.add_node(node)
-        while rclpy.ok():
+        while rclpy.ok() and not stop:
             executor.spin_once(timeout_sec=SPIN_TIMEOUT_S)
             if getattr(node, 'exit_code', None) is not None:
                 code = int(node.exit_code)
@@ -41,11 +52,18 @@ def run_node(factory: Callable[[], object], prog: str, argv: list[str] | None = 
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        if node is not None:
-            close = getattr(node, 'close', None)
-            if close is not None:
-                close()
-            node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
+        # a second signal during teardown must not interrupt close()
+        for sig in previous:
+            signal.signal(sig, signal.SIG_IGN)
+        try:
+            if node is not None:
+                close = getattr(node, 'close', None)
+                if close is not None:
+                    close()
+                node.destroy_node()
+        finally:
+            if rclpy.ok():
+                rclpy.shutdown()
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
     return code
