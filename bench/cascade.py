@@ -240,6 +240,8 @@ def main() -> int:
     ap.add_argument('--no-1khz', action='store_true')
     args = ap.parse_args()
 
+    print('load average at start: ' + ' '.join(f'{v:.2f}' for v in os.getloadavg())
+          + f' ({os.cpu_count()} CPUs)')
     print(f'core step cost (median of {args.repeats} x {args.steps} calls):')
     for name, us in bench_cores(args.steps, args.repeats).items():
         print(f'  {name:58s} {us:8.1f} µs')
@@ -275,6 +277,7 @@ def main() -> int:
     finally:
         rclpy.shutdown()
         release_domain_id(domain)
+    print('load average at end: ' + ' '.join(f'{v:.2f}' for v in os.getloadavg()))
     r = results[500.0]
     print(f'rate_hz=500 late_pct={r["late_torque"]:.3f} latency_p99_ms={r["p99_torque"]:.3f} '
           f'lockstep_steps_per_s={sps:.0f}')
