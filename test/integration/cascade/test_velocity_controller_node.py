@@ -41,7 +41,7 @@ def vc_status(probe) -> dict[str, str]:
 
 def test_stale_reference_brings_every_joint_to_rest(procs, probe, extra):
     t_stop = 1.5
-    start(procs, probe, 3.5)
+    start(procs, probe, 4.0)
     cmd = extra.publisher('velocity_commands')
 
     def command(msg):
@@ -50,16 +50,20 @@ def test_stale_reference_brings_every_joint_to_rest(procs, probe, extra):
             cmd.publish(cv.make_float64_array(MU))
 
     probe.on('joint_states', command)
-    run_until(probe, 3.5)
+    run_until(probe, 4.0)
     t, _ = series(probe.msgs['joint_states'], 'velocity', 0)
     v = np.stack([series(probe.msgs['joint_states'], 'velocity', j)[1] for j in range(3)], 1)
     moving = (t > 1.0) & (t < t_stop)
     assert np.allclose(v[moving], MU, atol=0.03)          # it was following μ
     t_rest = t_stop + TIMEOUT + np.max(np.abs(MU)) / A_MAX
-    settle = 0.25      # PI velocity-loop lag (8 Hz bandwidth) on top of the ramp
+    # margin on top of the ramp: PI velocity-loop lag (8 Hz bandwidth) plus the test's own
+    # lag in answering joint_states with commands under load (the exact bound is checked
+    # in-process in test/unit/control/test_velocity_loop.py)
+    settle = 0.5
     late = t > t_rest + settle
     assert np.all(np.abs(v[late]) < 0.01), np.max(np.abs(v[late]))
     assert np.all(np.abs(v[(t > t_stop) & (t < t_stop + TIMEOUT - 0.02)] - MU) < 0.05)
+    assert int(vc_status(probe).get('reference_stale_events', 0)) >= 1
 
 
 def test_bad_commands_are_ignored_counted_and_nothing_moves(procs, probe, extra):
