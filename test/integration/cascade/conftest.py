@@ -79,3 +79,12 @@ def wait_for_plant(probe, keys=('joint_states', 'strain'), timeout: float = 30.0
     names = [probe.node.resolve_topic_name(topic(k).name) for k in keys]
     assert probe.spin_until(lambda: all(probe.node.count_publishers(n) > 0 for n in names),
                             timeout), f'plant publishers {names} not seen'
+    drain(probe)
+
+
+def drain(probe, wall: float = 0.3) -> None:
+    """Receive whatever is still in flight (e.g. from a previous run's plant), then forget
+    everything received; a waiting lockstep plant resends t_0, so nothing new is lost."""
+    probe.spin_for(wall)
+    for msgs in probe.msgs.values():
+        msgs.clear()

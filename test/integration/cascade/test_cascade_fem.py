@@ -12,7 +12,7 @@ from flexarm_nodes.control.closed_loop import rms_ratio
 from flexarm_nodes.control.paper_runs import fem_excitation
 from flexarm_nodes.models.registry import build_plant
 
-from .conftest import quoted, reset, run_until, series
+from .conftest import drain, quoted, reset, run_until, series
 
 pytestmark = pytest.mark.ros
 
@@ -30,6 +30,7 @@ def tip_accel(procs, probe, law: str, feedforward: bool = True) -> np.ndarray:
         probe.pub['motor_effort'].publish(cv.make_joint_state(names, ns,
                                                               effort=exc(ns / 1e9)))
 
+    drain(probe)
     probe.on('joint_states', motor)
     procs.start_node('plant', 'plant_sim', params={
         'robot': 'fem_link', 'clock_mode': 'lockstep', 'marker_rate': 0.0,
@@ -42,6 +43,15 @@ def tip_accel(procs, probe, law: str, feedforward: bool = True) -> np.ndarray:
         'feedforward': feedforward})
     run_until(probe, SIM_S, key='tip_accel')
     t, a = series(probe.msgs['tip_accel'], 'accel', 1)
+
+    def nis():
+        for m in reversed(probe.msgs['status']):
+            for e in cv.read_status(m):
+                if e.name == 'estimator' and int(e.values.get('nis_samples', 0)) > 0:
+                    return e.values
+        return None
+    assert probe.spin_until(lambda: nis() is not None, 10)     # NIS monitored on status
+    assert float(nis()['nis_mean']) > 0 and int(nis()['ignored_total']) == 0
     reset(procs, probe)
     assert t[0] == 0.0 and np.all(np.abs(np.diff(t) - 0.002) < 1e-9)   # every sample
     return a[t >= 0.5]

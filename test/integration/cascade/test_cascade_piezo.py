@@ -47,8 +47,10 @@ def run(procs, probe, law: str, tag: str) -> tuple[np.ndarray, np.ndarray]:
 def test_pzt_velocity_settles_to_1_microstrain_faster_than_off(procs, probe):
     t_off, x_off = run(procs, probe, 'off', 'off')
     t_pzt, x_pzt = run(procs, probe, 'pzt_velocity', 'pzt')
-    assert np.all(np.diff(t_off) > 0) and t_off[0] == 0.0
-    assert abs(x_off[0]) > 20.0                        # the initial deflection is seen
+    for t, x in ((t_off, x_off), (t_pzt, x_pzt)):
+        assert t[0] == 0.0 and np.all(np.diff(t) > 0) and len(t) > 0.95 * t[-1] / 0.002
+        assert abs(x[0]) > 20.0                        # the initial deflection is seen
     s_off = settling_time(t_off, x_off, 1.0)
     s_pzt = settling_time(t_pzt, x_pzt, 1.0)
+    print(f'settling to 1 µε: off {s_off:.2f} s, pzt_velocity {s_pzt:.2f} s')
     assert s_pzt < 0.7 * min(s_off, SIM_S)

@@ -37,7 +37,7 @@ def decay(procs, probe, q2: float, law: str) -> float:
     run_until(probe, SIM_S, key='strain')
     t, x = series(probe.msgs['strain'], 'position', 0)
     reset(procs, probe)
-    assert t[0] == 0.0 and np.all(np.diff(t) > 0)
+    assert t[0] == 0.0 and np.all(np.diff(t) > 0) and len(t) > 0.95 * t[-1] / 0.002
     return decay_rate(t, x)
 
 

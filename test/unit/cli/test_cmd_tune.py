@@ -18,3 +18,10 @@ def test_tune_prints_gains_and_decay(capsys, tmp_path):
     text = capsys.readouterr().out
     assert 'k_1,1 (hub <- root_gauge) =' in text and 'decay rate' in text
     assert 'strain_gains' in out.read_text()
+
+
+def test_cascade_prints_the_seed_002_study(capsys):
+    assert main(['cascade', '--only', 'tudora']) == 0
+    out = capsys.readouterr().out
+    assert 'q2 = -1.571 rad (|cos q2| = 0.00)' in out and 'strain_feedback' in out
+    assert main(['cascade', '--lqr-q0', '-1']) == 2
