@@ -12,7 +12,8 @@
    - sensor-to-PZT latency (estimator → damping chain) = pzt_voltage(t_k) − tip_accel(t_k);
    - a cycle is late when its torque (or voltage) was not received within one sensor period
      of its sensor sample (the plant then holds the previous command), or never.
-   Run at 500 Hz and (unless --no-1khz) 1000 Hz.
+   Run at 500 Hz and (unless --no-1khz) 1000 Hz; a baseline graph of plant_sim +
+   velocity_controller only is measured first in the same run (the machine's own floor).
 3. The same graph in lockstep (plant waits for motor_effort and pzt_voltage of every step;
    velocity_controller waits for damping_velocity): simulated steps per wall second.
 
@@ -140,7 +141,8 @@ class Probe:
 
 
 def start_graph(group: ProcessGroup, probe: Probe, rate: float, mode: str,
-                duration: float) -> None:
+                duration: float, full: bool = True) -> None:
+    """full=False: the baseline graph, plant_sim + velocity_controller only."""
     lock = mode == 'lockstep'
     est = {**MODEL, 'torque_input': "'known'", 'strain_noise_std': 0.05,
            'accel_noise_std': 0.02, 'lockstep': lock, 'sensor_period': 1.0 / rate}
@@ -150,14 +152,17 @@ def start_graph(group: ProcessGroup, probe: Probe, rate: float, mode: str,
     if lock:
         plant['lockstep_inputs'] = ['motor_effort', 'pzt_voltage']
     else:
-        plant['wait_for_subscribers'] = 2       # every sensor topic has >= 2 readers here
-    group.start('estimator', node_argv('estimator', est))
-    group.start('vibration_damping', node_argv('vibration_damping', {
-        **MODEL, 'law': "'lqr_hybrid'", 'lqr_q0': 1e10, 'sensor_period': 1.0 / rate}))
+        plant['wait_for_subscribers'] = 2 if full else 0   # readers on every sensor topic
+    if full:
+        group.start('estimator', node_argv('estimator', est))
+        group.start('vibration_damping', node_argv('vibration_damping', {
+            **MODEL, 'law': "'lqr_hybrid'", 'lqr_q0': 1e10, 'sensor_period': 1.0 / rate}))
     group.start('velocity_controller', node_argv('velocity_controller', {
-        'robot': ROBOT, 'lockstep': lock, 'wait_for_damping': lock, 'nominal_dt': 1.0 / rate}))
+        'robot': ROBOT, 'lockstep': lock, 'wait_for_damping': lock and full,
+        'nominal_dt': 1.0 / rate}))
     names = [probe.node.resolve_topic_name(t) for t in
-             ('motor_effort', 'pzt_voltage', 'estimate', 'damping_velocity')]
+             (('motor_effort', 'pzt_voltage', 'estimate', 'damping_velocity') if full
+              else ('motor_effort',))]
     if not probe.spin_until(lambda: all(probe.node.count_publishers(n) > 0 for n in names), 60):
         raise RuntimeError('cascade nodes did not come up within 60 s')
     group.start('plant_sim', node_argv('plant_sim', plant))
@@ -189,10 +194,11 @@ def latencies(probe: Probe, src: str, dst: str, period_ns: int, t_from_ns: int):
         float(np.percentile(lat, 99))
 
 
-def run_realtime(probe: Probe, rate: float, duration: float, log_dir: str) -> dict:
+def run_realtime(probe: Probe, rate: float, duration: float, log_dir: str,
+                 full: bool = True) -> dict:
     probe.clear()
     with ProcessGroup(log_dir=log_dir) as group:
-        start_graph(group, probe, rate, 'realtime', duration)
+        start_graph(group, probe, rate, 'realtime', duration, full)
         period = int(round(1e9 / rate))
         span = int(duration * 1e9) - 2 * period     # realtime stamps: start time + t_k
 
@@ -258,6 +264,11 @@ def main() -> int:
     try:
         probe = Probe()
         log_dir = tempfile.mkdtemp(prefix='cascade_bench_')
+        base = run_realtime(probe, 500.0, args.duration, log_dir, full=False)
+        print(f'baseline: realtime 500 Hz, {ROBOT} + velocity_controller only, '
+              f'{base["samples"]} cycles ({base["skipped"]} skipped by the plant): sensor->torque '
+              f'late {base["late_torque"]:.3f} %, p50 {base["p50_torque"]:.3f} ms, p99 '
+              f'{base["p99_torque"]:.3f} ms')
         rates = (500.0,) if args.no_1khz else (500.0, 1000.0)
         for rate in rates:
             r = run_realtime(probe, rate, args.duration, log_dir)
