@@ -3,8 +3,11 @@
 Both solve the same NLP (Table 1 settings, β = 1.5, exact L1 terminal):
 - ``ipopt``: the paper's setup — IPOPT, tol 1e-3, ≤ 25 iterations, MUMPS (MA27 is not in the
   casadi wheel), variables x_0..x_K, u_0..u_{K−1} (plain layout), warm-started primal.
-- ``flexarm``: fatrop (structure-exploiting interior point: Riccati recursion over the 80
-  stages), stage layout, warm start from the shifted plan, positional calls with pre-built DMs.
+- ``flexarm``: flexarm's default planner, the real-time SQP (``solver='sqp'``): the dynamics
+  substituted exactly (u_k = (x_{k+1} − x_k)/Δt), one convex QP per sample solved by a compiled
+  banded interior point (Mehrotra), warm-started from the shifted plan and multipliers.
+- ``fatrop``: the previous default, for reference: fatrop (structure-exploiting interior
+  point, Riccati recursion over the 80 stages) on the NLP, stage layout, warm start.
 
 For each Table 2 experiment both closed loops (ideal inner loop q ← q + Δt u_0) run
 interleaved step by step, so machine load hits both alike. Prints per method and experiment
@@ -24,11 +27,11 @@ from flexarm_nodes.planning.mpc import MpcPlanner
 from flexarm_nodes.planning.reference import experiment, planner_chain
 from flexarm_nodes.planning.settings import MpcSettings
 
-METHODS = ('ipopt', 'flexarm')
+METHODS = ('ipopt', 'fatrop', 'flexarm')
 
 
 def make(method: str, chain) -> MpcPlanner:
-    solver = 'ipopt' if method == 'ipopt' else 'fatrop'
+    solver = {'ipopt': 'ipopt', 'fatrop': 'fatrop', 'flexarm': 'sqp'}[method]
     return MpcPlanner(MpcSettings(solver=solver), chain).setup()
 
 
@@ -74,11 +77,16 @@ def main(argv: list[str] | None = None) -> int:
         ratios.append(np.median(out['times']['ipopt']) / np.median(out['times']['flexarm']))
         ref = out['cost']['ipopt']
         deltas.append(100.0 * abs(out['cost']['flexarm'] - ref) / ref)
-        print(f'{number:>3} ratio {ratios[-1]:.2f}  cost delta {deltas[-1]:.3f} %')
+        r_f = np.median(out['times']['ipopt']) / np.median(out['times']['fatrop'])
+        d_f = 100.0 * abs(out['cost']['fatrop'] - ref) / ref
+        print(f'{number:>3} ratio {ratios[-1]:.2f}  cost delta {deltas[-1]:.3f} %   '
+              f'(fatrop: ratio {r_f:.2f}, cost delta {d_f:.3f} %)')
     for m in METHODS:
         t = np.concatenate(all_times[m])
         print(f'all {m:>8} median {np.median(t):.3f} ms  p95 {np.percentile(t, 95):.3f} ms')
-    t_i, t_f = (np.concatenate(all_times[m]) for m in METHODS)
+    t_i, t_f = (np.concatenate(all_times[m]) for m in ('ipopt', 'flexarm'))
+    t_fa = np.concatenate(all_times['fatrop'])
+    print(f'fatrop ratio_vs_ipopt={np.median(t_i) / np.median(t_fa):.2f}')
     print(f'ratio_vs_ipopt={np.median(t_i) / np.median(t_f):.2f} '
           f'max_cost_delta_pct={max(deltas):.3f}')
     return 0

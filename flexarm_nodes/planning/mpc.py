@@ -17,6 +17,7 @@ import numpy as np
 
 from flexarm_nodes.models.kinematics import Chain
 from flexarm_nodes.planning import controllability as ctrl
+from flexarm_nodes.planning import sqp
 from flexarm_nodes.planning.errors import GoalRejected, PlannerNotReady, PlanningConfigError
 from flexarm_nodes.planning.formulation import Nlp, build
 from flexarm_nodes.planning.goal import check_configuration, validate_goal
@@ -84,6 +85,7 @@ class MpcPlanner:
         self.chain = chain
         self._c_C_override = c_C
         self._solver = None
+        self._sqp: sqp.BandedSqp | None = None
         self._goal: np.ndarray | None = None
         self.u_prev = np.zeros(self.settings.n)
         self._plan: tuple[np.ndarray, np.ndarray] | None = None
@@ -118,12 +120,26 @@ class MpcPlanner:
         tip = ctrl.tip_function(self.chain) if (s.clearance and self.chain) else None
         if s.clearance and tip is None:
             raise PlanningConfigError('clearance constraints need a kinematic chain')
-        layout = 'stages' if s.solver == 'fatrop' else 'plain'
+        self.solver_used = s.solver
+        if s.solver == 'sqp' and not sqp.supported(s):
+            self.solver_used = 'fatrop'   # terminal 'hard' / clearance: the NLP solver
+        self._sqp = None
+        if self.solver_used == 'sqp':
+            self._sqp = sqp.BandedSqp(s, c_C)
+            self._sqp.warm_up()
+        layout = 'plain' if self.solver_used == 'ipopt' else 'stages'
         self.nlp: Nlp = build(s, c_C, layout, tip)
+        if self._sqp is not None:
+            self._lam_x = ca.DM.zeros(self.nlp.lbx.size)
+            self._lam_g = ca.DM.zeros(self.nlp.lbg.size)
+            self._w0 = np.zeros(self.nlp.lbx.size)
+            self._beta = float(s.beta)
+            self._solver = self._sqp
+            return self
         # calc_lam_p off: the parameter multipliers are never used (saves ≈ 0.3 ms a call)
         opts: dict = {'expand': True, 'print_time': False, 'error_on_fail': False,
                       'calc_lam_p': False}
-        if s.solver == 'fatrop':
+        if self.solver_used == 'fatrop':
             opts.update(self.nlp.structure)
             opts['equality'] = self.nlp.equality
             # warm-started interior point: start the barrier low and keep the shifted plan
@@ -134,7 +150,7 @@ class MpcPlanner:
         else:
             opts['ipopt'] = {'print_level': 0, 'tol': s.tol, 'max_iter': s.max_iter,
                              'linear_solver': 'mumps', 'sb': 'yes'}
-        self._solver = ca.nlpsol('mpc', s.solver, self.nlp.nlp, opts)
+        self._solver = ca.nlpsol('mpc', self.solver_used, self.nlp.nlp, opts)
         self._lbx, self._ubx = ca.DM(self.nlp.lbx), ca.DM(self.nlp.ubx)
         self._lbg, self._ubg = ca.DM(self.nlp.lbg), ca.DM(self.nlp.ubg)
         self._lam_x = ca.DM.zeros(self.nlp.lbx.size)
@@ -177,6 +193,8 @@ class MpcPlanner:
         self._lam_x = ca.DM.zeros(self.nlp.lbx.size)
         self._lam_g = ca.DM.zeros(self.nlp.lbg.size)
         self._fallback_steps = 0
+        if self._sqp is not None:
+            self._sqp.forget()
 
     # ------------------------------------------------------------------ metrics
     def controllability(self, q) -> np.ndarray:
@@ -214,6 +232,8 @@ class MpcPlanner:
         q = check_configuration(q, s.n, 'measured q')
         if self._goal is None:
             return self._idle(q)
+        if self._sqp is not None:
+            return self._step_sqp(q, deadline)
         guess = self._guess(q)
         p = ca.DM(np.concatenate([q, self.u_prev, self._goal, [self._beta]]))
         t0 = time.perf_counter()
@@ -249,6 +269,35 @@ class MpcPlanner:
                          float(np.linalg.norm(q - self._goal)),
                          float(np.max(np.abs(x[-1] - self._goal))), message)
 
+    def _step_sqp(self, q: np.ndarray, deadline: float) -> MpcResult:
+        """One real-time SQP sample (see :mod:`flexarm_nodes.planning.sqp`)."""
+        warm = self._plan is not None
+        x_guess, _ = self._guess_xu(q)
+        t0 = time.perf_counter()
+        try:
+            out = self._sqp.solve(q, self.u_prev, self._goal, self._beta, x_guess, warm=warm)
+        except (RuntimeError, ValueError, FloatingPointError) as err:
+            self._sqp.forget()
+            return self._fail(q, time.perf_counter() - t0, str(err).splitlines()[0])
+        elapsed = time.perf_counter() - t0
+        if out.status == 'failed' or not (np.all(np.isfinite(out.x))
+                                          and np.all(np.isfinite(out.u))):
+            self._sqp.forget()
+            return self._fail(q, elapsed, out.message, out.qp_iterations)
+        x, u = out.x, out.u
+        if deadline > 0 and elapsed > deadline:
+            res = self._fail(q, elapsed, f'overrun ({elapsed * 1e3:.1f} ms)',
+                             out.qp_iterations)
+            res.status = 'overrun'
+            self._plan = (x, u)   # late but valid: the next sample starts warm from it
+            return res
+        u0 = self._limit(u[0])
+        self._commit(u0, x, u)
+        return MpcResult(out.status, u0, x, u, self._sqp.cost(x, u, self._goal, self._beta),
+                         out.qp_iterations, elapsed, False, self.controllability(q),
+                         self.controllability_cost(q), float(np.linalg.norm(q - self._goal)),
+                         float(np.max(np.abs(x[-1] - self._goal))), out.message)
+
     def fallback(self, q, reason: str = 'overrun') -> MpcResult:
         """The safe command when a solve cannot be used (e.g. it overran its period): the
         shifted previous plan while it lasts, else a deceleration to rest within a_max."""
@@ -258,6 +307,18 @@ class MpcPlanner:
     # ------------------------------------------------------------------ internals
     def _guess(self, q: np.ndarray) -> np.ndarray:
         w = self._w0.copy()
+        x, u = self._guess_xu(q)
+        w[self.nlp.x_index] = x
+        w[self.nlp.u_index] = u
+        if self.nlp.p_index.size:
+            w[self.nlp.p_index] = np.vstack([self.u_prev[None, :], u])
+        if self.nlp.s_index.size:
+            w[self.nlp.s_index] = np.abs(x[-1] - self._goal) + 1e-3
+        return w
+
+    def _guess_xu(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Initial guess: the shifted previous plan moved to start at q, else (cold) q held
+        over the horizon, nudged along the tie-break direction."""
         n, K = self.settings.n, self.settings.horizon
         if self._plan is None:
             x = np.repeat(q[None, :], K + 1, axis=0)
@@ -271,13 +332,7 @@ class MpcPlanner:
             x += (q - x[0])[None, :]
             u = np.vstack([up[1:], up[-1:]])
         lo, hi = np.asarray(self.settings.x_min), np.asarray(self.settings.x_max)
-        w[self.nlp.x_index] = np.clip(x, lo, hi)
-        w[self.nlp.u_index] = u
-        if self.nlp.p_index.size:
-            w[self.nlp.p_index] = np.vstack([self.u_prev[None, :], u])
-        if self.nlp.s_index.size:
-            w[self.nlp.s_index] = np.abs(x[-1] - self._goal) + 1e-3
-        return w
+        return np.clip(x, lo, hi), u
 
     def _plausible(self, w: np.ndarray, q: np.ndarray) -> bool:
         x = w[self.nlp.x_index]
@@ -327,6 +382,8 @@ class MpcPlanner:
         self.u_prev = u0.copy()
         self._lam_x = ca.DM.zeros(self.nlp.lbx.size)
         self._lam_g = ca.DM.zeros(self.nlp.lbg.size)
+        if self._sqp is not None:
+            self._sqp.forget()
         goal = self._goal if self._goal is not None else q
         return MpcResult('failed', u0, x, u, float('nan'), iters, elapsed, True,
                          self.controllability(q), self.controllability_cost(q),

@@ -6,7 +6,7 @@ from dataclasses import dataclass, field, replace
 
 from flexarm_nodes.planning.errors import PlanningConfigError
 
-SOLVERS = ('fatrop', 'ipopt')
+SOLVERS = ('sqp', 'fatrop', 'ipopt')
 TERMINALS = ('l1', 'hard', 'none')
 METRICS = ('geometric', 'model')
 
@@ -52,8 +52,10 @@ class MpcSettings:
     (modal participation of joint accelerations from the linearised plant)."""
     pairs: tuple[tuple[int, int], ...] | None = None
     """(joint, plane/mode) index pairs entering c_C; None selects them automatically."""
-    solver: str = 'fatrop'
-    """'fatrop' (structure-exploiting interior point, stage-wise layout) or 'ipopt'
+    solver: str = 'sqp'
+    """'sqp' (real-time SQP: one convex banded QP per sample by a compiled interior point,
+    warm-started; terminal 'hard' or clearance spheres fall back to fatrop), 'fatrop'
+    (structure-exploiting interior point on the NLP, stage-wise layout) or 'ipopt'
     (paper-faithful: IPOPT, MUMPS, same formulation)."""
     tol: float = 1e-3
     """Solver convergence tolerance (paper: 0.001)."""
