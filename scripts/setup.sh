@@ -17,3 +17,5 @@ if [ ! -f "$stamp" ]; then
   .venv/bin/python -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
   touch "$stamp"
 fi
+# compile the MPC's QP kernel once (numba caches it beside the source; ~20 s cold, 0.5 s after)
+.venv/bin/python -m flexarm_nodes.planning.banded_ipm

@@ -235,3 +235,19 @@ def ipm(lb0, g, h, v0, idx, coef, tol, max_iter, mu0, lam0):
         s += alpha * ds
         lam += alpha * dl
     return v, lam, s, it, status
+
+
+def compile_all() -> None:
+    """Compile (or load from numba's disk cache) the kernel on a tiny problem."""
+    n, L = 1, 3
+    lb = np.zeros((3, L))
+    lb[0] = 1.0
+    idx = np.array([[0, -1], [1, 2]], dtype=np.int64)
+    coef = np.array([[1.0, 0.0], [1.0, -1.0]])
+    h = np.ones((2, n))
+    ipm(lb, np.zeros((L, n)), h, np.zeros((L, n)), idx, coef, 1e-8, 20, 1.0, np.zeros((0, 0)))
+    ipm(lb, np.zeros((L, n)), h, np.zeros((L, n)), idx, coef, 1e-8, 20, 1e-6, np.ones((2, n)))
+
+
+if __name__ == '__main__':
+    compile_all()

@@ -1,7 +1,8 @@
 """Elasticity-aware online MPC (seed 002 §3): build once, warm-started ``step(x0)``.
 
 The NLP is the one of :mod:`flexarm_nodes.planning.formulation`. ``setup()`` builds the solver
-once (fatrop over the stage layout, or IPOPT/MUMPS over the paper's plain layout); every
+once (the real-time SQP of :mod:`flexarm_nodes.planning.sqp` by default, fatrop over the stage
+layout, or IPOPT/MUMPS over the paper's plain layout); every
 ``step(q)`` solves it from the shifted previous solution with x_0 = q and u_{−1} = the previous
 u_0, and returns an :class:`MpcResult` — a failed or non-finite solve never raises: it yields a
 safe command (the shifted previous plan, else a deceleration within a_max) flagged ``safe``.
