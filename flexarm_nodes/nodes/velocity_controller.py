@@ -118,6 +118,8 @@ class VelocityControllerNode(Node):
         self.now_ns = 0
         self.prev_ns: int | None = None
         self.pending = None
+        self.q_now = np.zeros(self.n)
+        self.source = 'none'
         self.last_msg = None
         self.resends = 0
         self.steps = 0
@@ -215,7 +217,7 @@ class VelocityControllerNode(Node):
     def _on_trajectory(self, msg) -> None:
         try:
             traj = read_joint_trajectory(msg, self.names)
-            q = self.pending_q if hasattr(self, 'pending_q') else np.zeros(self.n)
+            q = self.q_now
             start = stamp_to_ns(msg.header.stamp)
             t_start = start / NS if start > self.now_ns else None
             self.ctl.load_trajectory(traj, self.now_ns / NS, q, t_start)
@@ -247,7 +249,7 @@ class VelocityControllerNode(Node):
             self.resends += 1
             return
         self.now_ns = max(self.now_ns, stamp)
-        self.pending_q = q
+        self.q_now = q
         self.pending = (stamp, q, v)
         self._try_step()
 
@@ -286,7 +288,7 @@ class VelocityControllerNode(Node):
         if level is None:
             level = Level.WARN if ignored else Level.OK
         vals = {'steps': self.steps, 'resends_answered': self.resends,
-                'reference_source': getattr(self, 'source', 'none'),
+                'reference_source': self.source,
                 'ignored_total': ignored, 'trajectories_accepted': self.ctl.executor.accepted,
                 'trajectories_rejected': self.ctl.executor.rejected,
                 'reference_stale_events': self.ctl.ref_watchdog.stale_events,
