@@ -1,38 +1,80 @@
 """`flexarm demo`: the README's main job.
 
-Until the full control cascade is wired into scenarios, the demo runs every shipped robot
-through plant_sim and prints what flexarm measures: the first natural frequencies (free
-decay and linearised, joints clamped) next to their closed-form/reference values, the
-in-process real-time factor of the simulation loop, and a short run of the plant_sim node
-over DDS (freerun, its own process) with the samples received and the node's real-time
-factor. Exit 0 when every run worked, 1 otherwise.
+1. Every shipped robot through plant_sim: the first natural frequencies (free decay and
+   linearised, joints clamped) next to their closed-form/reference values, the in-process
+   real-time factor of the simulation loop, and a short run of the plant_sim node over DDS
+   (freerun, its own process). `--quick` stops here.
+2. Seed 002 experiment 3 (scenario `tudora_exp3`) over real DDS, twice: the conventional
+   planner (β = 0) and the elasticity-aware one (β = 1.5). Each run starts plant_sim (lockstep),
+   vibration_damping (strain feedback, Table 1 gains), velocity_controller, mpc_planner and a
+   recorder as separate processes (cli/scenario_run.py, as `flexarm bringup --record
+   --until-reached`), waits until the planner reports the goal reached (or the timeout) and
+   stops everything. Then `flexarm report` writes the Markdown report and PNG plots of both
+   bags, and the demo prints time to reach, f11 peak and the plane-1 strain settling time and
+   RMS ratio aware / conventional (scenarios/comparison.py).
+
+Exit 0 when everything worked, 1 when a run failed (a node failed, a goal was not reached in
+time), 2 for bad options.
 """
 from __future__ import annotations
 
 import argparse
 import math
+import os
+import sys
+import time
+from pathlib import Path
+
+EXPERIMENT = 'tudora_exp3'
+THRESHOLD_UE = 5.0
 
 
 def register(sub) -> None:
-    p = sub.add_parser('demo', help='run the shipped robots through plant_sim and print '
-                       'what flexarm measures', description=__doc__.splitlines()[0])
+    p = sub.add_parser('demo', help='shipped robots through plant_sim, then seed 002 '
+                       'experiment 3 conventional vs elasticity-aware over DDS',
+                       description=__doc__.splitlines()[0])
+    p.add_argument('--quick', action='store_true',
+                   help='only the natural frequencies and plant_sim speeds (part 1)')
+    p.add_argument('--out', metavar='DIR', default='',
+                   help='where the bags, logs and report go (default: a new folder under '
+                   './runs/)')
+    p.add_argument('--timeout', type=float, default=240.0, metavar='S',
+                   help='wall seconds each experiment run may take to reach its goal '
+                   '(default 240)')
     p.add_argument('--robot', action='append', metavar='NAME',
-                   help='only this robot (repeatable; default: every shipped robot)')
+                   help='part 1: only this robot (repeatable; default: every shipped robot)')
     p.add_argument('--sim-seconds', type=float, default=2.0, metavar='S',
-                   help='sim time of each plant_sim DDS run (default 2)')
-    p.add_argument('--no-dds', action='store_true', help='skip the plant_sim DDS runs')
+                   help='part 1: sim time of each plant_sim DDS run (default 2)')
+    p.add_argument('--no-dds', action='store_true', help='part 1: skip the plant_sim DDS runs')
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    from flexarm_nodes.cli.cmd_robots import print_facts
     from flexarm_nodes.errors import ConfigError
+
+    if not (0 < args.sim_seconds <= 600):
+        raise ConfigError(f'--sim-seconds {args.sim_seconds}: must be in (0, 600] s')
+    if not (0 < args.timeout <= 3600):
+        raise ConfigError(f'--timeout {args.timeout}: must be in (0, 3600] s')
+    out = None
+    if not args.quick:
+        out = Path(args.out) if args.out else \
+            Path('runs') / time.strftime('demo-%Y%m%d-%H%M%S')
+        if out.exists() and (not out.is_dir() or any(out.iterdir())):
+            raise ConfigError(f'--out {out}: exists and is not an empty folder')
+    ok = frequencies(args)
+    if args.quick:
+        return 0 if ok else 1
+    return experiment(out, args.timeout) if ok else 1
+
+
+def frequencies(args: argparse.Namespace) -> bool:
+    """Part 1 (module docstring); True when every run worked."""
+    from flexarm_nodes.cli.cmd_robots import print_facts
     from flexarm_nodes.paths import shipped_robots
     from flexarm_nodes.sim.robot_facts import inprocess_speed, robot_facts
 
     robots = args.robot or shipped_robots()
-    if not (0 < args.sim_seconds <= 600):
-        raise ConfigError(f'--sim-seconds {args.sim_seconds}: must be in (0, 600] s')
     ok = True
     speeds = {}
     print('flexarm demo: shipped robots through plant_sim\n')
@@ -46,7 +88,71 @@ def run(args: argparse.Namespace) -> int:
             ok &= _dds(name, args.sim_seconds)
         print()
     print('summary: ' + '  '.join(f'{k}_rtf={v:.1f}' for k, v in speeds.items()))
-    return 0 if ok else 1
+    sys.stdout.flush()
+    return ok
+
+
+def experiment(out: Path, timeout: float) -> int:
+    """Part 2 (module docstring): 0 ok, 1 a run or the report failed."""
+    import contextlib
+    import io
+
+    from flexarm_nodes.cli.scenario_run import run_scenario
+    from flexarm_nodes.scenarios.overrides import apply_overrides
+    from flexarm_nodes.scenarios.schema import load_scenario
+
+    if 'ROS_DOMAIN_ID' not in os.environ:  # a graph of its own (nobody else's nodes)
+        from flexarm_nodes.runtime.domain import acquire_domain_id
+
+        os.environ['ROS_DOMAIN_ID'] = str(acquire_domain_id())
+    base = load_scenario(EXPERIMENT)
+    print(f'\nseed 002 experiment 3 over DDS ({base.description})')
+    print(f'  processes: recorder, {", ".join(e.name for e in base.nodes)} (lockstep, '
+          f'ROS_DOMAIN_ID={os.environ["ROS_DOMAIN_ID"]}); output in {out}')
+    bags = {}
+    for label, beta in (('conventional', 0.0), ('aware', 1.5)):
+        sc = apply_overrides(base, [f'mpc_planner.beta={beta}'])
+        log: list[str] = []
+        t0 = time.monotonic()
+        res = run_scenario(sc, out / label, sc.duration, record=True, until_reached=True,
+                           settle=2.0, timeout=timeout, say=log.append)
+        if res.code:
+            print(f'  {label} (β = {beta:g}): FAILED: {res.reason}; logs in {out / label}'
+                  f'/logs', file=sys.stderr)
+            return 1
+        print(f'  {label:12s} (β = {beta:g}): goal reached, {time.monotonic() - t0:.1f} s '
+              f'wall; bag {res.bag}', flush=True)
+        bags[label] = res.bag
+    from flexarm_nodes.cli import cmd_report
+    from flexarm_nodes.cli.bag_series import load_run
+    from flexarm_nodes.scenarios.comparison import comparison_lines, goal_run_figures
+
+    report_dir = out / 'report'
+    text = io.StringIO()
+    with contextlib.redirect_stdout(text), contextlib.redirect_stderr(text):
+        code = cmd_report.run(argparse.Namespace(
+            bag=str(bags['aware']), compare=str(bags['conventional']), out=str(report_dir),
+            threshold=THRESHOLD_UE))
+    if code:
+        print(f'flexarm demo: the report failed: {text.getvalue().strip()}', file=sys.stderr)
+        return 1
+    figs = {k: goal_run_figures(load_run(v), 'gauge1', THRESHOLD_UE) for k, v in bags.items()}
+    print('\n  comparison (sim time; plane-1 strain = gauge1 about its final offset, from the '
+          'goal on):')
+    for line in comparison_lines(figs['conventional'], figs['aware'], THRESHOLD_UE):
+        print(line)
+    pngs = sorted(p.name for p in report_dir.glob('*.png'))
+    print(f'\n  bags: {bags["conventional"]}, {bags["aware"]}')
+    print(f'  report: {report_dir / "report.md"}; plots ({len(pngs)}): {", ".join(pngs)}')
+    rr = figs['aware'].rms / figs['conventional'].rms if figs['conventional'].rms else math.nan
+    print(f'experiment3: conventional_reach_s={_v(figs["conventional"].time_to_reach_s)} '
+          f'aware_reach_s={_v(figs["aware"].time_to_reach_s)} '
+          f'aware_f11_peak={figs["aware"].f11_peak:.3f} rms_ratio={rr:.3f}')
+    return 0
+
+
+def _v(x: float | None) -> str:
+    return 'never' if x is None else f'{x:.2f}'
 
 
 def _dds(name: str, sim_seconds: float) -> bool:

@@ -102,7 +102,7 @@ def shipped_scenarios() -> list[str]:
     return sorted(p.stem for p in (config_dir() / 'scenarios').glob('*.yaml'))
 
 
-def _scalar_ok(v: Any) -> bool:
+def scalar_ok(v: Any) -> bool:
     """A value `-p key:=value` can carry: finite number, bool, string, or a non-empty list of
     numbers, of bools or of strings."""
     if isinstance(v, float):
@@ -145,7 +145,7 @@ def load_scenario(name_or_path: str) -> Scenario:
             raise e.fail('node', node, 'expected a node module name like plant_sim')
         params = e.sub('params', {})
         for key, value in params.data.items():
-            if not isinstance(key, str) or not _scalar_ok(value):
+            if not isinstance(key, str) or not scalar_ok(value):
                 raise params.fail(str(key), value, 'expected a finite number, bool, string or '
                                   'a non-empty list of one of those')
         remaps = e.sub('remaps', {})

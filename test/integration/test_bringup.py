@@ -53,8 +53,8 @@ def test_bringup_reports_a_failing_node_with_exit_1(procs, tmp_path):
 
 
 def test_demo_runs_plant_sim_over_dds(procs):
-    child = procs.start('demo', flexarm('demo', '--robot', 'piezo_link', '--sim-seconds',
-                                        '1'))
+    child = procs.start('demo', flexarm('demo', '--quick', '--robot', 'piezo_link',
+                                        '--sim-seconds', '1'))
     assert child.proc.wait(timeout=120) == 0
     text = procs.log_text('demo')
     assert 'plant_sim node over DDS' in text and 'exit code 0' in text

@@ -33,7 +33,7 @@ def test_unknown_robot_is_exit_2_one_line(capsys):
 
 
 def test_demo_without_dds_prints_frequencies_and_rtf(capsys):
-    assert main(['demo', '--robot', 'piezo_link', '--no-dds']) == 0
+    assert main(['demo', '--quick', '--robot', 'piezo_link', '--no-dds']) == 0
     out = capsys.readouterr().out
     assert 'Euler-Bernoulli' in out and re.search(r'real-time factor [\d.]+x', out)
     assert re.search(r'summary: piezo_link_rtf=[\d.]+', out)

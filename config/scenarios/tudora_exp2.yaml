@@ -1,0 +1,36 @@
+# seed 002 Table 2 experiment 2, elasticity-aware MPC (beta = 1.5): tudora3 in lockstep, the full
+# cascade (plant_sim, velocity_controller, vibration_damping strain_feedback with Table 1's
+# gains k_11 = 0.0022, k_32 = -0.0075 rad/s/µε, mpc_planner). Schema:
+# flexarm_nodes/scenarios/schema.py (docs/plantnode.md). Run:
+#   flexarm bringup tudora_exp2 --record --until-reached
+# The beta of any scenario can be overridden: --param mpc_planner.beta=0
+name: tudora_exp2
+description: "seed 002 experiment 2 (elasticity-aware MPC (beta = 1.5)); joint 1 from -pi/2 to pi/2 with q2 = -pi/4"
+robot: tudora3
+duration: 600.0
+start:
+  q: [-1.570796, -0.785398, 1.570796]
+nodes:
+  - node: plant_sim
+    params:
+      clock_mode: lockstep
+      sensor_rate: 500.0
+      internal_rate: 2000.0
+      marker_rate: 0.0
+      lockstep_inputs: [motor_effort]
+  - node: vibration_damping
+    params:
+      law: strain_feedback
+      strain_gains: [0.0022, 0.0, 0.0, 0.0, 0.0, -0.0075]
+  - node: velocity_controller
+    params:
+      lockstep: true
+      wait_for_damping: true
+      reference_period: 0.05
+  - node: mpc_planner
+    params:
+      lockstep: true
+      beta: 1.5
+goals:
+  - {at: 0.0, q: [1.570796, -0.785398, 1.570796]}
+metrics: [time_to_reach, f11_peak, settling_time, rms_ratio]

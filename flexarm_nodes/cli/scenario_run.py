@@ -1,0 +1,230 @@
+"""Run one scenario: start its nodes (and a recorder), send its goals and disturbances, stop.
+
+Used by `flexarm bringup` and `flexarm demo`. Every node is its own process
+(runtime/launcher.py). With ``record`` a recorder process writes the run to ``OUT/bag``
+(sim-time log times when the plant publishes /clock). With ``until_reached`` the run ends
+``settle`` wall seconds after the planner reports the last goal reached (mpc_planner status,
+followed with planning/progress.GoalProgress as `flexarm goal` does), or fails after
+``timeout`` wall seconds. rclpy is imported only when the scenario has goals, disturbances or
+``until_reached``.
+"""
+from __future__ import annotations
+
+import signal
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from flexarm_nodes.scenarios.events import due, timeline
+from flexarm_nodes.scenarios.schema import NodeEntry, Scenario
+
+POLL_S = 0.05
+LATE_WARN_S = 5.0
+GOAL_RESEND_S = 1.0  # a goal the planner has not acknowledged is sent again (same goal id)
+
+
+@dataclass
+class RunResult:
+    """Outcome of one scenario run. code: 0 ok, 1 failed (node failure, goal not reached)."""
+
+    code: int
+    out: Path
+    bag: Path | None = None
+    reached: bool | None = None          # None: not waited for
+    reason: str = ''
+    wall_s: float = 0.0
+    exit_codes: dict[str, int] = field(default_factory=dict)
+
+
+def recorder_entry(sc: Scenario, out: Path) -> NodeEntry:
+    """A recorder writing OUT/bag, on sim time when the plant publishes /clock."""
+    plant = next((e for e in sc.nodes if e.node == 'plant_sim'), None)
+    sim_clock = plant is not None and plant.params.get('clock_mode', 'realtime') != 'realtime'
+    params = {'out': str(out / 'bag'), 'use_sim_time': bool(sim_clock)}
+    return NodeEntry('recorder', 'recorder', params)
+
+
+def run_scenario(sc: Scenario, out: Path, duration: float, *, record: bool = False,
+                 until_reached: bool = False, settle: float = 0.0, timeout: float = 0.0,
+                 say: Callable[[str], None] = print) -> RunResult:
+    """Run `sc` (module docstring). duration: wall seconds (0 = until stopped) when not
+    waiting for the goal; timeout: wall seconds for `until_reached` (0 = `duration`)."""
+    from flexarm_nodes.runtime.launcher import ProcessGroup, node_argv
+
+    out.mkdir(parents=True, exist_ok=True)
+    (out / 'scenario.yaml').write_text(sc.path.read_text())
+    entries = list(sc.nodes)
+    if record:
+        entries.insert(0, recorder_entry(sc, out))
+    group = ProcessGroup(log_dir=out / 'logs')
+    events = timeline(sc)
+    if until_reached and not sc.goals:
+        from flexarm_nodes.errors import ConfigError
+
+        raise ConfigError(f'{sc.path.name}: --until-reached needs at least one goal')
+    sender = _Sender(sc, say) if events or until_reached else None
+    limit = (timeout or duration) if until_reached else duration
+    stop = {'now': False}
+    previous = signal.signal(signal.SIGTERM, lambda *_: stop.update(now=True))
+    result = RunResult(0, out, out / 'bag' if record else None,
+                       False if until_reached else None)
+    t0 = time.monotonic()
+    reached_at = None
+    try:
+        for entry in entries:
+            child = group.start(entry.name, node_argv(entry.node, sc.node_params(entry),
+                                                      sc.namespace, entry.remaps))
+            say(f'started {entry.name} (pid {child.proc.pid}), log {child.log}')
+        t0 = time.monotonic()
+        while not stop['now']:
+            elapsed = time.monotonic() - t0
+            if reached_at is not None and elapsed - reached_at >= settle:
+                break
+            if limit > 0 and elapsed >= limit:
+                if until_reached:
+                    result.code = 1
+                    result.reason = (f'goal not reached within {limit:g} s '
+                                     f'({sender.outcome_text()})')
+                break
+            ended = [c for c in group.children if c.proc.poll() is not None]
+            if ended:
+                c = ended[0]
+                print(f'{c.name} exited with code {c.proc.returncode}', file=sys.stderr)
+                result.code = 0 if c.proc.returncode == 0 and not until_reached else 1
+                tail = group.log_text(c.name).strip().splitlines()[-1:]
+                result.reason = f'{c.name} exited with code {c.proc.returncode}' + \
+                    (f': {tail[0]}' if tail and c.proc.returncode else '')
+                if c.proc.returncode and tail:
+                    print(f'{c.name}: {tail[0]}', file=sys.stderr)
+                break
+            now_due, later = due(events, elapsed)
+            # an event waits until its topic has a reader (nodes still starting up)
+            events = [e for e in now_due if not sender.send(e.what, elapsed - e.at)] + later
+            if sender is not None:
+                sender.spin(POLL_S)
+                if until_reached and reached_at is None and not events:
+                    outcome = sender.last_outcome()
+                    if outcome == 'reached':
+                        reached_at = elapsed
+                        result.reached = True
+                        say(f'goal reached after {elapsed:.1f} s wall')
+                    elif outcome in ('rejected', 'preempted'):
+                        result.code = 1
+                        result.reason = f'goal {outcome}: {sender.outcome_text()}'
+                        break
+            else:
+                time.sleep(POLL_S)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        result.exit_codes = group.stop()
+        if sender is not None:
+            sender.close()
+        signal.signal(signal.SIGTERM, previous)
+        result.wall_s = time.monotonic() - t0
+    if record and result.exit_codes.get('recorder') not in (0, -2, -15, 130, 143, None):
+        result.code = 1
+        result.reason = result.reason or \
+            f'recorder exited with code {result.exit_codes["recorder"]}'
+    say('stopped: ' + ', '.join(f'{k} ({v})' for k, v in result.exit_codes.items()) +
+        f'; logs in {out}')
+    return result
+
+
+class _Sender:
+    """A small rclpy node in the bringup process publishing the scenario's goals and
+    disturbances and following the goals on the planner's status."""
+
+    def __init__(self, sc: Scenario, say: Callable[[str], None] = print) -> None:
+        import rclpy
+        from rclpy.experimental import EventsExecutor
+
+        from flexarm_msgs_py.convert import read_status
+        from flexarm_msgs_py.qos import topic_qos
+        from flexarm_msgs_py.topics import topic
+
+        self.ctx = rclpy.Context()
+        rclpy.init(context=self.ctx)
+        self.node = rclpy.create_node('bringup', namespace=sc.namespace, context=self.ctx)
+        self.pubs = {k: self.node.create_publisher(topic(k).msg_class(), topic(k).name,
+                                                   topic_qos(k))
+                     for k in ('goal', 'disturbance')}
+        self.progress: list = []
+        self.unacked: list = []  # [msg, last send time, progress] of goals not yet accepted
+
+        def on_status(msg) -> None:
+            for entry in read_status(msg):
+                if entry.name == 'mpc_planner':
+                    for p in self.progress:
+                        p.on_status(entry.values, entry.message)
+
+        st = topic('status')
+        self.node.create_subscription(st.msg_class(), st.name, on_status, topic_qos('status'))
+        self.executor = EventsExecutor(context=self.ctx)
+        self.executor.add_node(self.node)  # after creating every entity
+        self.warned: set[int] = set()
+        self.tag = f'bringup-{time.time_ns()}'
+        self.say = say
+
+    def send(self, what, late: float) -> bool:
+        """Publish a due event once its topic has a subscriber; False: try again later."""
+        import numpy as np
+
+        from flexarm_msgs_py import convert as cv
+        from flexarm_msgs_py.topics import topic
+        from flexarm_msgs_py.values import Wrench
+        from flexarm_nodes.planning.progress import GoalProgress
+        from flexarm_nodes.scenarios.schema import TimedGoal
+
+        key = 'goal' if isinstance(what, TimedGoal) else 'disturbance'
+        pub = self.pubs[key]
+        if pub.get_subscription_count() == 0:
+            if late > LATE_WARN_S and id(what) not in self.warned:
+                self.warned.add(id(what))
+                print(f'{key} at {what.at:g} s still waiting for a subscriber on '
+                      f'{topic(key).name}', file=sys.stderr)
+            return False
+        if key == 'goal':
+            msg = cv.make_joint_state([], 0, position=list(what.q))
+            msg.header.frame_id = f'{self.tag}-{len(self.progress)}'
+            self.progress.append(GoalProgress(msg.header.frame_id))
+            self.unacked.append([msg, time.monotonic(), self.progress[-1]])
+            pub.publish(msg)
+            self.say(f'goal {list(what.q)} sent ({late:.2f} s late)')
+        else:
+            pub.publish(cv.make_wrench(Wrench(what.link, np.array(what.force),
+                                              np.array(what.torque))))
+            self.say(f'disturbance on {what.link} sent ({late:.2f} s late)')
+        return True
+
+    def last_outcome(self) -> str:
+        return self.progress[-1].outcome if self.progress else 'pending'
+
+    def outcome_text(self) -> str:
+        if not self.progress:
+            return 'no goal sent: no mpc_planner listening'
+        p = self.progress[-1]
+        v = p.latest
+        return (f'{p.outcome}{": " + p.reason if p.reason else ""}; state '
+                f'{v.get("state", "?")}, distance {v.get("distance", "?")} rad')
+
+    def spin(self, timeout: float) -> None:
+        self.executor.spin_once(timeout_sec=timeout)
+        # a message published right after discovery can be lost before the reader has
+        # matched the writer: resend until the planner's status acknowledges the goal id
+        now = time.monotonic()
+        self.unacked = [u for u in self.unacked if u[2].outcome == 'pending']
+        for u in self.unacked:
+            if now - u[1] >= GOAL_RESEND_S:
+                self.pubs['goal'].publish(u[0])
+                u[1] = now
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        self.node.destroy_node()
+        if self.ctx.ok():
+            import rclpy
+
+            rclpy.shutdown(context=self.ctx)

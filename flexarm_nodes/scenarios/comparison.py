@@ -1,0 +1,98 @@
+"""Goal-run figures of a recorded seed 002 run and the aware-vs-conventional comparison.
+
+From a bag decoded by `cli/bag_series.load_run` (log times = sim time in lockstep):
+- time to reach T_r = t(first mpc_planner status with state `reached` for the goal) −
+  t(the goal's `accepted` event) [s];
+- f11 peak: max of the planner's f_11 = |z_1ᵀn_1| (seed 002 eq. 9) over the run;
+- plane-1 strain δ_1 (gauge `gauge`, µε) relative to its static offset δ̄_1 (mean of the
+  last 10 %, `metrics.run_metrics.static_offset`): settling time to `threshold` measured from
+  the goal's acceptance (`metrics.run_metrics.settling_time`, seed 002 Fig. 5 compares the
+  decay of the plane-1 disturbance) and RMS √mean((δ_1 − δ̄_1)²) from the acceptance to the
+  end of the record; the comparison gives RMS_aware / RMS_conventional.
+The strain includes what the motion itself induces (a yaw acceleration loads plane 1 when
+f_11 > 0), not only the disturbance's own response.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from flexarm_nodes.metrics.run_metrics import rms_after, settling_time, static_offset
+
+
+@dataclass(frozen=True)
+class GoalRunFigures:
+    time_to_reach_s: float | None   # None: never reached in the record
+    f11_peak: float
+    q2_range: tuple[float, float]
+    settling_s: float | None        # None: not settled at the end of the record
+    rms: float
+    peak: float
+    sim_s: float
+
+
+def _planner_entries(status):
+    for t, entries in status:
+        for e in entries:
+            if e.name == 'mpc_planner':
+                yield t, e.values
+
+
+def goal_run_figures(run, gauge: str = 'gauge1', threshold: float = 5.0) -> GoalRunFigures:
+    """Figures of one run (module docstring). `run` is a cli.bag_series.RunData."""
+    t_acc = t_reach = None
+    f11 = []
+    for t, v in _planner_entries(run.status):
+        if v.get('event') == 'accepted' and t_acc is None:
+            t_acc = t
+        if 'f11' in v:
+            try:
+                f11.append(float(v['f11']))
+            except ValueError:
+                pass
+        if v.get('state') == 'reached' and t_reach is None and t_acc is not None:
+            t_reach = t
+    if run.strain is None or gauge not in run.strain.names:
+        raise ValueError(f'the bag has no strain channel {gauge!r}')
+    t = run.strain.t
+    x = run.strain.values[:, list(run.strain.names).index(gauge)]
+    t0 = t_acc if t_acc is not None else float(t[0])
+    off = static_offset(x)
+    q2 = (math.nan, math.nan)
+    if run.joints is not None and 'joint2.position' in run.joints.names:
+        col = run.joints.values[:, list(run.joints.names).index('joint2.position')]
+        q2 = (float(col.min()), float(col.max()))
+    after = x[t >= t0]
+    return GoalRunFigures(
+        time_to_reach_s=None if t_reach is None else t_reach - t0,
+        f11_peak=max(f11) if f11 else math.nan, q2_range=q2,
+        settling_s=settling_time(t, x, threshold, t0, off), rms=rms_after(t, x, t0, off),
+        peak=float(np.max(np.abs(after - off))) if after.size else 0.0,
+        sim_s=float(t[-1] - t[0]))
+
+
+def _num(x: float | None, unit: str = 's', digits: int = 2) -> str:
+    return 'never' if x is None else f'{x:.{digits}f} {unit}'.rstrip()
+
+
+def comparison_lines(conv: GoalRunFigures, aware: GoalRunFigures, threshold: float,
+                     gauge: str = 'gauge1') -> list[str]:
+    """The demo's table: conventional vs elasticity-aware, and the aware/conventional ratios."""
+    rows = [('time to reach', _num(conv.time_to_reach_s), _num(aware.time_to_reach_s)),
+            ('f11 peak', f'{conv.f11_peak:.3f}', f'{aware.f11_peak:.3f}'),
+            ('q2 range [rad]', f'{conv.q2_range[0]:.3f} .. {conv.q2_range[1]:.3f}',
+             f'{aware.q2_range[0]:.3f} .. {aware.q2_range[1]:.3f}'),
+            (f'{gauge} settling to {threshold:g} µε', _num(conv.settling_s),
+             _num(aware.settling_s)),
+            (f'{gauge} peak |δ − δ̄|', f'{conv.peak:.1f} µε', f'{aware.peak:.1f} µε'),
+            (f'{gauge} RMS', f'{conv.rms:.2f} µε', f'{aware.rms:.2f} µε')]
+    lines = [f'  {"":28s} {"conventional (β=0)":>20s} {"aware (β=1.5)":>20s}']
+    lines += [f'  {a:28s} {b:>20s} {c:>20s}' for a, b, c in rows]
+    ratio = aware.rms / conv.rms if conv.rms > 0 else math.nan
+    ts = (f'{aware.settling_s / conv.settling_s:.2f}'
+          if aware.settling_s is not None and conv.settling_s else 'n/a')
+    lines.append(f'  aware / conventional: {gauge} RMS ratio {ratio:.2f}, settling-time ratio '
+                 f'{ts}')
+    return lines
