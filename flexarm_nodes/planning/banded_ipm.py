@@ -237,6 +237,74 @@ def ipm(lb0, g, h, v0, idx, coef, tol, max_iter, mu0, lam0):
     return v, lam, s, it, status
 
 
+@njit(cache=True)
+def _jacobi_abs(A, out):
+    """out = V |Λ| Vᵀ for the symmetric A = V Λ Vᵀ (cyclic Jacobi; A is overwritten)."""
+    n = A.shape[0]
+    V = np.eye(n)
+    for _sweep in range(30):
+        off = 0.0
+        for p in range(n):
+            for q in range(p + 1, n):
+                off += A[p, q] * A[p, q]
+        if off < 1e-30:
+            break
+        for p in range(n):
+            for q in range(p + 1, n):
+                apq = A[p, q]
+                if abs(apq) < 1e-300:
+                    continue
+                theta = (A[q, q] - A[p, p]) / (2.0 * apq)
+                t = (1.0 if theta >= 0 else -1.0) / (abs(theta) + math.sqrt(theta * theta + 1.0))
+                c = 1.0 / math.sqrt(t * t + 1.0)
+                sn = t * c
+                for k in range(n):           # A ← Jᵀ A J
+                    akp, akq = A[k, p], A[k, q]
+                    A[k, p] = c * akp - sn * akq
+                    A[k, q] = sn * akp + c * akq
+                for k in range(n):
+                    apk, aqk = A[p, k], A[q, k]
+                    A[p, k] = c * apk - sn * aqk
+                    A[q, k] = sn * apk + c * aqk
+                for k in range(n):
+                    vkp, vkq = V[k, p], V[k, q]
+                    V[k, p] = c * vkp - sn * vkq
+                    V[k, q] = sn * vkp + c * vkq
+    for r in range(n):
+        for c2 in range(n):
+            acc = 0.0
+            for k in range(n):
+                acc += V[r, k] * abs(A[k, k]) * V[c2, k]
+            out[r, c2] = acc
+
+
+@njit(cache=True)
+def assemble(lbR, derivs, Y, gbase, stages):
+    """The QP of one SQP iteration: lb = lbR + blockdiag(|∇²c(x_i)|), g = gbase + ∇c(x_i)
+    − |∇²c(x_i)| x_i for the stages i < `stages` (x_i = Y[i]); `derivs` holds the stage
+    gradients (stages·n) then the stage Hessians (stages·n·n, column-major per stage)."""
+    n = Y.shape[1]
+    lb = lbR.copy()
+    g = gbase.copy()
+    A = np.empty((n, n))
+    W = np.empty((n, n))
+    off = stages * n
+    for i in range(stages):
+        for c in range(n):
+            for r in range(n):
+                A[r, c] = 0.5 * (derivs[off + (i * n + c) * n + r]
+                                 + derivs[off + (i * n + r) * n + c])
+        _jacobi_abs(A, W)
+        for r in range(n):
+            acc = derivs[i * n + r]
+            for c in range(n):
+                acc -= W[r, c] * Y[i, c]
+                if r >= c:
+                    lb[r - c, i * n + c] += W[r, c]
+            g[i, r] += acc
+    return lb, g
+
+
 def compile_all() -> None:
     """Compile (or load from numba's disk cache) the kernel on a tiny problem."""
     n, L = 1, 3
@@ -247,6 +315,7 @@ def compile_all() -> None:
     h = np.ones((2, n))
     ipm(lb, np.zeros((L, n)), h, np.zeros((L, n)), idx, coef, 1e-8, 20, 1.0, np.zeros((0, 0)))
     ipm(lb, np.zeros((L, n)), h, np.zeros((L, n)), idx, coef, 1e-8, 20, 1e-6, np.ones((2, n)))
+    assemble(lb, np.zeros(2 * n + 2 * n * n), np.zeros((L, n)), np.zeros((L, n)), 2)
 
 
 if __name__ == '__main__':

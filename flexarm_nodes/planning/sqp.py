@@ -120,6 +120,9 @@ class BandedSqp:
         dn = np.all(np.isfinite(lo), axis=1)
         self._sel_up, self._sel_dn = np.flatnonzero(up), np.flatnonzero(dn)
         G = np.vstack([Gc[up], -Gc[dn]])
+        # one-sided bounds h = h0 − (c_q ⊗ q + c_u ⊗ u_prev + c_f ⊗ x_f)
+        self._h0 = np.vstack([hi[up], -lo[dn]])
+        self._hq, self._hu, self._hf = (np.concatenate([c[up], -c[dn]]) for c in (cq, cu, cf))
         # warm start of the multipliers: row of stage k takes the old row of stage k + 1
         tags = np.concatenate([np.asarray(kind)[up], np.asarray(kind)[dn] + 10])
         shift = np.arange(tags.size)
@@ -128,8 +131,6 @@ class BandedSqp:
         shift[nxt] = nxt + 1
         self._shift = shift
         self._lam: np.ndarray | None = None
-        self._hi, self._lo = hi[up], lo[dn]
-        self._c = (cq, cu, cf)
         self.qp = BandedQp(G, n, band=2)
         T = int(max(np.count_nonzero(r) for r in G))
         self._idx = -np.ones((G.shape[0], T), dtype=np.int64)
@@ -140,12 +141,16 @@ class BandedSqp:
             self._coef[r, :nz.size] = grow[nz]
         # constant part of M: Σ_k u_kᵀ R u_k → 2 G_velᵀ R G_vel (per joint weights)
         Gv = Gc[vel_rows]
-        self._Gv = Gv
-        self._Gv_q = cq[vel_rows]                 # u = Gv y + Gv_q q
+        # u = Gv y + Gv_q ⊗ q: the linear term 2 Gvᵀ R (Gv_q ⊗ q) of Σ uᵀRu = g_q ⊗ (2 R q)
+        self._g_q = Gv.T @ cq[vel_rows]
         R = np.asarray(s.R)
         helper = BandedQp(Gv, n, band=2)
-        self._abR = helper.zero_band()
-        helper.add_stage_band(self._abR, helper.B @ np.tile(2.0 * R, (K, 1)))
+        abR = helper.zero_band()
+        helper.add_stage_band(abR, helper.B @ np.tile(2.0 * R, (K, 1)))
+        u = helper.u
+        self._lbR = np.zeros_like(abR)   # lower band storage lb[d, a] = M[a + d, a]
+        for d in range(u + 1):
+            self._lbR[d, :abR.shape[1] - d] = abR[u - d, d:]
         self._R = R
         self._w_lin = np.zeros((L, n))
         if self.l1:
@@ -160,7 +165,20 @@ class BandedSqp:
         c = cQ * (s.alpha + beta * cC)
         H, grad = ca.hessian(c, x)
         stage = ca.Function('stage', [x, xf, beta], [c, grad, H])
-        self._stage = stage.map(K - 1) if K > 1 else None
+        # one flat call per SQP iteration into pre-bound NumPy buffers (no DM conversion):
+        # in (x_1..x_{K−1}, x_f, β), out (∇c stage-major, ∇²c column-major per stage)
+        self._stages = K - 1
+        z = ca.SX.sym('z', n * (K - 1))
+        _, Gs, Hs = stage.map(K - 1)(ca.reshape(z, n, K - 1), xf, beta) if K > 1 else \
+            (None, ca.SX(0, 1), ca.SX(0, 1))
+        flat = ca.Function('derivs', [ca.vertcat(z, xf, beta)],
+                           [ca.densify(ca.vertcat(ca.vec(Gs), ca.vec(Hs)))])
+        self._d_in = np.zeros(flat.nnz_in(0))
+        self._d_out = np.zeros(flat.nnz_out(0))
+        self._d_buf, self._d_eval = flat.buffer()
+        self._d_buf.set_arg(0, memoryview(self._d_in))
+        self._d_buf.set_res(0, memoryview(self._d_out))
+        self._d_fun = flat
         self._cost_vec = ca.Function('c', [x, xf, beta], [c]).map(K)
 
     # ------------------------------------------------------------------ solve
@@ -184,40 +202,25 @@ class BandedSqp:
         mu0 = WARM_MU if warm else 1.0
         max_sqp = RTI_ITERATIONS if warm else COLD_ITERATIONS
         n, K = self.n, self.K
-        cq, cu, cf = self._c
-        const = np.outer(cq, q) + np.outer(cu, u_prev) + np.outer(cf, xf)
-        h = np.vstack([self._hi - const[self._sel_up], -(self._lo - const[self._sel_dn])])
-        # linear term of Σ uᵀRu from the constant u_0 = (x_1 − q)/dt part
-        cu0 = np.outer(self._Gv_q, q)                         # (K, n)
-        g_R = self._Gv.T @ (2.0 * self._R * cu0)              # (L, n)
+        h = self._h0 - (np.outer(self._hq, q) + np.outer(self._hu, u_prev)
+                        + np.outer(self._hf, xf))
+        g_base = np.outer(self._g_q, 2.0 * self._R * q) + self._w_lin
         y = np.zeros((self.L, n))
         y[:K] = x_guess[1:]
         if self.l1:
             y[K] = np.abs(x_guess[-1] - xf) + 1e-3
-        xf_dm, beta_dm = ca.DM(xf), ca.DM(beta)
+        nz = n * self._stages
+        self._d_in[nz:nz + n] = xf
+        self._d_in[-1] = beta
         qp_its = 0
         converged = False
         qp_ok = False
         step = float('inf')
         it = 0
         for it in range(1, max_sqp + 1):
-            ab = self._abR.copy()
-            g = g_R + self._w_lin
-            if self._stage is not None:
-                xs = y[:K - 1]
-                _, gr, He = self._stage(ca.DM(xs.T), xf_dm, beta_dm)
-                gr = np.array(gr).T                            # (K−1, n)
-                W = np.array(He).reshape(n, K - 1, n).transpose(1, 0, 2)
-                W = 0.5 * (W + W.transpose(0, 2, 1))
-                lam, vec = np.linalg.eigh(W)
-                W = np.einsum('kij,kj,klj->kil', vec, np.abs(lam), vec)
-                self.qp.add_block_diagonal(ab, W)
-                g = g.copy()
-                g[:K - 1] += gr - np.einsum('kij,kj->ki', W, xs)
-            u = self.qp.u
-            lb = np.zeros_like(ab)
-            for d in range(u + 1):
-                lb[d, :ab.shape[1] - d] = ab[u - d, d:]
+            self._d_in[:nz] = y[:self._stages].reshape(-1)
+            self._d_eval()
+            lb, g = banded_ipm.assemble(self._lbR, self._d_out, y, g_base, self._stages)
             lam0 = self._lam if (warm and self._lam is not None) else np.zeros((0, 0))
             v, lam_qp, _, qits, status = banded_ipm.ipm(lb, g, h, y, self._idx, self._coef,
                                                         tol, QP_MAX_ITER, mu0, lam0)
