@@ -36,7 +36,7 @@ STEP_TOL = 1e-6
 COLD_ITERATIONS = 10
 RTI_ITERATIONS = 1
 #: QP tolerance (residuals and complementarity) and interior-point iteration limit
-QP_TOL = 1e-8
+QP_TOL = 1e-6
 QP_MAX_ITER = 40
 #: warm start: slacks and multipliers are floored at sqrt(WARM_MU)
 WARM_MU = 1e-6
