@@ -43,8 +43,10 @@ WARM_MU = 1e-6
 
 
 def supported(settings: MpcSettings) -> bool:
-    """The banded transcription covers terminal 'l1'/'none' without clearance spheres."""
-    return settings.terminal in ('l1', 'none') and not settings.clearance
+    """The banded transcription covers terminal 'l1'/'none' without clearance spheres; the
+    kernel needs numba (without it, plain Python would be far too slow for real time)."""
+    return (banded_ipm.HAVE_NUMBA and settings.terminal in ('l1', 'none')
+            and not settings.clearance)
 
 
 @dataclass
