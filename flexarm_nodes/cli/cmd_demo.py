@@ -138,7 +138,7 @@ def experiment(out: Path, timeout: float) -> int:
         return 1
     figs = {k: goal_run_figures(load_run(v), 'gauge1', THRESHOLD_UE) for k, v in bags.items()}
     print('\n  comparison (sim time; plane-1 strain = gauge1 about its final offset, from the '
-          'goal on):')
+          'hit at t = 0):')
     for line in comparison_lines(figs['conventional'], figs['aware'], THRESHOLD_UE):
         print(line)
     pngs = sorted(p.name for p in report_dir.glob('*.png'))

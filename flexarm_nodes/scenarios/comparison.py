@@ -6,9 +6,11 @@ From a bag decoded by `cli/bag_series.load_run` (log times = sim time in lockste
 - f11 peak: max of the planner's f_11 = |z_1ᵀn_1| (seed 002 eq. 9) over the run;
 - plane-1 strain δ_1 (gauge `gauge`, µε) relative to its static offset δ̄_1 (mean of the
   last 10 %, `metrics.run_metrics.static_offset`): settling time to `threshold` measured from
-  the goal's acceptance (`metrics.run_metrics.settling_time`, seed 002 Fig. 5 compares the
-  decay of the plane-1 disturbance) and RMS √mean((δ_1 − δ̄_1)²) from the acceptance to the
-  end of the record; the comparison gives RMS_aware / RMS_conventional.
+  the first sample, t = 0, when the initial plane-1 disturbance acts
+  (`metrics.run_metrics.settling_time`; seed 002 Fig. 5 compares the decay of the plane-1
+  disturbance) and RMS √mean((δ_1 − δ̄_1)²) over the record; the comparison gives
+  RMS_aware / RMS_conventional. The goal is accepted when the planner is up (`goal_at_s`
+  after t = 0, a few planner ticks; it depends on the machine's load).
 The strain includes what the motion itself induces (a yaw acceleration loads plane 1 when
 f_11 > 0), not only the disturbance's own response.
 """
@@ -25,6 +27,7 @@ from flexarm_nodes.metrics.run_metrics import rms_after, settling_time, static_o
 @dataclass(frozen=True)
 class GoalRunFigures:
     time_to_reach_s: float | None   # None: never reached in the record
+    goal_at_s: float | None         # goal accepted, after the first sample
     f11_peak: float
     q2_range: tuple[float, float]
     settling_s: float | None        # None: not settled at the end of the record
@@ -58,7 +61,7 @@ def goal_run_figures(run, gauge: str = 'gauge1', threshold: float = 5.0) -> Goal
         raise ValueError(f'the bag has no strain channel {gauge!r}')
     t = run.strain.t
     x = run.strain.values[:, list(run.strain.names).index(gauge)]
-    t0 = t_acc if t_acc is not None else float(t[0])
+    t0 = float(t[0])
     off = static_offset(x)
     q2 = (math.nan, math.nan)
     if run.joints is not None and 'joint2.position' in run.joints.names:
@@ -66,7 +69,8 @@ def goal_run_figures(run, gauge: str = 'gauge1', threshold: float = 5.0) -> Goal
         q2 = (float(col.min()), float(col.max()))
     after = x[t >= t0]
     return GoalRunFigures(
-        time_to_reach_s=None if t_reach is None else t_reach - t0,
+        time_to_reach_s=None if t_reach is None else t_reach - t_acc,
+        goal_at_s=None if t_acc is None else t_acc - t0,
         f11_peak=max(f11) if f11 else math.nan, q2_range=q2,
         settling_s=settling_time(t, x, threshold, t0, off), rms=rms_after(t, x, t0, off),
         peak=float(np.max(np.abs(after - off))) if after.size else 0.0,
@@ -80,7 +84,8 @@ def _num(x: float | None, unit: str = 's', digits: int = 2) -> str:
 def comparison_lines(conv: GoalRunFigures, aware: GoalRunFigures, threshold: float,
                      gauge: str = 'gauge1') -> list[str]:
     """The demo's table: conventional vs elasticity-aware, and the aware/conventional ratios."""
-    rows = [('time to reach', _num(conv.time_to_reach_s), _num(aware.time_to_reach_s)),
+    rows = [('goal accepted at', _num(conv.goal_at_s), _num(aware.goal_at_s)),
+            ('time to reach', _num(conv.time_to_reach_s), _num(aware.time_to_reach_s)),
             ('f11 peak', f'{conv.f11_peak:.3f}', f'{aware.f11_peak:.3f}'),
             ('q2 range [rad]', f'{conv.q2_range[0]:.3f} .. {conv.q2_range[1]:.3f}',
              f'{aware.q2_range[0]:.3f} .. {aware.q2_range[1]:.3f}'),

@@ -62,9 +62,10 @@ def test_bad_override_is_one_line(text, words):
 
 
 def _run(decay: float, f11: float) -> RunData:
-    """Synthetic run: goal accepted at 1 s, reached at 4 s; gauge1 = 50 e^{-decay (t-1)}."""
+    """Synthetic run: hit at t = 0, gauge1 = 3 + 50 e^{-decay t}; goal accepted at 1 s, reached
+    at 4 s."""
     t = np.arange(0.0, 8.0, 0.01)
-    x = np.where(t >= 1.0, 50.0 * np.exp(-decay * (t - 1.0)), 0.0) + 3.0
+    x = 50.0 * np.exp(-decay * t) + 3.0
     strain = Series.from_rows(list(t), [[a, 0.0] for a in x], ('gauge1', 'gauge2'))
     joints = Series.from_rows([0.0, 8.0], [[0, -1.57, 0], [0, -0.5, 0]],
                               ('joint1.position', 'joint2.position', 'joint3.position'))
@@ -81,13 +82,13 @@ def _run(decay: float, f11: float) -> RunData:
 
 def test_goal_run_figures_against_closed_forms():
     f = goal_run_figures(_run(2.0, 0.8), 'gauge1', 5.0)
-    assert f.time_to_reach_s == pytest.approx(3.0)
+    assert f.time_to_reach_s == pytest.approx(3.0) and f.goal_at_s == pytest.approx(1.0)
     assert f.f11_peak == pytest.approx(0.8)
     assert f.q2_range == (-1.57, -0.5)
     # 50 e^{-2 τ} < 5 for τ > ln(10)/2; offset = 3 (mean of the last 10 %, decayed)
     assert f.settling_s == pytest.approx(np.log(10) / 2, abs=0.011)
-    # RMS of 50 e^{-2τ} over 7 s ≈ sqrt(50² / (4 · 7))
-    assert f.rms == pytest.approx(np.sqrt(2500 / 28), rel=0.02)
+    # RMS of 50 e^{-2t} over 8 s ≈ sqrt(50² / (4 · 8))
+    assert f.rms == pytest.approx(np.sqrt(2500 / 32), rel=0.02)
     slow = goal_run_figures(_run(1.0, 0.0), 'gauge1', 5.0)
     lines = comparison_lines(slow, f, 5.0)
     assert 'RMS ratio 0.7' in lines[-1] and 'settling-time ratio 0.5' in lines[-1]
