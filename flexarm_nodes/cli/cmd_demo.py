@@ -19,6 +19,7 @@ time), 2 for bad options.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import os
 import sys
@@ -41,6 +42,9 @@ def register(sub) -> None:
     p.add_argument('--timeout', type=float, default=240.0, metavar='S',
                    help='wall seconds each experiment run may take to reach its goal '
                    '(default 240)')
+    p.add_argument('--isolate', action='store_true',
+                   help='also run both planners without the plane-1 hit and print the '
+                   "disturbance's own response (hit run − quiet run; doubles part 2)")
     p.add_argument('--robot', action='append', metavar='NAME',
                    help='part 1: only this robot (repeatable; default: every shipped robot)')
     p.add_argument('--sim-seconds', type=float, default=2.0, metavar='S',
@@ -65,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
     ok = frequencies(args)
     if args.quick:
         return 0 if ok else 1
-    return experiment(out, args.timeout) if ok else 1
+    return experiment(out, args.timeout, args.isolate) if ok else 1
 
 
 def frequencies(args: argparse.Namespace) -> bool:
@@ -92,7 +96,7 @@ def frequencies(args: argparse.Namespace) -> bool:
     return ok
 
 
-def experiment(out: Path, timeout: float) -> int:
+def experiment(out: Path, timeout: float, isolate: bool = False) -> int:
     """Part 2 (module docstring): 0 ok, 1 a run or the report failed."""
     import contextlib
     import io
@@ -110,8 +114,13 @@ def experiment(out: Path, timeout: float) -> int:
     print(f'  processes: recorder, {", ".join(e.name for e in base.nodes)} (lockstep, '
           f'ROS_DOMAIN_ID={os.environ["ROS_DOMAIN_ID"]}); output in {out}')
     bags = {}
-    for label, beta in (('conventional', 0.0), ('aware', 1.5)):
+    runs = [('conventional', 0.0, True), ('aware', 1.5, True)]
+    if isolate:
+        runs += [('conventional_quiet', 0.0, False), ('aware_quiet', 1.5, False)]
+    for label, beta, hit in runs:
         sc = apply_overrides(base, [f'mpc_planner.beta={beta}'])
+        if not hit:  # the same run without the plane-1 hit: static equilibrium at start
+            sc = dataclasses.replace(sc, start_elastic=())
         log: list[str] = []
         t0 = time.monotonic()
         res = run_scenario(sc, out / label, sc.duration, record=True, until_reached=True,
@@ -120,7 +129,7 @@ def experiment(out: Path, timeout: float) -> int:
             print(f'  {label} (β = {beta:g}): FAILED: {res.reason}; logs in {out / label}'
                   f'/logs', file=sys.stderr)
             return 1
-        print(f'  {label:12s} (β = {beta:g}): goal reached, {time.monotonic() - t0:.1f} s '
+        print(f'  {label:18s} (β = {beta:g}): goal reached, {time.monotonic() - t0:.1f} s '
               f'wall; bag {res.bag}', flush=True)
         bags[label] = res.bag
     from flexarm_nodes.cli import cmd_report
@@ -141,8 +150,23 @@ def experiment(out: Path, timeout: float) -> int:
           'hit at t = 0):')
     for line in comparison_lines(figs['conventional'], figs['aware'], THRESHOLD_UE):
         print(line)
+    if isolate:
+        from flexarm_nodes.scenarios.comparison import (
+            disturbance_response,
+            response_figures,
+            response_lines,
+        )
+
+        resp = {k: response_figures(*disturbance_response(
+            load_run(bags[k]), load_run(bags[f'{k}_quiet'])), THRESHOLD_UE)
+            for k in ('conventional', 'aware')}
+        for line in response_lines(resp['conventional'], resp['aware'], THRESHOLD_UE):
+            print(line)
+    else:
+        print('  (the strain includes what the motion itself induces; --isolate also runs '
+              'both without the hit and prints the disturbance response alone)')
     pngs = sorted(p.name for p in report_dir.glob('*.png'))
-    print(f'\n  bags: {bags["conventional"]}, {bags["aware"]}')
+    print(f'\n  bags: {", ".join(str(b) for b in bags.values())}')
     print(f'  report: {report_dir / "report.md"}; plots ({len(pngs)}): {", ".join(pngs)}')
     rr = figs['aware'].rms / figs['conventional'].rms if figs['conventional'].rms else math.nan
     print(f'experiment3: conventional_reach_s={_v(figs["conventional"].time_to_reach_s)} '

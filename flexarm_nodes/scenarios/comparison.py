@@ -101,3 +101,56 @@ def comparison_lines(conv: GoalRunFigures, aware: GoalRunFigures, threshold: flo
     lines.append(f'  aware / conventional: {gauge} RMS ratio {ratio:.2f}, settling-time ratio '
                  f'{ts}')
     return lines
+
+
+@dataclass(frozen=True)
+class ResponseFigures:
+    """The disturbance's own plane-1 response d(t) = δ_hit(t) − δ_quiet(t − Δ)."""
+
+    settling_s: float | None
+    rms: float
+    peak: float
+
+
+def _accepted_at(run) -> float:
+    for t, v in _planner_entries(run.status):
+        if v.get('event') == 'accepted':
+            return t
+    return float(run.strain.t[0])
+
+
+def disturbance_response(hit, quiet, gauge: str = 'gauge1') -> tuple[np.ndarray, np.ndarray]:
+    """(t, d) with d(t) = δ_hit(t) − δ_quiet(t − Δ), Δ = t_acc,hit − t_acc,quiet: the same
+    scenario run with and without the initial disturbance, aligned on the goal's acceptance
+    so that both motions coincide (the mpc study's 'run with the hit minus the run without
+    it', docs/mpc.md); t from the hit run's first sample, where d is defined."""
+    shift = _accepted_at(hit) - _accepted_at(quiet)
+    th = hit.strain.t
+    xh = hit.strain.values[:, list(hit.strain.names).index(gauge)]
+    tq = quiet.strain.t + shift
+    xq = quiet.strain.values[:, list(quiet.strain.names).index(gauge)]
+    keep = (th >= tq[0]) & (th <= tq[-1])
+    return th[keep], xh[keep] - np.interp(th[keep], tq, xq)
+
+
+def response_figures(t: np.ndarray, d: np.ndarray, threshold: float) -> ResponseFigures:
+    """Settling of |d| to `threshold` from t[0] (offset 0), RMS and peak of d."""
+    if d.size == 0:
+        return ResponseFigures(None, math.nan, math.nan)
+    return ResponseFigures(settling_time(t, d, threshold, float(t[0]), 0.0),
+                           rms_after(t, d, float(t[0]), 0.0), float(np.max(np.abs(d))))
+
+
+def response_lines(conv: ResponseFigures, aware: ResponseFigures, threshold: float,
+                   gauge: str = 'gauge1') -> list[str]:
+    rows = [(f'settling to {threshold:g} µε', _num(conv.settling_s), _num(aware.settling_s)),
+            ('peak', f'{conv.peak:.1f} µε', f'{aware.peak:.1f} µε'),
+            ('RMS', f'{conv.rms:.2f} µε', f'{aware.rms:.2f} µε')]
+    lines = [f'  {gauge} disturbance response (hit run − quiet run):']
+    lines += [f'  {a:28s} {b:>20s} {c:>20s}' for a, b, c in rows]
+    ratio = aware.rms / conv.rms if conv.rms > 0 else math.nan
+    ts = (f'{aware.settling_s / conv.settling_s:.2f}'
+          if aware.settling_s is not None and conv.settling_s else 'n/a')
+    lines.append(f'  aware / conventional: response RMS ratio {ratio:.2f}, settling-time ratio '
+                 f'{ts}')
+    return lines

@@ -92,3 +92,24 @@ def test_goal_run_figures_against_closed_forms():
     slow = goal_run_figures(_run(1.0, 0.0), 'gauge1', 5.0)
     lines = comparison_lines(slow, f, 5.0)
     assert 'RMS ratio 0.7' in lines[-1] and 'settling-time ratio 0.5' in lines[-1]
+
+
+def _motion_run(accepted: float, hit: float) -> RunData:
+    """gauge1 = motion-induced strain 10 sin(t − t_acc) after the goal + hit·e^{−2t}."""
+    t = np.arange(0.0, 6.0, 0.002)
+    x = np.where(t >= accepted, 10 * np.sin(t - accepted), 0.0) + hit * np.exp(-2 * t)
+    strain = Series.from_rows(list(t), [[a, 0.0] for a in x], ('gauge1', 'gauge2'))
+    st = [StatusEntry('mpc_planner', Level.OK, '', 'tudora3', {'event': 'accepted',
+                                                               'goal_id': 'g'})]
+    return RunData(strain=strain, status=[(accepted, st)])
+
+
+def test_disturbance_response_removes_the_motion_induced_strain():
+    from flexarm_nodes.scenarios.comparison import disturbance_response, response_figures
+
+    t, d = disturbance_response(_motion_run(0.2, 50.0), _motion_run(0.05, 0.0))
+    assert t[0] == pytest.approx(0.15, abs=0.003)  # the quiet run starts 0.15 s earlier
+    np.testing.assert_allclose(d, 50.0 * np.exp(-2 * t), atol=1e-6)
+    r = response_figures(t, d, 5.0)
+    assert r.settling_s == pytest.approx(np.log(10) / 2 - 0.15, abs=0.003)
+    assert r.peak == pytest.approx(50 * np.exp(-2 * t[0]), rel=1e-6)
