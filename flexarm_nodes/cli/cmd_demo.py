@@ -124,8 +124,12 @@ def experiment(out: Path, timeout: float, isolate: bool = False) -> int:
         log: list[str] = []
         t0 = time.monotonic()
         res = run_scenario(sc, out / label, sc.duration, record=True, until_reached=True,
-                           settle=2.0, timeout=timeout, say=log.append)
-        if res.code:
+                           settle=2.0, timeout=timeout, bag_name=f'exp3_{label}',
+                           say=log.append)
+        if res.interrupted:
+            print(f'flexarm demo: interrupted; logs in {out / label}/logs', file=sys.stderr)
+            return 130
+        if res.code or not res.reached:
             print(f'  {label} (β = {beta:g}): FAILED: {res.reason}; logs in {out / label}'
                   f'/logs', file=sys.stderr)
             return 1

@@ -34,21 +34,22 @@ class RunResult:
     bag: Path | None = None
     reached: bool | None = None          # None: not waited for
     reason: str = ''
+    interrupted: bool = False            # Ctrl-C / SIGTERM ended the run
     wall_s: float = 0.0
     exit_codes: dict[str, int] = field(default_factory=dict)
 
 
-def recorder_entry(sc: Scenario, out: Path) -> NodeEntry:
-    """A recorder writing OUT/bag, on sim time when the plant publishes /clock."""
+def recorder_entry(sc: Scenario, out: Path, bag_name: str = 'bag') -> NodeEntry:
+    """A recorder writing OUT/<bag_name>, on sim time when the plant publishes /clock."""
     plant = next((e for e in sc.nodes if e.node == 'plant_sim'), None)
     sim_clock = plant is not None and plant.params.get('clock_mode', 'realtime') != 'realtime'
-    params = {'out': str(out / 'bag'), 'use_sim_time': bool(sim_clock)}
+    params = {'out': str(out / bag_name), 'use_sim_time': bool(sim_clock)}
     return NodeEntry('recorder', 'recorder', params)
 
 
 def run_scenario(sc: Scenario, out: Path, duration: float, *, record: bool = False,
                  until_reached: bool = False, settle: float = 0.0, timeout: float = 0.0,
-                 say: Callable[[str], None] = print) -> RunResult:
+                 bag_name: str = 'bag', say: Callable[[str], None] = print) -> RunResult:
     """Run `sc` (module docstring). duration: wall seconds (0 = until stopped) when not
     waiting for the goal; timeout: wall seconds for `until_reached` (0 = `duration`)."""
     from flexarm_nodes.runtime.launcher import ProcessGroup, node_argv
@@ -57,7 +58,7 @@ def run_scenario(sc: Scenario, out: Path, duration: float, *, record: bool = Fal
     (out / 'scenario.yaml').write_text(sc.path.read_text())
     entries = list(sc.nodes)
     if record:
-        entries.insert(0, recorder_entry(sc, out))
+        entries.insert(0, recorder_entry(sc, out, bag_name))
     group = ProcessGroup(log_dir=out / 'logs')
     events = timeline(sc)
     if until_reached and not sc.goals:
@@ -68,7 +69,7 @@ def run_scenario(sc: Scenario, out: Path, duration: float, *, record: bool = Fal
     limit = (timeout or duration) if until_reached else duration
     stop = {'now': False}
     previous = signal.signal(signal.SIGTERM, lambda *_: stop.update(now=True))
-    result = RunResult(0, out, out / 'bag' if record else None,
+    result = RunResult(0, out, out / bag_name if record else None,
                        False if until_reached else None)
     t0 = time.monotonic()
     reached_at = None
@@ -78,7 +79,10 @@ def run_scenario(sc: Scenario, out: Path, duration: float, *, record: bool = Fal
                                                       sc.namespace, entry.remaps))
             say(f'started {entry.name} (pid {child.proc.pid}), log {child.log}')
         t0 = time.monotonic()
-        while not stop['now']:
+        while True:
+            if stop['now']:
+                result.interrupted = True
+                break
             elapsed = time.monotonic() - t0
             if reached_at is not None and elapsed - reached_at >= settle:
                 break
@@ -117,13 +121,16 @@ def run_scenario(sc: Scenario, out: Path, duration: float, *, record: bool = Fal
             else:
                 time.sleep(POLL_S)
     except KeyboardInterrupt:
-        pass
+        result.interrupted = True
     finally:
         result.exit_codes = group.stop()
         if sender is not None:
             sender.close()
         signal.signal(signal.SIGTERM, previous)
         result.wall_s = time.monotonic() - t0
+    if until_reached and result.interrupted and not result.code:
+        result.code = 1 if not result.reached else 0
+        result.reason = result.reason or 'interrupted before the goal was reached'
     if record and result.exit_codes.get('recorder') not in (0, -2, -15, 130, 143, None):
         result.code = 1
         result.reason = result.reason or \
