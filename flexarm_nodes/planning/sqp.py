@@ -32,9 +32,12 @@ from flexarm_nodes.planning.settings import MpcSettings
 
 #: SQP stops when the largest change of any x_k is below this [rad]
 STEP_TOL = 1e-6
-#: SQP iterations of a cold start (no previous plan) and of a warm (real-time) sample
+#: SQP iteration limit; a warm (real-time) sample stops after its first iteration unless
+#: that step moved some x_k by more than WARM_STEP_LIMIT [rad] (e.g. after a new goal)
 COLD_ITERATIONS = 10
-RTI_ITERATIONS = 1
+WARM_STEP_LIMIT = 0.1
+#: a QP that hit its iteration limit is used only if its rows are violated by less than this
+FEAS_TOL = 1e-4
 #: QP tolerance (residuals and complementarity) and interior-point iteration limit
 QP_TOL = 1e-6
 QP_MAX_ITER = 40
@@ -197,12 +200,13 @@ class BandedSqp:
 
     def solve(self, q: np.ndarray, u_prev: np.ndarray, xf: np.ndarray, beta: float,
               x_guess: np.ndarray, warm: bool = False) -> SqpResult:
-        """SQP from the guess x_guess (K+1, n) (row 0 is replaced by q): COLD_ITERATIONS
-        iterations from a cold guess, RTI_ITERATIONS from a warm one (shifted plan, shifted
-        multipliers of the previous QP)."""
+        """SQP from the guess x_guess (K+1, n) (row 0 is replaced by q): from a cold guess
+        until the step is below STEP_TOL (≤ COLD_ITERATIONS); from a warm one (shifted plan,
+        shifted multipliers of the previous QP) one iteration, more only while the step
+        exceeds WARM_STEP_LIMIT."""
         tol = QP_TOL
         mu0 = WARM_MU if warm else 1.0
-        max_sqp = RTI_ITERATIONS if warm else COLD_ITERATIONS
+        max_sqp = COLD_ITERATIONS
         n, K = self.n, self.K
         h = self._h0 - (np.outer(self._hq, q) + np.outer(self._hu, u_prev)
                         + np.outer(self._hf, xf))
@@ -231,11 +235,21 @@ class BandedSqp:
             if status == 2 or not np.all(np.isfinite(v)):
                 self._lam = None
                 return self._result('failed', q, y, it, qp_its, False, 'QP factorisation failed')
+            if status == 1:
+                viol = np.empty_like(h)
+                banded_ipm._gv(self._idx, self._coef, v, viol)
+                worst = float(np.max(viol - h))
+                if worst > FEAS_TOL:
+                    self._lam = None
+                    return self._result('failed', q, y, it, qp_its, False,
+                                        f'QP not converged, rows violated by {worst:.1e}')
             step = float(np.max(np.abs(v[:K] - y[:K])))
             y = v
             qp_ok = status == 0
             if step < STEP_TOL:
                 converged = qp_ok
+                break
+            if warm and step <= WARM_STEP_LIMIT:
                 break
         message = ('converged' if converged else
                    f'{it} SQP iteration(s), step {step:.1e} rad')

@@ -89,3 +89,29 @@ def test_terminal_none_and_beta_zero_match_fatrop():
             p.set_goal(goal)
             u0[name] = p.step(q0).u0
         np.testing.assert_allclose(u0['sqp'], u0['fatrop'], atol=1e-4)
+
+
+def test_infeasible_qp_gives_safe_command_then_recovers():
+    p = planner()
+    p.set_goal([0.5, 0.0, 0.5])
+    res = p.step(np.array([0.0, 0.9, 0.0]))      # q2 above x_max: the QP is infeasible
+    assert res.status == 'failed' and res.safe
+    assert np.all(np.isfinite(res.u0))
+    res = p.step(np.array([0.0, 0.0, 0.0]))
+    assert res.status == 'ok' and not res.safe
+
+
+def test_goal_jump_keeps_iterating_from_the_warm_start():
+    p = planner()
+    q0, goal = experiment(2)
+    p.set_goal(goal)
+    q = q0.copy()
+    for _ in range(5):
+        q = q + p.settings.dt * p.step(q).u0
+    u_prev = p.u_prev.copy()
+    p.set_goal(q0)                                  # reverse: the warm plan is far off
+    jumped = p.step(q)
+    fresh = planner()
+    fresh.reset(u_prev)
+    fresh.set_goal(q0)
+    np.testing.assert_allclose(jumped.u0, fresh.step(q).u0, atol=1e-4)
