@@ -31,7 +31,7 @@ from flexarm_nodes.planning.banded_qp import BandedQp
 from flexarm_nodes.planning.settings import MpcSettings
 
 #: SQP stops when the largest change of any x_k is below this [rad]
-STEP_TOL = 1e-6
+STEP_TOL = 1e-4
 #: SQP iteration limit; a warm (real-time) sample stops after its first iteration unless
 #: that step moved some x_k by more than WARM_STEP_LIMIT [rad] (e.g. after a new goal)
 COLD_ITERATIONS = 10
