@@ -40,15 +40,21 @@ def vc_status(probe) -> dict[str, str]:
 
 
 def test_stale_reference_brings_every_joint_to_rest(procs, probe, extra):
-    t_stop = 1.5
-    start(procs, probe, 4.0)
+    """Lockstep, paced by the test: the controller waits for damping_velocity(t_k), which the
+    test publishes (ξ = 0) right after its command, so μ stops at a definite sim time."""
+    start(procs, probe, 4.0, wait_for_damping=True)
     cmd = extra.publisher('velocity_commands')
+    damp = extra.publisher('damping_velocity')
+    t_stop = 1.5
 
     def command(msg):
-        t = cv.stamp_to_ns(msg.header.stamp) / 1e9
-        if t < t_stop:
+        ns = cv.stamp_to_ns(msg.header.stamp)
+        if ns / 1e9 < t_stop:
             cmd.publish(cv.make_float64_array(MU))
+        damp.publish(cv.make_joint_state(NAMES, ns, velocity=[0.0, 0.0, 0.0]))
 
+    assert probe.spin_until(lambda: cmd.get_subscription_count() > 0 and
+                            damp.get_subscription_count() > 0, 30)
     probe.on('joint_states', command)
     run_until(probe, 4.0)
     t, _ = series(probe.msgs['joint_states'], 'velocity', 0)
@@ -56,34 +62,38 @@ def test_stale_reference_brings_every_joint_to_rest(procs, probe, extra):
     moving = (t > 1.0) & (t < t_stop)
     assert np.allclose(v[moving], MU, atol=0.03)          # it was following μ
     t_rest = t_stop + TIMEOUT + np.max(np.abs(MU)) / A_MAX
-    # margin on top of the ramp: PI velocity-loop lag (8 Hz bandwidth) plus the test's own
-    # lag in answering joint_states with commands under load (the exact bound is checked
-    # in-process in test/unit/control/test_velocity_loop.py)
-    settle = 0.5
+    settle = 0.25      # PI velocity-loop lag (8 Hz bandwidth) on top of the ramp
     late = t > t_rest + settle
     assert np.all(np.abs(v[late]) < 0.01), np.max(np.abs(v[late]))
     assert np.all(np.abs(v[(t > t_stop) & (t < t_stop + TIMEOUT - 0.02)] - MU) < 0.05)
-    assert int(vc_status(probe).get('reference_stale_events', 0)) >= 1
+    assert probe.spin_until(lambda: int(vc_status(probe).get('reference_stale_events', 0))
+                            >= 1, 5)
 
 
 def test_bad_commands_are_ignored_counted_and_nothing_moves(procs, probe, extra):
-    start(procs, probe, 1.5)
+    start(procs, probe, 3.0)
     cmd = extra.publisher('velocity_commands')
     ref = extra.publisher('velocity_reference')
     traj = extra.publisher('trajectory_command')
+    sent = {'n': 0}
+
     def garbage(msg):
         ns = cv.stamp_to_ns(msg.header.stamp)
-        if ns < 1_000_000_000:
+        matched = cmd.get_subscription_count() > 0 and ref.get_subscription_count() > 0
+        if matched and sent['n'] < 40:      # only once the controller can hear them
+            sent['n'] += 1
             cmd.publish(cv.make_float64_array([math.nan, 0.1, 0.1]))
             cmd.publish(cv.make_float64_array([0.1, 0.1]))
             ref.publish(cv.make_joint_state(['joint1', 'elbow', 'joint3'], ns,
                                             velocity=[0.1, 0.1, 0.1]))
 
-    probe.on('joint_states', garbage)    # (the first few may precede discovery)
+    probe.on('joint_states', garbage)
     run_until(probe, 0.3)
+    assert probe.spin_until(lambda: traj.get_subscription_count() > 0, 30)
     bad = Trajectory(NAMES, np.array([0.0, 0.5]), np.array([[0.0, -0.5, 0.5], [3.0, -0.5, 0.5]]))
     traj.publish(cv.make_joint_trajectory(bad))
-    run_until(probe, 1.5)
+    run_until(probe, 3.0)
+    assert sent['n'] == 40
     assert probe.spin_until(lambda: int(vc_status(probe).get(
         'velocity_commands_ignored_nonfinite', 0)) >= 10, 10), vc_status(probe)
     st = vc_status(probe)
