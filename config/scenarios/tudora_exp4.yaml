@@ -30,7 +30,6 @@ nodes:
   - node: mpc_planner
     params:
       lockstep: true
-      solver: fatrop        # 4 ms per solve here; the sqp default measured 215-260 ms in this node
       beta: 1.5
 goals:
   - {at: 0.0, q: [1.570796, -1.570796, 1.570796]}
