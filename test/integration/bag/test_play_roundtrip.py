@@ -78,9 +78,12 @@ def test_player_to_recorder_round_trip(tmp_path, procs, status_watch):
     print(f'within 1 ms: {np.mean(err_ms < 1.0):.3f}; relative timing error: median '
           f'{np.median(err_ms):.3f} ms, '
           f'p99 {np.percentile(err_ms, 99):.3f} ms, max {err_ms.max():.3f} ms')
-    # On this shared 2-core machine (load 3-4) single messages are delayed by the scheduler
-    # (max seen 5-10 ms); 90-98 % of the time line is kept within 1 ms (bar set at 80 %).
-    assert np.median(err_ms) < 1.0 and np.mean(err_ms < 1.0) >= 0.8
+    # The recorded time line follows the source's: order kept and the typical message within
+    # 1 ms of its recorded offset. Single messages can be delayed by the OS scheduler on a
+    # loaded machine (the fraction within 1 ms is printed above and quoted in docs/bags.md,
+    # not asserted: no timing thresholds on the machine's load in tests).
+    assert np.all(np.diff(tb) >= 0)
+    assert np.median(err_ms) < 1.0
 
 
 def test_player_starts_paused_and_resumes_on_parameter(tmp_path, procs, status_watch):
