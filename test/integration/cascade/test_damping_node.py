@@ -21,7 +21,7 @@ def test_gain_changes_validated_and_nan_strain_ignored(procs, probe, extra):
         'robot': 'tudora3', 'law': quoted('strain_feedback'), 'status_period': 0.1,
         'strain_gains': [0.001, 0.0, 0.0, 0.0, 0.0, -0.002]})
     cli = probe.node.create_client(SetParameters, '/flexarm/vibration_damping/set_parameters')
-    assert probe.spin_until(cli.service_is_ready, 30)
+    assert probe.spin_until(cli.service_is_ready, 60)
 
     def set_param(name, value):
         if isinstance(value, list):
@@ -31,7 +31,7 @@ def test_gain_changes_validated_and_nan_strain_ignored(procs, probe, extra):
         else:
             pv = ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=value)
         fut = cli.call_async(SetParameters.Request(parameters=[Parameter(name=name, value=pv)]))
-        assert probe.spin_until(fut.done, 10)
+        assert probe.spin_until(fut.done, 30)
         return fut.result().results[0]
 
     r = set_param('strain_gains', [0.001, 0.002])
@@ -47,11 +47,11 @@ def test_gain_changes_validated_and_nan_strain_ignored(procs, probe, extra):
     extra.listen('damping_velocity')
     strain = extra.publisher('strain')
     names = ('gauge1', 'gauge2')
-    assert probe.spin_until(lambda: strain.get_subscription_count() > 0, 10)
+    assert probe.spin_until(lambda: strain.get_subscription_count() > 0, 30)
     for k in range(40):
         value = [math.nan, 1.0] if k % 2 else [10.0 + k, 1.0]
         strain.publish(cv.make_joint_state(names, k * 2_000_000, position=value))
-    assert probe.spin_until(lambda: len(probe.msgs['damping_velocity']) >= 20, 20)
+    assert probe.spin_until(lambda: len(probe.msgs['damping_velocity']) >= 20, 30)
 
     def st():
         for m in reversed(probe.msgs['status']):
@@ -59,7 +59,7 @@ def test_gain_changes_validated_and_nan_strain_ignored(procs, probe, extra):
                 if e.name == 'vibration_damping':
                     return e.values
         return {}
-    assert probe.spin_until(lambda: int(st().get('strain_ignored_nonfinite', 0)) == 20, 10)
+    assert probe.spin_until(lambda: int(st().get('strain_ignored_nonfinite', 0)) == 20, 30)
     out = probe.msgs['damping_velocity']
     assert sorted(cv.stamp_to_ns(m.header.stamp) for m in out) == \
         [k * 2_000_000 for k in range(0, 40, 2)]

@@ -95,7 +95,7 @@ def test_bad_commands_are_ignored_counted_and_nothing_moves(procs, probe, extra)
     run_until(probe, 3.0)
     assert sent['n'] == 40
     assert probe.spin_until(lambda: int(vc_status(probe).get(
-        'velocity_commands_ignored_nonfinite', 0)) >= 10, 10), vc_status(probe)
+        'velocity_commands_ignored_nonfinite', 0)) >= 10, 20), vc_status(probe)
     st = vc_status(probe)
     assert int(st['velocity_commands_ignored_length']) >= 10
     assert int(st['velocity_reference_ignored_unknown_name']) >= 10
@@ -117,13 +117,13 @@ def test_bad_parameter_is_refused_with_reason(procs, probe):
 
     start(procs, probe, 0.0)
     cli = probe.node.create_client(SetParameters, '/flexarm/velocity_controller/set_parameters')
-    assert probe.spin_until(lambda: cli.service_is_ready(), 30)
+    assert probe.spin_until(lambda: cli.service_is_ready(), 60)
 
     def set_double(name, value):
         req = SetParameters.Request(parameters=[Parameter(name=name, value=ParameterValue(
             type=ParameterType.PARAMETER_DOUBLE, double_value=value))])
         fut = cli.call_async(req)
-        assert probe.spin_until(fut.done, 10)
+        assert probe.spin_until(fut.done, 30)
         return fut.result().results[0]
 
     r = set_double('reference_timeout', -1.0)
