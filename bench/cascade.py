@@ -144,7 +144,7 @@ def start_graph(group: ProcessGroup, probe: Probe, rate: float, mode: str,
                 duration: float, full: bool = True) -> None:
     """full=False: the baseline graph, plant_sim + velocity_controller only."""
     lock = mode == 'lockstep'
-    est = {**MODEL, 'torque_input': "'known'", 'strain_noise_std': 0.05,
+    est = {**MODEL, 'torque_input': 'known', 'strain_noise_std': 0.05,
            'accel_noise_std': 0.02, 'lockstep': lock, 'sensor_period': 1.0 / rate}
     plant = {'robot': ROBOT, 'clock_mode': mode, 'sensor_rate': rate,
              'internal_rate': max(2000.0, rate), 'marker_rate': 0.0, 'status_rate': 1.0,
@@ -156,7 +156,7 @@ def start_graph(group: ProcessGroup, probe: Probe, rate: float, mode: str,
     if full:
         group.start('estimator', node_argv('estimator', est))
         group.start('vibration_damping', node_argv('vibration_damping', {
-            **MODEL, 'law': "'lqr_hybrid'", 'lqr_q0': 1e10, 'sensor_period': 1.0 / rate}))
+            **MODEL, 'law': 'lqr_hybrid', 'lqr_q0': 1e10, 'sensor_period': 1.0 / rate}))
     group.start('velocity_controller', node_argv('velocity_controller', {
         'robot': ROBOT, 'lockstep': lock, 'wait_for_damping': lock and full,
         'nominal_dt': 1.0 / rate}))

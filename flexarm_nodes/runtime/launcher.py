@@ -58,11 +58,14 @@ def node_argv(node: str, params: dict | None = None, namespace: str = '/flexarm'
 
 
 def _param_text(value) -> str:
+    """A parameter value as ROS parses `-p name:=<text>` (YAML): strings are single-quoted so
+    that e.g. 'off' or '1.0' stay strings instead of becoming a bool or a float."""
     if isinstance(value, bool):
         return 'true' if value else 'false'
+    if isinstance(value, str):
+        return "'" + value.replace("'", "''") + "'"
     if isinstance(value, (list, tuple)):
-        return '[' + ','.join(_param_text(v) if not isinstance(v, str) else f"'{v}'"
-                              for v in value) + ']'
+        return '[' + ','.join(_param_text(v) for v in value) + ']'
     return str(value)
 
 

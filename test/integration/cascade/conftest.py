@@ -10,11 +10,6 @@ from flexarm_msgs_py.qos import topic_qos
 from flexarm_msgs_py.topics import topic
 
 
-def quoted(value: str) -> str:
-    """A string parameter for `-p`, quoted so YAML keeps e.g. 'off' a string."""
-    return f"'{value}'"
-
-
 def sim_time(probe, key: str = 'joint_states') -> float:
     msgs = probe.msgs[key]
     return cv.stamp_to_ns(msgs[-1].header.stamp) / 1e9 if msgs else -1.0

@@ -12,12 +12,12 @@ from flexarm_nodes.control.closed_loop import rms_ratio
 from flexarm_nodes.control.paper_runs import fem_excitation
 from flexarm_nodes.models.registry import build_plant
 
-from .conftest import drain, quoted, reset, run_until, series
+from .conftest import drain, reset, run_until, series
 
 pytestmark = pytest.mark.ros
 
 SIM_S = 2.0
-MODEL = {'robot': 'fem_link', 'n_modes': 6, 'torque_input': quoted('unknown')}
+MODEL = {'robot': 'fem_link', 'n_modes': 6, 'torque_input': 'unknown'}
 
 
 def tip_accel(procs, probe, law: str, feedforward: bool = True) -> np.ndarray:
@@ -39,7 +39,7 @@ def tip_accel(procs, probe, law: str, feedforward: bool = True) -> np.ndarray:
         **MODEL, 'lockstep': True, 'strain_noise_std': 0.05, 'accel_noise_std': 0.02,
         'disturbance_rate_std': 0.5})
     procs.start_node('vd', 'vibration_damping', params={
-        **MODEL, 'law': quoted(law), 'lqr_q0': 1e10, 'lqr_r': 1.0,
+        **MODEL, 'law': law, 'lqr_q0': 1e10, 'lqr_r': 1.0,
         'feedforward': feedforward})
     run_until(probe, SIM_S, key='tip_accel')
     t, a = series(probe.msgs['tip_accel'], 'accel', 1)

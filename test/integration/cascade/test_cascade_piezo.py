@@ -25,8 +25,8 @@ def run(procs, probe, law: str, tag: str) -> tuple[np.ndarray, np.ndarray]:
     procs.start_node(f'vc_{tag}', 'velocity_controller', params={
         'robot': 'piezo_link', 'bandwidth_hz': 10.0, 'lockstep': True,
         'wait_for_damping': True})
-    procs.start_node(f'vd_{tag}', 'vibration_damping', params={  # law quoted: YAML off = false
-        'robot': 'piezo_link', 'law': f"'{law}'", 'pzt_gains': [-0.02]})
+    procs.start_node(f'vd_{tag}', 'vibration_damping', params={
+        'robot': 'piezo_link', 'law': law, 'pzt_gains': [-0.02]})
 
     def sim_t():
         s = probe.msgs['strain']

@@ -13,7 +13,7 @@ from flexarm_nodes.control.closed_loop import decay_rate
 from flexarm_nodes.control.paper_runs import tudora_initial_deflection
 from flexarm_nodes.models.registry import build_plant
 
-from .conftest import quoted, reset, run_until, series, wait_for_plant
+from .conftest import reset, run_until, series, wait_for_plant
 
 pytestmark = pytest.mark.ros
 
@@ -33,7 +33,7 @@ def decay(procs, probe, q2: float, law: str) -> float:
         'robot': 'tudora3', 'lockstep': True, 'wait_for_damping': True,
         'acceleration_max': [10.0]})       # as flexarm cascade (paper_runs.tudora_decay)
     procs.start_node('vd', 'vibration_damping', params={
-        'robot': 'tudora3', 'law': quoted(law), 'strain_gains': GAINS})
+        'robot': 'tudora3', 'law': law, 'strain_gains': GAINS})
     run_until(probe, SIM_S, key='strain')
     t, x = series(probe.msgs['strain'], 'position', 0)
     reset(procs, probe)

@@ -8,8 +8,6 @@ import pytest
 
 from flexarm_msgs_py import convert as cv
 
-from .conftest import quoted
-
 pytestmark = pytest.mark.ros
 
 
@@ -18,7 +16,7 @@ def test_gain_changes_validated_and_nan_strain_ignored(procs, probe, extra):
     from rcl_interfaces.srv import SetParameters
 
     procs.start_node('vd', 'vibration_damping', params={
-        'robot': 'tudora3', 'law': quoted('strain_feedback'), 'status_period': 0.1,
+        'robot': 'tudora3', 'law': 'strain_feedback', 'status_period': 0.1,
         'strain_gains': [0.001, 0.0, 0.0, 0.0, 0.0, -0.002]})
     cli = probe.node.create_client(SetParameters, '/flexarm/vibration_damping/set_parameters')
     assert probe.spin_until(cli.service_is_ready, 60)

@@ -35,3 +35,14 @@ def test_domain_ids_are_exclusive(tmp_path, monkeypatch):
     assert a != b and domain.FIRST <= a <= domain.LAST
     domain.release_domain_id(a)
     domain.release_domain_id(b)
+
+
+def test_node_argv_keeps_strings_strings():
+    from flexarm_nodes.runtime.launcher import node_argv
+
+    argv = node_argv('vibration_damping', params={'law': 'off', 'gain': 1.5, 'lockstep': True,
+                                                  'inputs': ['motor_effort', 'pzt_voltage'],
+                                                  'name': "it's"})
+    text = ' '.join(argv)
+    assert "law:='off'" in text and 'gain:=1.5' in text and 'lockstep:=true' in text
+    assert "inputs:=['motor_effort','pzt_voltage']" in text and "name:='it''s'" in text
