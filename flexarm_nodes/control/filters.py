@@ -12,8 +12,8 @@ from __future__ import annotations
 import numpy as np
 
 
-class HighPass:
-    """First-order high-pass with cutoff f_c [Hz] (f_c = 0: pass-through minus first sample)."""
+class _FirstOrderFilter:
+    """Shared state of the first-order filters: the previous input and output."""
 
     def __init__(self, cutoff_hz: float) -> None:
         self.cutoff_hz = float(cutoff_hz)
@@ -28,33 +28,29 @@ class HighPass:
         if self._x is None:
             self._x, self._y = x.copy(), np.zeros_like(x)
             return self._y.copy()
+        self._y = self._update(x, dt)
+        self._x = x.copy()
+        return self._y.copy()
+
+    def _update(self, x: np.ndarray, dt: float) -> np.ndarray:
+        raise NotImplementedError
+
+
+class HighPass(_FirstOrderFilter):
+    """First-order high-pass with cutoff f_c [Hz] (f_c = 0: pass-through minus first sample)."""
+
+    def _update(self, x: np.ndarray, dt: float) -> np.ndarray:
         if self.cutoff_hz <= 0:
             a = 1.0
         else:
             tau = 1.0 / (2 * np.pi * self.cutoff_hz)
             a = tau / (tau + dt)
-        self._y = a * (self._y + x - self._x)
-        self._x = x.copy()
-        return self._y.copy()
+        return a * (self._y + x - self._x)
 
 
-class FilteredDifferentiator:
+class FilteredDifferentiator(_FirstOrderFilter):
     """s / (τ_d s + 1) with τ_d = 1 / (2π f_c) (f_c = inf: plain backward difference)."""
 
-    def __init__(self, cutoff_hz: float) -> None:
-        self.cutoff_hz = float(cutoff_hz)
-        self._x: np.ndarray | None = None
-        self._y: np.ndarray | None = None
-
-    def reset(self) -> None:
-        self._x = self._y = None
-
-    def step(self, x, dt: float) -> np.ndarray:
-        x = np.asarray(x, dtype=float)
-        if self._x is None:
-            self._x, self._y = x.copy(), np.zeros_like(x)
-            return self._y.copy()
+    def _update(self, x: np.ndarray, dt: float) -> np.ndarray:
         tau = 0.0 if not np.isfinite(self.cutoff_hz) else 1.0 / (2 * np.pi * self.cutoff_hz)
-        self._y = (tau * self._y + x - self._x) / (tau + dt)
-        self._x = x.copy()
-        return self._y.copy()
+        return (tau * self._y + x - self._x) / (tau + dt)
