@@ -11,8 +11,10 @@
 """
 from __future__ import annotations
 
+import importlib.util
 import os
 import signal
+from pathlib import Path
 
 import pytest
 
@@ -34,6 +36,14 @@ def _terminated(signum, frame):
 
 if signal.getsignal(signal.SIGTERM) in (signal.SIG_DFL, None):
     signal.signal(signal.SIGTERM, _terminated)
+
+
+def pytest_configure(config):
+    spec = importlib.util.spec_from_file_location('flexarm_test_isolation',
+                                                  Path(__file__).with_name('isolation.py'))
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    config.pluginmanager.register(module, 'flexarm-isolation')
 
 
 def pytest_sessionfinish(session, exitstatus):

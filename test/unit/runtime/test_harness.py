@@ -11,7 +11,7 @@ from pathlib import Path
 
 from flexarm_nodes.runtime import shm
 
-CONFTEST = Path(__file__).resolve().parents[2] / 'conftest.py'
+HARNESS = Path(__file__).resolve().parents[2]
 SLEEPER = [sys.executable, '-c', 'import time\nwhile True: time.sleep(1)']
 
 
@@ -39,8 +39,14 @@ def test_domain_id_is_exported_and_held_exclusively():
     assert os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] == 'LOCALHOST'
 
 
+def _harness(pytester) -> None:
+    """The suite's conftest and its isolation plugin in a pytester directory."""
+    pytester.makeconftest((HARNESS / 'conftest.py').read_text())
+    (pytester.path / 'isolation.py').write_text((HARNESS / 'isolation.py').read_text())
+
+
 def test_children_are_stopped_when_a_test_fails(pytester):
-    pytester.makeconftest(CONFTEST.read_text())
+    _harness(pytester)
     pidfile = pytester.path / 'pid'
     pytester.makepyfile(f'''
 def test_fails(procs):
@@ -79,7 +85,7 @@ def test_children_die_with_a_killed_parent(tmp_path):
 
 
 def test_fixture_teardown_runs_on_sigterm(pytester):
-    pytester.makeconftest(CONFTEST.read_text())
+    _harness(pytester)
     pidfile = pytester.path / 'pid'
     pytester.makepyfile(f'''
 import os, signal
@@ -91,6 +97,44 @@ def test_terminated(procs):
 ''')
     pytester.runpytest_subprocess('-p', 'no:cacheprovider')
     assert wait_gone(int(pidfile.read_text()), 10)
+
+
+def test_a_hung_dds_test_fails_with_its_stack_and_the_run_goes_on(pytester):
+    _harness(pytester)
+    pytester.makepyfile('''
+import select
+import pytest
+
+@pytest.mark.deadline(2)
+def test_hangs(ros_context):
+    select.select([], [], [])   # blocks for ever
+
+def test_after(ros_context):
+    assert ros_context.ok()
+''')
+    result = pytester.runpytest_subprocess('-p', 'no:cacheprovider')
+    result.assert_outcomes(failed=1, passed=1)
+    result.stdout.fnmatch_lines(['*call did not finish within 2 s*', '*in test_hangs*'])
+
+
+def test_a_teardown_hang_after_a_passed_call_keeps_the_result_and_is_reported(pytester):
+    _harness(pytester)
+    pytester.makepyfile('''
+import select
+import pytest
+
+@pytest.fixture
+def stuck_teardown(ros_context):
+    yield
+    select.select([], [], [])
+
+def test_passes(stuck_teardown):
+    assert True
+''')
+    result = pytester.runpytest_subprocess('-p', 'no:cacheprovider', '-o',
+                                           'flexarm_teardown_grace_s=2')
+    result.assert_outcomes(passed=1)
+    result.stdout.fnmatch_lines(['*teardown hangs*', '*test_passes: teardown exceeded 2 s*'])
 
 
 def test_shm_cleanup_removes_only_new_unused_segments(tmp_path, monkeypatch):
