@@ -149,6 +149,10 @@ def pytest_runtest_protocol(item, nextitem):
     seconds = _deadline(item)
     fd, stack_path = tempfile.mkstemp(prefix='flexarm-stacks-', suffix='.txt')
     os.close(fd)
+    # pytest's faulthandler_timeout watchdog is a thread: a fork would copy its lock held and
+    # the child would block for ever cancelling it (pytest_exception_interact). Our deadline
+    # replaces it for this test.
+    faulthandler.cancel_dump_traceback_later()
     rfd, wfd = os.pipe()
     pid = os.fork()
     if pid == 0:

@@ -54,7 +54,7 @@ def test_fails(procs):
     open({str(pidfile)!r}, 'w').write(str(child.proc.pid))
     assert False, 'on purpose'
 ''')
-    result = pytester.runpytest_subprocess('-p', 'no:cacheprovider')
+    result = pytester.runpytest_subprocess('-p', 'no:cacheprovider', timeout=120)
     result.assert_outcomes(failed=1)
     assert wait_gone(int(pidfile.read_text()), 10)
 
@@ -95,7 +95,7 @@ def test_terminated(procs):
     open({str(pidfile)!r}, 'w').write(str(child.proc.pid))
     os.kill(os.getpid(), signal.SIGTERM)
 ''')
-    pytester.runpytest_subprocess('-p', 'no:cacheprovider')
+    pytester.runpytest_subprocess('-p', 'no:cacheprovider', timeout=120)
     assert wait_gone(int(pidfile.read_text()), 10)
 
 
@@ -112,7 +112,7 @@ def test_hangs(ros_context):
 def test_after(ros_context):
     assert ros_context.ok()
 ''')
-    result = pytester.runpytest_subprocess('-p', 'no:cacheprovider')
+    result = pytester.runpytest_subprocess('-p', 'no:cacheprovider', timeout=120)
     result.assert_outcomes(failed=1, passed=1)
     result.stdout.fnmatch_lines(['*call did not finish within 2 s*', '*in test_hangs*'])
 
@@ -132,7 +132,7 @@ def test_passes(stuck_teardown):
     assert True
 ''')
     result = pytester.runpytest_subprocess('-p', 'no:cacheprovider', '-o',
-                                           'flexarm_teardown_grace_s=2')
+                                           'flexarm_teardown_grace_s=2', timeout=120)
     result.assert_outcomes(passed=1)
     result.stdout.fnmatch_lines(['*teardown hangs*', '*test_passes: teardown exceeded 2 s*'])
 
@@ -148,3 +148,18 @@ def test_shm_cleanup_removes_only_new_unused_segments(tmp_path, monkeypatch):
     assert shm.cleanup(before) == ['fastrtps_new']
     assert sorted(p.name for p in tmp_path.iterdir()) == ['fastrtps_busy', 'fastrtps_old',
                                                           'other_file']
+
+
+def test_a_failing_dds_test_under_faulthandler_timeout_fails_and_the_run_goes_on(pytester):
+    # a forked child once blocked for ever cancelling the parent's faulthandler watchdog
+    _harness(pytester)
+    pytester.makepyfile('''
+def test_fails(ros_context):
+    assert False, 'on purpose'
+
+def test_after(ros_context):
+    assert ros_context.ok()
+''')
+    result = pytester.runpytest_subprocess('-p', 'no:cacheprovider', '-o',
+                                           'faulthandler_timeout=600', timeout=120)
+    result.assert_outcomes(failed=1, passed=1)
