@@ -28,16 +28,20 @@ import argparse
 import os
 import statistics
 import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
 from flexarm_nodes.runtime.domain import acquire_domain_id, release_domain_id
 from flexarm_nodes.runtime.env import apply_ros_defaults
-from flexarm_nodes.runtime.launcher import ProcessGroup, node_argv
+from flexarm_nodes.runtime.launcher import ProcessGroup, composed_argv, node_argv
 
 ROBOT = 'fem_link'
 MODEL = {'robot': ROBOT, 'n_modes': 6}
+LAYOUTS = {'processes': 'a process per node',
+           'composed': 'one inner_cascade process (three nodes, one executor)'}
 
 
 # ------------------------------------------------------------------ 1. cores
@@ -141,25 +145,34 @@ class Probe:
 
 
 def start_graph(group: ProcessGroup, probe: Probe, rate: float, mode: str,
-                duration: float, full: bool = True) -> None:
-    """full=False: the baseline graph, plant_sim + velocity_controller only."""
+                duration: float, full: bool = True, layout: str = 'processes',
+                priority: int = 0) -> None:
+    """full=False: the baseline graph, plant_sim + velocity_controller only. layout:
+    'processes' (a process per node) or 'composed' (one inner_cascade process)."""
     lock = mode == 'lockstep'
     est = {**MODEL, 'torque_input': 'known', 'strain_noise_std': 0.05,
            'accel_noise_std': 0.02, 'lockstep': lock, 'sensor_period': 1.0 / rate}
     plant = {'robot': ROBOT, 'clock_mode': mode, 'sensor_rate': rate,
              'internal_rate': max(2000.0, rate), 'marker_rate': 0.0, 'status_rate': 1.0,
-             'stop_after': duration, 'command_timeout': 0.0}
+             'stop_after': duration, 'command_timeout': 0.0, 'thread_priority': priority}
     if lock:
         plant['lockstep_inputs'] = ['motor_effort', 'pzt_voltage']
     else:
         plant['wait_for_subscribers'] = 2 if full else 0   # readers on every sensor topic
+    nodes = {}
     if full:
-        group.start('estimator', node_argv('estimator', est))
-        group.start('vibration_damping', node_argv('vibration_damping', {
-            **MODEL, 'law': 'lqr_hybrid', 'lqr_q0': 1e10, 'sensor_period': 1.0 / rate}))
-    group.start('velocity_controller', node_argv('velocity_controller', {
-        'robot': ROBOT, 'lockstep': lock, 'wait_for_damping': lock and full,
-        'nominal_dt': 1.0 / rate}))
+        nodes['estimator'] = est
+        nodes['vibration_damping'] = {**MODEL, 'law': 'lqr_hybrid', 'lqr_q0': 1e10,
+                                      'sensor_period': 1.0 / rate}
+    nodes['velocity_controller'] = {'robot': ROBOT, 'lockstep': lock,
+                                    'wait_for_damping': lock and full, 'nominal_dt': 1.0 / rate}
+    if layout == 'composed':
+        group.start('inner_cascade', composed_argv(
+            nodes, Path(group.log_dir or tempfile.gettempdir()) / 'inner_cascade.yaml',
+            {'thread_priority': priority}))
+    else:
+        for name, params in nodes.items():
+            group.start(name, node_argv(name, {**params, 'thread_priority': priority}))
     names = [probe.node.resolve_topic_name(t) for t in
              (('motor_effort', 'pzt_voltage', 'estimate', 'damping_velocity') if full
               else ('motor_effort',))]
@@ -195,10 +208,10 @@ def latencies(probe: Probe, src: str, dst: str, period_ns: int, t_from_ns: int):
 
 
 def run_realtime(probe: Probe, rate: float, duration: float, log_dir: str,
-                 full: bool = True) -> dict:
+                 full: bool = True, layout: str = 'processes', priority: int = 0) -> dict:
     probe.clear()
     with ProcessGroup(log_dir=log_dir) as group:
-        start_graph(group, probe, rate, 'realtime', duration, full)
+        start_graph(group, probe, rate, 'realtime', duration, full, layout, priority)
         period = int(round(1e9 / rate))
         span = int(duration * 1e9) - 2 * period     # realtime stamps: start time + t_k
 
@@ -216,10 +229,11 @@ def run_realtime(probe: Probe, rate: float, duration: float, log_dir: str,
                 p99_torque=p99_t, late_pzt=late_v, p50_pzt=p50_v, p99_pzt=p99_v)
 
 
-def run_lockstep(probe: Probe, rate: float, duration: float, log_dir: str) -> float:
+def run_lockstep(probe: Probe, rate: float, duration: float, log_dir: str,
+                 layout: str = 'processes', priority: int = 0) -> float:
     probe.clear()
     with ProcessGroup(log_dir=log_dir) as group:
-        start_graph(group, probe, rate, 'lockstep', duration)
+        start_graph(group, probe, rate, 'lockstep', duration, layout=layout, priority=priority)
         first = {}
 
         def started():
@@ -244,7 +258,13 @@ def main() -> int:
     ap.add_argument('--repeats', type=int, default=5)
     ap.add_argument('--steps', type=int, default=2000)
     ap.add_argument('--no-1khz', action='store_true')
+    ap.add_argument('--layout', choices=tuple(LAYOUTS), action='append',
+                    help='node layout(s) to measure (repeatable; default: both)')
+    ap.add_argument('--priority', type=int, default=50,
+                    help='thread_priority (SCHED_FIFO) of the graph nodes; the probe runs at '
+                    'priority - 10 (0: normal scheduling for all; default 50)')
     args = ap.parse_args()
+    args.layout = args.layout or list(LAYOUTS)
 
     print('load average at start: ' + ' '.join(f'{v:.2f}' for v in os.getloadavg())
           + f' ({os.cpu_count()} CPUs)')
@@ -258,40 +278,58 @@ def main() -> int:
     import rclpy
 
     rclpy.init()
-    import tempfile
+
+    from flexarm_nodes.runtime.realtime import set_fifo_priority
+
+    if args.priority > 0:
+        reason = set_fifo_priority(max(1, args.priority - 10))
+        print(f'scheduling: graph nodes SCHED_FIFO {args.priority}, probe '
+              f'{max(1, args.priority - 10)}' + (f' (probe: {reason})' if reason else ''))
+    else:
+        print('scheduling: normal (SCHED_OTHER) for every process')
 
     results = {}
     try:
         probe = Probe()
         log_dir = tempfile.mkdtemp(prefix='cascade_bench_')
-        base = run_realtime(probe, 500.0, args.duration, log_dir, full=False)
+        base = run_realtime(probe, 500.0, args.duration, log_dir, full=False,
+                            priority=args.priority)
         print(f'baseline: realtime 500 Hz, {ROBOT} + velocity_controller only, '
               f'{base["samples"]} cycles ({base["skipped"]} skipped by the plant): sensor->torque '
               f'late {base["late_torque"]:.3f} %, p50 {base["p50_torque"]:.3f} ms, p99 '
               f'{base["p99_torque"]:.3f} ms')
         rates = (500.0,) if args.no_1khz else (500.0, 1000.0)
-        for rate in rates:
-            r = run_realtime(probe, rate, args.duration, log_dir)
-            results[rate] = r
-            flag = '' if r['ok'] else ' (INCOMPLETE)'
-            print(f'realtime {rate:g} Hz, {ROBOT} + estimator + vibration_damping (lqr_hybrid) + '
-                  f'velocity_controller, {r["samples"]} cycles ({r["skipped"]} skipped by the '
-                  f'plant: realtime overruns){flag}:')
-            print(f'  sensor->torque: late {r["late_torque"]:.3f} %, latency p50 '
-                  f'{r["p50_torque"]:.3f} ms, p99 {r["p99_torque"]:.3f} ms')
-            print(f'  sensor->estimator->damping->PZT: late {r["late_pzt"]:.3f} %, latency p50 '
-                  f'{r["p50_pzt"]:.3f} ms, p99 {r["p99_pzt"]:.3f} ms')
-        sps = run_lockstep(probe, 500.0, args.lockstep_duration, log_dir)
-        print(f'lockstep (4 processes, plant waits for motor_effort + pzt_voltage, controller '
-              f'waits for damping_velocity): {sps:.0f} steps/s')
+        sps = {}
+        for layout in args.layout:
+            for rate in rates:
+                r = run_realtime(probe, rate, args.duration, log_dir, layout=layout,
+                                 priority=args.priority)
+                results[layout, rate] = r
+                flag = '' if r['ok'] else ' (INCOMPLETE)'
+                print(f'realtime {rate:g} Hz, {LAYOUTS[layout]}: {ROBOT} + estimator + '
+                      f'vibration_damping (lqr_hybrid) + velocity_controller, {r["samples"]} '
+                      f'cycles ({r["skipped"]} skipped by the plant: realtime overruns){flag}:')
+                print(f'  sensor->torque: late {r["late_torque"]:.3f} %, latency p50 '
+                      f'{r["p50_torque"]:.3f} ms, p99 {r["p99_torque"]:.3f} ms')
+                print(f'  sensor->estimator->damping->PZT: late {r["late_pzt"]:.3f} %, latency '
+                      f'p50 {r["p50_pzt"]:.3f} ms, p99 {r["p99_pzt"]:.3f} ms')
+            sps[layout] = run_lockstep(probe, 500.0, args.lockstep_duration, log_dir, layout,
+                                       args.priority)
+            print(f'lockstep, {LAYOUTS[layout]} (plant waits for motor_effort + pzt_voltage, '
+                  f'controller waits for damping_velocity): {sps[layout]:.0f} steps/s')
         probe.close()
     finally:
         rclpy.shutdown()
         release_domain_id(domain)
     print('load average at end: ' + ' '.join(f'{v:.2f}' for v in os.getloadavg()))
-    r = results[500.0]
-    print(f'rate_hz=500 late_pct={r["late_torque"]:.3f} latency_p99_ms={r["p99_torque"]:.3f} '
-          f'lockstep_steps_per_s={sps:.0f}')
+    line = []
+    for layout in args.layout:
+        r = results[layout, 500.0]
+        tag = '' if layout == 'composed' else f'{layout}_'
+        line.append(f'{tag}late_pct={r["late_torque"]:.3f} {tag}pzt_late_pct='
+                    f'{r["late_pzt"]:.3f} {tag}latency_p99_ms={r["p99_torque"]:.3f} '
+                    f'{tag}lockstep_steps_per_s={sps[layout]:.0f}')
+    print('rate_hz=500 ' + ' '.join(reversed(line)))
     return 0
 
 

@@ -165,7 +165,7 @@ class ModalEstimator:
     def relinearize(self, lm: LinearModel) -> None:
         """Swap in the model at a new configuration, keeping state and covariance."""
         old_shapes, M = self.dm.model.shapes, lm.M
-        x, P, hist = self.kf.kf.x.copy(), self.kf.kf.P.copy(), self.kf.history
+        x, P, hist = self.kf.state.reshape(-1, 1).copy(), self.kf.kf.P.copy(), self.kf.history
         nis, steps, u_prev = self.kf.nis, self.kf.steps, self.kf._u_prev
         self._lm = lm
         self._build(lm)
@@ -175,6 +175,7 @@ class ModalEstimator:
             sign[sign == 0] = 1.0
             flip = np.concatenate([sign, sign, np.ones(self.kf.nf)])
             self.kf.kf.x = x * flip.reshape(-1, 1)
+            self.kf._x = self.kf.kf.x.reshape(-1).copy()
             self.kf.kf.P = P * np.outer(flip, flip)
             self.kf.history = hist
             self.kf.nis, self.kf.steps, self.kf._u_prev = nis, steps, u_prev

@@ -12,6 +12,14 @@ computed inputs that act h samples later (PZT voltages); Γ̄_d = Φ^{−h} Γ_d
 the last interval (zero-order hold, sampled at its end). filterpy's KalmanFilter runs the
 predict/update equations (seed 001 eqs. 24–31); the gain converges to the steady-state gain
 of the dual Riccati equation.
+
+Steady state: the model is time-invariant, so once the covariance stops changing (largest
+relative change of P over one step below `steady_state_tol`) the gain K and the innovation
+covariance S are constant and only the state recursion remains:
+x⁻ = F x + B u,  x = x⁻ + K (y − H x⁻), two mat-vecs instead of the O(n³) covariance
+propagation. That switch changes the estimates by rounding only (the same K, to the
+tolerance); 0 keeps the full recursion for ever. `reset()` and a new model start the
+covariance recursion again.
 """
 from __future__ import annotations
 
@@ -42,6 +50,7 @@ class KalmanSettings:
     measurement_std: tuple[float, ...] = ()
     initial_state_std: float = 1e-3
     initial_disturbance_std: float = 1.0
+    steady_state_tol: float = 1e-12
 
 
 @dataclass(frozen=True)
@@ -119,6 +128,9 @@ class DisturbanceKalman:
         self.history.reset()
         self._u_prev = np.zeros(self.nu)
         self.steps = 0
+        self._last_prior = None
+        self.steady_since: int | None = None     # step at which the gain was frozen
+        self._x = self.kf.x.reshape(-1).copy()
 
     @property
     def F(self) -> np.ndarray:
@@ -151,17 +163,48 @@ class DisturbanceKalman:
         y = np.asarray(y, dtype=float).reshape(self.ny)
         ud = u_prev[self.idx_d]
         acting_d = ud if self.delay.h == 0 else self.history.applied()
+        steady = self.steady_since is not None
         if self.steps > 0:
-            self.kf.predict(u=u_prev.reshape(-1, 1))
+            if steady:
+                self._x = self.kf.F @ self._x + self.kf.B @ u_prev
+            else:
+                self.kf.predict(u=u_prev.reshape(-1, 1))
         self.history.push(ud)
         pending = self.history.pending()
         S = self.delay.offset(pending)
         dm = self.dm
         known = (dm.D_u[:, self.idx_n] @ u_prev[self.idx_n]
                  + dm.D_u[:, self.idx_d] @ acting_d - dm.C @ S)
-        self.kf.update((y - known).reshape(-1, 1))
-        nis = self.nis.add(self.kf.y, self.kf.SI)
+        if steady:
+            innovation = y - known - self.kf.H @ self._x
+            self._x = self._x + self._K @ innovation
+            nis = self.nis.add(innovation, self._SI)
+            X = self._x
+        else:
+            P_prior = self.kf.P
+            self.kf.update((y - known).reshape(-1, 1))
+            nis = self.nis.add(self.kf.y, self.kf.SI)
+            X = self.kf.x.reshape(-1)
+            self._maybe_freeze(P_prior)
         self.steps += 1
-        X = self.kf.x.reshape(-1)
         z = X[:self.nx].copy()
         return Estimate(z - S, z, X[self.nx:].copy(), nis)
+
+    def _maybe_freeze(self, P_prior: np.ndarray) -> None:
+        """Freeze K and S once the prior covariance has stopped changing."""
+        tol = self.settings.steady_state_tol
+        last = getattr(self, '_last_prior', None)
+        self._last_prior = P_prior.copy()
+        if tol <= 0 or last is None:
+            return
+        scale = np.max(np.abs(P_prior))
+        if scale > 0 and np.max(np.abs(P_prior - last)) <= tol * scale:
+            self.steady_since = self.steps
+            self._K = self.kf.K.copy()
+            self._SI = self.kf.SI.copy()
+            self._x = self.kf.x.reshape(-1).copy()
+
+    @property
+    def state(self) -> np.ndarray:
+        """The current augmented state estimate X = [z; f]."""
+        return self._x if self.steady_since is not None else self.kf.x.reshape(-1)

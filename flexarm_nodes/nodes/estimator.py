@@ -32,7 +32,7 @@ from flexarm_nodes.estimation.errors import EstimationError, EstimatorConfigErro
 from flexarm_nodes.estimation.estimator import ModalEstimator
 from flexarm_nodes.nodes.cascade_common import StatusPublisher, load_robot, warn_throttled
 from flexarm_nodes.nodes.estimator_params import filter_params, model_params, settings_from
-from flexarm_nodes.nodes.params import ParamSpec, declare_all
+from flexarm_nodes.nodes.params import ParamSpec, declare_all, thread_priority_param
 from flexarm_nodes.runtime.node_main import run_node
 
 NS = 1_000_000_000
@@ -52,6 +52,7 @@ def estimator_params() -> tuple[ParamSpec, ...]:
                   'step k−1) before computing it', read_only=True),
         ParamSpec('status_period', 0.5, 'periodic status interval (wall time)', 's', 0.05,
                   60.0, read_only=True),
+        thread_priority_param(),
     )
 
 

@@ -165,3 +165,11 @@ def _one_line(err: Exception, spec: ParamSpec) -> str:
     if reason.endswith(suffix):
         reason = reason[:-len(suffix)]
     return reason
+
+
+def thread_priority_param() -> ParamSpec:
+    """The real-time scheduling request shared by the control-path nodes (runtime/realtime.py);
+    applied by the process runner once every node of the process is built."""
+    return ParamSpec('thread_priority', 0, 'SCHED_FIFO priority of every thread of this '
+                     'process (0 = normal scheduling; needs CAP_SYS_NICE or an rtprio limit, '
+                     'else a warning and normal scheduling)', '', 0, 99, read_only=True)

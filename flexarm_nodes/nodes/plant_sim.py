@@ -32,7 +32,7 @@ from flexarm_msgs_py.topics import topic
 from flexarm_msgs_py.values import Level, StatusEntry
 from flexarm_nodes.errors import ConfigError, FlexarmError
 from flexarm_nodes.models.registry import build_plant
-from flexarm_nodes.nodes.params import ParamSpec, declare_all
+from flexarm_nodes.nodes.params import ParamSpec, declare_all, thread_priority_param
 from flexarm_nodes.runtime.node_main import run_node
 from flexarm_nodes.sim.config import STALE_BEHAVIORS, SimConfig
 from flexarm_nodes.sim.errors import SimError
@@ -61,6 +61,7 @@ def plant_sim_params() -> tuple[ParamSpec, ...]:
     return (
         ParamSpec('robot', 'piezo_link', 'shipped robot name or path of a robot YAML',
                   read_only=True),
+        thread_priority_param(),
         ParamSpec('clock_mode', 'realtime', 'realtime (wall clock), lockstep (step when the '
                   'commands stamped t_k arrived, publishes /clock), freerun (as fast as '
                   'possible, publishes /clock)', choices=CLOCK_MODES, read_only=True),

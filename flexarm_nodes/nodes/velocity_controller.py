@@ -34,7 +34,7 @@ from flexarm_nodes.control.inputs import InputCounters, StampGate
 from flexarm_nodes.control.pi import ANTI_WINDUP
 from flexarm_nodes.control.velocity_loop import VelocityController
 from flexarm_nodes.nodes.cascade_common import StatusPublisher, load_robot, warn_throttled
-from flexarm_nodes.nodes.params import ParamSpec, declare_all
+from flexarm_nodes.nodes.params import ParamSpec, declare_all, thread_priority_param
 from flexarm_nodes.runtime.node_main import run_node
 
 NS = 1_000_000_000
@@ -95,6 +95,7 @@ def velocity_controller_params() -> tuple[ParamSpec, ...]:
                   's', 1e-5, 1.0, read_only=True),
         ParamSpec('status_period', 0.5, 'periodic status interval (wall time)', 's', 0.05,
                   60.0, read_only=True),
+        thread_priority_param(),
     )
 
 

@@ -28,7 +28,7 @@ from flexarm_nodes.errors import ConfigError
 from flexarm_nodes.estimation.errors import EstimationError
 from flexarm_nodes.nodes.cascade_common import StatusPublisher, load_robot, warn_throttled
 from flexarm_nodes.nodes.estimator_params import model_params, settings_from
-from flexarm_nodes.nodes.params import ParamSpec, declare_all
+from flexarm_nodes.nodes.params import ParamSpec, declare_all, thread_priority_param
 from flexarm_nodes.runtime.node_main import run_node
 
 NS = 1_000_000_000
@@ -63,6 +63,7 @@ def damping_params() -> tuple[ParamSpec, ...]:
         ParamSpec('feedforward', True, 'lqr_hybrid Moore–Penrose disturbance feed-forward'),
         ParamSpec('status_period', 0.5, 'periodic status interval (wall time)', 's', 0.05,
                   60.0, read_only=True),
+        thread_priority_param(),
         *model_params(),
     )
 
@@ -130,6 +131,8 @@ class VibrationDampingNode(Node):
         return dt
 
     def _on_strain(self, msg) -> None:
+        if self.law.trigger != 'strain':
+            return        # the present law runs on `estimate`: nothing to read here
         try:
             strain = read_joint_field(msg, 'position', self.robot.gauge_names,
                                       what='strain.position')
@@ -137,8 +140,6 @@ class VibrationDampingNode(Node):
             self._bad('strain', err)
             return
         self.counters.ok('strain')
-        if self.law.trigger != 'strain':
-            return
         stamp = stamp_to_ns(msg.header.stamp)
         self._run(stamp, DampingInput(strain=strain))
 

@@ -44,9 +44,10 @@ def _die_with_parent() -> None:
 
 
 def node_argv(node: str, params: dict | None = None, namespace: str = '/flexarm',
-              remaps: dict[str, str] | None = None, params_file: str | None = None) -> list[str]:
-    """argv that runs a flexarm node module with --ros-args."""
-    argv = [sys.executable, '-m', f'flexarm_nodes.nodes.{node}', '--ros-args',
+              remaps: dict[str, str] | None = None, params_file: str | None = None,
+              args: Sequence[str] = ()) -> list[str]:
+    """argv that runs a flexarm node module with `args` and then --ros-args."""
+    argv = [sys.executable, '-m', f'flexarm_nodes.nodes.{node}', *args, '--ros-args',
             '-r', f'__ns:={namespace}']
     for key, value in (params or {}).items():
         argv += ['-p', f'{key}:={_param_text(value)}']
@@ -55,6 +56,28 @@ def node_argv(node: str, params: dict | None = None, namespace: str = '/flexarm'
     if params_file:
         argv += ['--params-file', params_file]
     return argv
+
+
+def composed_argv(nodes: dict[str, dict], params_file: str | os.PathLike,
+                  shared: dict | None = None, namespace: str = '/flexarm') -> list[str]:
+    """argv of one inner_cascade process hosting `nodes` ({node name: its parameters}).
+
+    The parameters go to `params_file` (written here), keyed by each node's fully qualified
+    name as ROS params files are; `shared` ones go under `/**` and reach every node that
+    declares them. (`-p node:name:=v` on the command line only addresses nodes in the root
+    namespace, so it cannot do this.)
+    """
+    import yaml
+
+    ns = namespace.rstrip('/')
+    doc = {f'{ns}/{name}': {'ros__parameters': dict(own)} for name, own in nodes.items()}
+    if shared:
+        doc['/**'] = {'ros__parameters': dict(shared)}
+    path = Path(params_file)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(yaml.safe_dump(doc, sort_keys=False))
+    return node_argv('inner_cascade', namespace=namespace, params_file=str(path),
+                     args=('--nodes', ','.join(nodes)))
 
 
 def _param_text(value) -> str:

@@ -1,14 +1,17 @@
-"""The one main loop every flexarm node runs.
+"""The one main loop every flexarm node runs, alone or with others in one process.
 
-Applies the ROS environment defaults, initialises rclpy, builds the node (a ConfigError
-becomes a one-line message and exit code 2), spins an EventsExecutor with finite timeouts so
-SIGINT/SIGTERM are honoured (DESIGN §8), and tears down cleanly.
+Applies the ROS environment defaults, initialises rclpy, builds the node(s) (a ConfigError
+becomes a one-line message and exit code 2), spins one EventsExecutor with finite timeouts so
+SIGINT/SIGTERM are honoured (DESIGN §8), and tears down cleanly. Several nodes in one process
+(`run_nodes`) is rclpy's form of a component container: one executor thread, no process
+switches between them, parameters addressed per node (`-p estimator:n_modes:=6`).
 """
 from __future__ import annotations
 
+import gc
 import signal
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 from flexarm_nodes.errors import ConfigError
 from flexarm_nodes.runtime.env import apply_ros_defaults
@@ -17,7 +20,14 @@ SPIN_TIMEOUT_S = 0.1
 
 
 def run_node(factory: Callable[[], object], prog: str, argv: list[str] | None = None) -> int:
-    """Create the node with `factory()` and spin it until shutdown. Returns an exit code.
+    """Create the node with `factory()` and spin it until shutdown. Returns an exit code."""
+    return run_nodes([factory], prog, argv)
+
+
+def run_nodes(factories: Sequence[Callable[[], object]], prog: str,
+              argv: list[str] | None = None) -> int:
+    """Create every node (in order) and spin them in one executor until shutdown or until one
+    of them sets `exit_code`. Returns an exit code.
 
     SIGINT/SIGTERM only set a flag that the spin loop checks between finite spins: no
     KeyboardInterrupt is ever raised inside a callback (which, under the EventsExecutor, would
@@ -34,20 +44,28 @@ def run_node(factory: Callable[[], object], prog: str, argv: list[str] | None = 
                 for sig in (signal.SIGINT, signal.SIGTERM)}
     rclpy.init(args=sys.argv if argv is None else argv,
                signal_handler_options=SignalHandlerOptions.NO)
-    node = None
+    nodes: list = []
     code = 0
     try:
         try:
-            node = factory()
+            for factory in factories:
+                nodes.append(factory())
         except ConfigError as err:
             print(f'{prog}: {err}', file=sys.stderr)
             return 2
+        # what start-up allocated (models, solvers, imports) is never garbage: keep it out of
+        # the collector, so a full collection does not stall a 500 Hz callback for ms
+        gc.collect()
+        gc.freeze()
+        _apply_thread_priority(nodes)
         executor = EventsExecutor()
-        executor.add_node(node)
+        for node in nodes:
+            executor.add_node(node)
         while rclpy.ok() and not stop:
             executor.spin_once(timeout_sec=SPIN_TIMEOUT_S)
-            if getattr(node, 'exit_code', None) is not None:
-                code = int(node.exit_code)
+            codes = [n.exit_code for n in nodes if getattr(n, 'exit_code', None) is not None]
+            if codes:
+                code = int(codes[0])
                 break
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
@@ -56,7 +74,7 @@ def run_node(factory: Callable[[], object], prog: str, argv: list[str] | None = 
         for sig in previous:
             signal.signal(sig, signal.SIG_IGN)
         try:
-            if node is not None:
+            for node in reversed(nodes):
                 close = getattr(node, 'close', None)
                 if close is not None:
                     close()
@@ -67,3 +85,19 @@ def run_node(factory: Callable[[], object], prog: str, argv: list[str] | None = 
             for sig, handler in previous.items():
                 signal.signal(sig, handler)
     return code
+
+
+def _apply_thread_priority(nodes: list) -> None:
+    """SCHED_FIFO for the whole process at the highest `thread_priority` its nodes ask for;
+    a refusal is a warning, never fatal."""
+    from flexarm_nodes.runtime.realtime import set_fifo_priority
+
+    asks = [(int(getattr(n, 'p', {}).get('thread_priority', 0)), n) for n in nodes]
+    priority, node = max(asks, key=lambda a: a[0], default=(0, None))
+    if priority <= 0:
+        return
+    reason = set_fifo_priority(priority)
+    if reason is None:
+        node.get_logger().info(f'SCHED_FIFO priority {priority} for every thread')
+    else:
+        node.get_logger().warning(f'thread_priority {priority}: {reason}')

@@ -90,3 +90,27 @@ def test_measurement_noise_must_match_channels():
     dm = discretize(modal_model(hub_beam_model()), DT)
     with pytest.raises(EstimatorConfigError, match='2 positive values'):
         DisturbanceKalman(dm, KalmanSettings(measurement_std=(1.0, 2.0, 3.0)))
+
+
+def test_frozen_steady_state_gain_gives_the_full_recursions_estimates():
+    """Once P has converged the filter keeps K and S fixed: same estimates, same NIS."""
+    dm = discretize(modal_model(hub_beam_model()), DT)
+
+    def filt(tol):
+        s = KalmanSettings(process_std=1e-6, disturbance_rate_std=0.05,
+                           measurement_std=(0.5, 0.05), steady_state_tol=tol)
+        return DisturbanceKalman(dm, s, delayed_inputs=[1], h=2)
+    full, lean = filt(0.0), filt(1e-12)
+    rng = np.random.default_rng(5)
+    worst = 0.0
+    for _ in range(4000):
+        y, u = rng.normal(size=2) * np.array([0.5, 0.05]), rng.normal(size=2) * 0.1
+        a, b = full.step(y, u), lean.step(y, u)
+        scale = max(np.max(np.abs(a.x)), np.max(np.abs(a.f)), 1e-30)
+        worst = max(worst, np.max(np.abs(a.x - b.x)) / scale, np.max(np.abs(a.f - b.f)) / scale)
+        assert b.nis == pytest.approx(a.nis, rel=1e-6, abs=1e-9)
+    assert full.steady_since is None
+    assert lean.steady_since is not None and lean.steady_since < 4000
+    assert worst < 1e-8
+    lean.reset()
+    assert lean.steady_since is None        # a reset restarts the covariance recursion
