@@ -3,28 +3,36 @@
 1. µs per step of each core, in-process (median of --repeats timings of --steps calls):
    PI velocity loop (3 joints), the velocity_controller core step (watchdogs + shaper + PI),
    strain_feedback, pzt_velocity, lqr_hybrid (6 modes) and the Kalman filter update
-   (fem_link, 6 modes, strain + accel, disturbance state).
+   (fem_link, 6 modes, strain + accel, disturbance state), with the covariance recursion
+   and with the steady-state gain frozen (what a running estimator uses after ~2.4 s).
 2. plant_sim (fem_link, realtime, sensors at R Hz) + estimator + vibration_damping
-   (lqr_hybrid) + velocity_controller, each in its own process over DDS (loopback), for
-   --duration s. A probe node records the receive time of every joint_states(t_k),
-   motor_effort(t_k), tip_accel(t_k) and pzt_voltage(t_k):
+   (lqr_hybrid) + velocity_controller over DDS (loopback) for --duration s, in two layouts:
+   a process per node, and the three cascade nodes composed in one `inner_cascade` process
+   (one executor). The graph's nodes run with `thread_priority` --priority (SCHED_FIFO; 0 =
+   normal scheduling), the probe at --priority − 10. The probe records the receive time of
+   every joint_states(t_k), motor_effort(t_k), tip_accel(t_k) and pzt_voltage(t_k):
    - sensor-to-torque latency = motor_effort(t_k) − joint_states(t_k) receive times;
    - sensor-to-PZT latency (estimator → damping chain) = pzt_voltage(t_k) − tip_accel(t_k);
    - a cycle is late when its torque (or voltage) was not received within one sensor period
      of its sensor sample (the plant then holds the previous command), or never.
-   Run at 500 Hz and (unless --no-1khz) 1000 Hz; a baseline graph of plant_sim +
-   velocity_controller only is measured first in the same run (the machine's own floor).
+   The first second (start-up) is not counted. Run at 500 Hz and (unless --no-1khz)
+   1000 Hz; a baseline graph of plant_sim + velocity_controller only is measured first in
+   the same run (the machine's own floor).
 3. The same graph in lockstep (plant waits for motor_effort and pzt_voltage of every step;
    velocity_controller waits for damping_velocity): simulated steps per wall second.
 
-Last line (500 Hz run): ``rate_hz=<r> late_pct=<p> latency_p99_ms=<l> lockstep_steps_per_s=<s>``
-with late_pct the torque late-cycle percentage and latency_p99_ms the sensor-to-torque p99.
+Last line (500 Hz runs): ``rate_hz=500 late_pct=<p> pzt_late_pct=<p> latency_p99_ms=<l>
+lockstep_steps_per_s=<s>`` for the composed layout, then the same keys prefixed
+``processes_`` for a process per node; late_pct is the torque late-cycle percentage and
+latency_p99_ms the sensor-to-torque p99.
 
     .venv/bin/python bench/cascade.py [--duration 10] [--repeats 5] [--no-1khz]
+        [--layout composed|processes] [--priority 50]
 """
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import os
 import statistics
 import sys
@@ -80,6 +88,12 @@ def bench_cores(steps: int, repeats: int) -> dict[str, float]:
     pz = build_law(LawSettings(law='pzt_velocity', pzt_gains=(-0.02,)), lm, 1)
     lq = build_law(LawSettings(law='lqr_hybrid', lqr_q0=1e10, estimator=est_s), lm, 1)
     est = ModalEstimator(lm, est_s)
+    est_full = ModalEstimator(lm, est_s)
+    est_full.kf.settings = dataclasses.replace(est_full.kf.settings, steady_state_tol=0.0)
+    for _ in range(3000):        # past the covariance transient: the gain is frozen
+        est.step(np.array([3.0]), np.array([0.0, 0.3, 0.0]), pzt=np.zeros(1))
+    if est.kf.steady_since is None:
+        raise RuntimeError('the Kalman gain did not converge in 3000 steps')
     strain = np.array([3.0])
     acc = np.array([0.0, 0.3, 0.0])
     x = rng.normal(size=12) * 1e-4
@@ -96,7 +110,9 @@ def bench_cores(steps: int, repeats: int) -> dict[str, float]:
         'lqr_hybrid step (6 modes)': time_call(
             lambda: lq.step(0.0, 0.002, DampingInput(modal_state=x, disturbance=f)),
             steps, repeats),
-        'Kalman filter update (6 modes + 1 disturbance, 2 outputs)': time_call(
+        'Kalman filter update, covariance recursion (6 modes + 1 disturbance)': time_call(
+            lambda: est_full.step(strain, acc, pzt=np.zeros(1)), steps, repeats),
+        'Kalman filter update, frozen steady-state gain': time_call(
             lambda: est.step(strain, acc, pzt=np.zeros(1)), steps, repeats),
     }
 
@@ -270,7 +286,7 @@ def main() -> int:
           + f' ({os.cpu_count()} CPUs)')
     print(f'core step cost (median of {args.repeats} x {args.steps} calls):')
     for name, us in bench_cores(args.steps, args.repeats).items():
-        print(f'  {name:58s} {us:8.1f} µs')
+        print(f'  {name:68s} {us:8.1f} µs')
 
     apply_ros_defaults()
     domain = acquire_domain_id()
