@@ -83,3 +83,26 @@ def drain(probe, wall: float = 0.3) -> None:
     probe.spin_for(wall)
     for msgs in probe.msgs.values():
         msgs.clear()
+
+
+def start_excited_fem_plant(procs, probe, sim_s: float) -> None:
+    """fem_link in lockstep for `sim_s`, driven by seed 001's two-tone hub torque (§5.4) that
+    the probe publishes as motor_effort for every joint_states(t_k); the PZT comes from the
+    nodes under test."""
+    from flexarm_nodes.control.paper_runs import fem_excitation
+    from flexarm_nodes.models.registry import build_plant
+
+    plant = build_plant('fem_link')
+    exc, _ = fem_excitation(plant)
+    names = plant.joint_names
+
+    def motor(msg):
+        ns = cv.stamp_to_ns(msg.header.stamp)
+        probe.pub['motor_effort'].publish(cv.make_joint_state(names, ns,
+                                                              effort=exc(ns / 1e9)))
+
+    drain(probe)
+    probe.on('joint_states', motor)
+    procs.start_node('plant', 'plant_sim', params={
+        'robot': 'fem_link', 'clock_mode': 'lockstep', 'marker_rate': 0.0,
+        'lockstep_inputs': ['motor_effort', 'pzt_voltage'], 'stop_after': sim_s})

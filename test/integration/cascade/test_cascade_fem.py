@@ -9,10 +9,8 @@ import pytest
 
 from flexarm_msgs_py import convert as cv
 from flexarm_nodes.control.closed_loop import rms_ratio
-from flexarm_nodes.control.paper_runs import fem_excitation
-from flexarm_nodes.models.registry import build_plant
 
-from .conftest import drain, reset, run_until, series
+from .conftest import reset, run_until, series, start_excited_fem_plant
 
 pytestmark = pytest.mark.ros
 
@@ -21,20 +19,7 @@ MODEL = {'robot': 'fem_link', 'n_modes': 6, 'torque_input': 'unknown'}
 
 
 def tip_accel(procs, probe, law: str, feedforward: bool = True) -> np.ndarray:
-    plant = build_plant('fem_link')
-    exc, _ = fem_excitation(plant)
-    names = plant.joint_names
-
-    def motor(msg):
-        ns = cv.stamp_to_ns(msg.header.stamp)
-        probe.pub['motor_effort'].publish(cv.make_joint_state(names, ns,
-                                                              effort=exc(ns / 1e9)))
-
-    drain(probe)
-    probe.on('joint_states', motor)
-    procs.start_node('plant', 'plant_sim', params={
-        'robot': 'fem_link', 'clock_mode': 'lockstep', 'marker_rate': 0.0,
-        'lockstep_inputs': ['motor_effort', 'pzt_voltage'], 'stop_after': SIM_S})
+    start_excited_fem_plant(procs, probe, SIM_S)
     procs.start_node('est', 'estimator', params={
         **MODEL, 'lockstep': True, 'strain_noise_std': 0.05, 'accel_noise_std': 0.02,
         'disturbance_rate_std': 0.5})

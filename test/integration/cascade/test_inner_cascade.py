@@ -13,11 +13,9 @@ import numpy as np
 import pytest
 
 from flexarm_msgs_py import convert as cv
-from flexarm_nodes.control.paper_runs import fem_excitation
-from flexarm_nodes.models.registry import build_plant
 from flexarm_nodes.runtime.launcher import composed_argv, node_argv
 
-from .conftest import drain, reset, run_until, series
+from .conftest import reset, run_until, series, start_excited_fem_plant
 
 pytestmark = pytest.mark.ros
 
@@ -31,20 +29,7 @@ NODES = {
 
 
 def tip_accel(procs, probe, composed: bool, tmp_path) -> np.ndarray:
-    plant = build_plant('fem_link')
-    exc, _ = fem_excitation(plant)
-    names = plant.joint_names
-
-    def motor(msg):
-        ns = cv.stamp_to_ns(msg.header.stamp)
-        probe.pub['motor_effort'].publish(cv.make_joint_state(names, ns,
-                                                              effort=exc(ns / 1e9)))
-
-    drain(probe)
-    probe.on('joint_states', motor)
-    procs.start_node('plant', 'plant_sim', params={
-        'robot': 'fem_link', 'clock_mode': 'lockstep', 'marker_rate': 0.0,
-        'lockstep_inputs': ['motor_effort', 'pzt_voltage'], 'stop_after': SIM_S})
+    start_excited_fem_plant(procs, probe, SIM_S)
     if composed:
         procs.start('cascade', composed_argv(NODES, tmp_path / 'cascade.yaml'))
     else:
