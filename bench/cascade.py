@@ -15,9 +15,11 @@
    - sensor-to-PZT latency (estimator → damping chain) = pzt_voltage(t_k) − tip_accel(t_k);
    - a cycle is late when its torque (or voltage) was not received within one sensor period
      of its sensor sample (the plant then holds the previous command), or never.
-   The first second (start-up) is not counted. Run at 500 Hz and (unless --no-1khz)
-   1000 Hz; a baseline graph of plant_sim + velocity_controller only is measured first in
-   the same run (the machine's own floor).
+   The first second (start-up) is not counted. The plant's own count is printed too (its
+   status, sim/deadlines.py: answers later than one period after the sample went out, or
+   none; the plant's own callback delay is in it, the probe's is not).
+   Run at 500 Hz and (unless --no-1khz) 1000 Hz; a baseline graph of plant_sim +
+   velocity_controller only is measured first in the same run (the machine's own floor).
 3. The same graph in lockstep (plant waits for motor_effort and pzt_voltage of every step;
    velocity_controller waits for damping_velocity): simulated steps per wall second.
 
@@ -127,7 +129,7 @@ class Probe:
         import rclpy
         from rclpy.experimental import EventsExecutor
 
-        from flexarm_msgs_py.convert import stamp_to_ns
+        from flexarm_msgs_py.convert import read_status, stamp_to_ns
         from flexarm_msgs_py.qos import topic_qos
         from flexarm_msgs_py.topics import topic
 
@@ -140,6 +142,14 @@ class Probe:
                 t = time.monotonic_ns()
                 self.recv[key].setdefault(stamp_to_ns(msg.header.stamp), t)
             self.node.create_subscription(spec.msg_class(), spec.name, cb, topic_qos(key))
+        self.plant_status: dict[str, str] = {}
+
+        def on_status(msg):
+            for entry in read_status(msg):
+                if entry.name == 'plant_sim':
+                    self.plant_status = dict(entry.values)
+        st = topic('status')
+        self.node.create_subscription(st.msg_class(), st.name, on_status, topic_qos('status'))
         self.ex = EventsExecutor()
         self.ex.add_node(self.node)
 
@@ -154,6 +164,7 @@ class Probe:
     def clear(self) -> None:
         for d in self.recv.values():
             d.clear()
+        self.plant_status = {}
 
     def close(self) -> None:
         self.ex.shutdown()
@@ -241,8 +252,12 @@ def run_realtime(probe: Probe, rate: float, duration: float, log_dir: str,
     n, late_t, skipped, p50_t, p99_t = latencies(probe, 'joint_states', 'motor_effort',
                                                  period, skip)
     _, late_v, _, p50_v, p99_v = latencies(probe, 'tip_accel', 'pzt_voltage', period, skip)
+    ps = probe.plant_status
     return dict(ok=ok, samples=n, skipped=skipped, late_torque=late_t, p50_torque=p50_t,
-                p99_torque=p99_t, late_pzt=late_v, p50_pzt=p50_v, p99_pzt=p99_v)
+                p99_torque=p99_t, late_pzt=late_v, p50_pzt=p50_v, p99_pzt=p99_v,
+                plant_late_torque=ps.get('motor_effort_late_pct', 'nan'),
+                plant_late_pzt=ps.get('pzt_voltage_late_pct', 'nan'),
+                plant_cycles=ps.get('motor_effort_cycles', '0'))
 
 
 def run_lockstep(probe: Probe, rate: float, duration: float, log_dir: str,
@@ -313,7 +328,8 @@ def main() -> int:
         print(f'baseline: realtime 500 Hz, {ROBOT} + velocity_controller only, '
               f'{base["samples"]} cycles ({base["skipped"]} skipped by the plant): sensor->torque '
               f'late {base["late_torque"]:.3f} %, p50 {base["p50_torque"]:.3f} ms, p99 '
-              f'{base["p99_torque"]:.3f} ms')
+              f'{base["p99_torque"]:.3f} ms; plant side motor_effort late '
+              f'{base["plant_late_torque"]} % of {base["plant_cycles"]}')
         rates = (500.0,) if args.no_1khz else (500.0, 1000.0)
         sps = {}
         for layout in args.layout:
@@ -329,6 +345,10 @@ def main() -> int:
                       f'{r["p50_torque"]:.3f} ms, p99 {r["p99_torque"]:.3f} ms')
                 print(f'  sensor->estimator->damping->PZT: late {r["late_pzt"]:.3f} %, latency '
                       f'p50 {r["p50_pzt"]:.3f} ms, p99 {r["p99_pzt"]:.3f} ms')
+                print(f'  plant side (answer later than one period after its sample or none, '
+                      f'{r["plant_cycles"]} cycles from the first command, start-up included): '
+                      f'motor_effort {r["plant_late_torque"]} %, pzt_voltage '
+                      f'{r["plant_late_pzt"]} %')
             sps[layout] = run_lockstep(probe, 500.0, args.lockstep_duration, log_dir, layout,
                                        args.priority)
             print(f'lockstep, {LAYOUTS[layout]} (plant waits for motor_effort + pzt_voltage, '

@@ -35,6 +35,7 @@ from flexarm_nodes.models.registry import build_plant
 from flexarm_nodes.nodes.params import ParamSpec, declare_all, thread_priority_param
 from flexarm_nodes.runtime.node_main import run_node
 from flexarm_nodes.sim.config import STALE_BEHAVIORS, SimConfig
+from flexarm_nodes.sim.deadlines import CommandDeadlines
 from flexarm_nodes.sim.errors import SimError
 from flexarm_nodes.sim.lockstep import Action, LockstepGate
 from flexarm_nodes.sim.loop import SensorSample, SimLoop
@@ -153,6 +154,9 @@ class PlantSim(Node):
         self._marker_gate = RateGate(1.0 / p['marker_rate']) if p['marker_rate'] > 0 else None
         self._events: list[str] = []
         self._stale_seen = 0
+        self._last: SensorSample | None = None
+        self.deadlines = CommandDeadlines(('motor_effort', 'pzt_voltage') if plant.pzt_names
+                                          else ('motor_effort',), config.period)
         self.bad_disturbances = 0
         self.stamp_base_ns = self.get_clock().now().nanoseconds if self.mode == 'realtime' \
             else 0
@@ -250,6 +254,8 @@ class PlantSim(Node):
         stamp = cv.stamp_to_ns(msg.header.stamp)
         if not offer(list(msg.name), list(msg.effort), self._cmd_now(), stamp):
             self._event(f'{key} dropped: {self._last_drop(key)}')
+        elif self.mode == 'realtime':
+            self.deadlines.answered(key, stamp, time.monotonic())
         if self.mode == 'lockstep' and self.gate.arrive(key, stamp) and self.gate.ready():
             self._lockstep_step()
 
@@ -311,8 +317,8 @@ class PlantSim(Node):
         return False
 
     def _realtime_tick(self) -> None:
-        if self._waiting_for_subscribers():
-            return
+        if self._waiting_for_subscribers() or not self._running:
+            return          # (after stop_after the backlog is no overrun)
         before = self.pacer.overruns
         n = self.pacer.due(time.monotonic())
         if self.pacer.overruns != before:
@@ -378,6 +384,8 @@ class PlantSim(Node):
         if resend:
             return
         wall = time.monotonic()
+        if self.mode == 'realtime':
+            self.deadlines.published(stamp, wall)
         self.rtf.add(wall, s.t)
         if self._marker_gate is not None and self._marker_gate.due(wall):
             lines = self.plant.arm_polylines(self.p['marker_exaggeration'])
@@ -416,6 +424,7 @@ class PlantSim(Node):
                           lockstep_waiting_for=','.join(self.gate.missing()))
         if self.mode == 'realtime':
             values.update(overruns=self.pacer.overruns, skipped_samples=self.pacer.skipped)
+            values.update(self.deadlines.values())
         level = Level.WARN if loop.stale or events else Level.OK
         message = '; '.join(events[-3:]) if events else (
             'stale commands: braking' if loop.stale else 'running')

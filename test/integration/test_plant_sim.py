@@ -207,6 +207,25 @@ def test_realtime_stamps_are_wall_clock_based_on_the_sample_grid(procs, probe):
     assert not probe.msgs['clock']  # realtime: no /clock
 
 
+def test_realtime_counts_samples_left_without_an_answer_as_late(procs, probe):
+    """Commands whose stamp answers no sample leave every sample unanswered: each counted
+    cycle is late by definition, whatever the timing; the plant reports it on status."""
+    names = joint_names()
+
+    def answer_no_sample(msg):
+        ns = cv.stamp_to_ns(msg.header.stamp) + 1
+        probe.pub['motor_effort'].publish(cv.make_joint_state(names, ns,
+                                                              effort=np.zeros(len(names))))
+    probe.on('joint_states', answer_no_sample)
+    start_plant(procs, clock_mode='realtime')
+    assert probe.spin_until(
+        lambda: int(status_values(probe).get('motor_effort_cycles', '0')) >= 50, 30)
+    v = status_values(probe)
+    assert v['motor_effort_late'] == v['motor_effort_cycles']
+    assert float(v['motor_effort_late_pct']) == 100.0
+    assert v['pzt_voltage_cycles'] == '0'          # no pzt_voltage stream: not counted
+
+
 def test_plant_owns_sim_time_and_never_subscribes_to_clock(procs, probe):
     start_plant(procs, clock_mode='freerun', use_sim_time=True)
     assert probe.spin_until(lambda: len(probe.msgs['clock']) > 10, 20)
