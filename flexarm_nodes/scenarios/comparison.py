@@ -95,12 +95,16 @@ def comparison_lines(conv: GoalRunFigures, aware: GoalRunFigures, threshold: flo
             (f'{gauge} RMS', f'{conv.rms:.2f} µε', f'{aware.rms:.2f} µε')]
     lines = [f'  {"":28s} {"conventional (β=0)":>20s} {"aware (β=1.5)":>20s}']
     lines += [f'  {a:28s} {b:>20s} {c:>20s}' for a, b, c in rows]
+    lines.append(_ratio_line(conv, aware, f'{gauge} RMS'))
+    return lines
+
+
+def _ratio_line(conv, aware, what: str) -> str:
+    """'aware / conventional: <what> ratio r, settling-time ratio s' (n/a where undefined)."""
     ratio = aware.rms / conv.rms if conv.rms > 0 else math.nan
     ts = (f'{aware.settling_s / conv.settling_s:.2f}'
           if aware.settling_s is not None and conv.settling_s else 'n/a')
-    lines.append(f'  aware / conventional: {gauge} RMS ratio {ratio:.2f}, settling-time ratio '
-                 f'{ts}')
-    return lines
+    return f'  aware / conventional: {what} ratio {ratio:.2f}, settling-time ratio {ts}'
 
 
 @dataclass(frozen=True)
@@ -148,9 +152,5 @@ def response_lines(conv: ResponseFigures, aware: ResponseFigures, threshold: flo
             ('RMS', f'{conv.rms:.2f} µε', f'{aware.rms:.2f} µε')]
     lines = [f'  {gauge} disturbance response (hit run − quiet run):']
     lines += [f'  {a:28s} {b:>20s} {c:>20s}' for a, b, c in rows]
-    ratio = aware.rms / conv.rms if conv.rms > 0 else math.nan
-    ts = (f'{aware.settling_s / conv.settling_s:.2f}'
-          if aware.settling_s is not None and conv.settling_s else 'n/a')
-    lines.append(f'  aware / conventional: response RMS ratio {ratio:.2f}, settling-time ratio '
-                 f'{ts}')
+    lines.append(_ratio_line(conv, aware, 'response RMS'))
     return lines
