@@ -85,10 +85,16 @@ def drain(probe, wall: float = 0.3) -> None:
         msgs.clear()
 
 
-def start_excited_fem_plant(procs, probe, sim_s: float) -> None:
+def start_excited_fem_plant(procs, probe, sim_s: float, estimator: bool = True) -> None:
     """fem_link in lockstep for `sim_s`, driven by seed 001's two-tone hub torque (§5.4) that
     the probe publishes as motor_effort for every joint_states(t_k); the PZT comes from the
-    nodes under test."""
+    nodes under test, started before this. With `estimator`, the plant starts only once the
+    estimator's tip_accel subscription is in the graph: the lockstep plant does not wait for
+    it, and a slow start-up under load would otherwise miss the whole run."""
+    if estimator:
+        name = probe.node.resolve_topic_name(topic('tip_accel').name)
+        assert probe.spin_until(lambda: probe.node.count_subscribers(name) >= 2, 60), \
+            'the estimator did not subscribe to tip_accel within 60 s'    # probe + estimator
     from flexarm_nodes.control.paper_runs import fem_excitation
     from flexarm_nodes.models.registry import build_plant
 

@@ -19,13 +19,13 @@ MODEL = {'robot': 'fem_link', 'n_modes': 6, 'torque_input': 'unknown'}
 
 
 def tip_accel(procs, probe, law: str, feedforward: bool = True) -> np.ndarray:
-    start_excited_fem_plant(procs, probe, SIM_S)
     procs.start_node('est', 'estimator', params={
         **MODEL, 'lockstep': True, 'strain_noise_std': 0.05, 'accel_noise_std': 0.02,
         'disturbance_rate_std': 0.5})
     procs.start_node('vd', 'vibration_damping', params={
         **MODEL, 'law': law, 'lqr_q0': 1e10, 'lqr_r': 1.0,
         'feedforward': feedforward})
+    start_excited_fem_plant(procs, probe, SIM_S)
     run_until(probe, SIM_S, key='tip_accel')
     t, a = series(probe.msgs['tip_accel'], 'accel', 1)
 

@@ -29,12 +29,12 @@ NODES = {
 
 
 def tip_accel(procs, probe, composed: bool, tmp_path) -> np.ndarray:
-    start_excited_fem_plant(procs, probe, SIM_S)
     if composed:
         procs.start('cascade', composed_argv(NODES, tmp_path / 'cascade.yaml'))
     else:
         for name, params in NODES.items():
             procs.start(name, node_argv(name, params))
+    start_excited_fem_plant(procs, probe, SIM_S)
     run_until(probe, SIM_S, key='tip_accel')
 
     def reporting():
