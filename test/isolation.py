@@ -1,9 +1,10 @@
-"""Tests that run DDS inside the test process run in a forked child with a deadline.
+"""Tests that run rclpy inside the test process may run in a forked child with a deadline.
 
 rclpy and Fast DDS can deadlock in their own threads while a participant is destroyed as
 peers come and go (ros2/rclpy#456, #944); a thread stuck on a futex cannot be interrupted
-from Python, and one such hang used to stop the whole suite. So every test that uses the
-in-process `ros_context` fixture runs in a child forked before it initialises rclpy:
+from Python, and one such hang (in the bag tests, whose in-process watcher talks to a
+recorder and a player) once stopped the whole suite. Tests marked `forked`, and every test
+that uses the bag tests' `status_watch`, run in a child forked before it initialises rclpy:
 
 - the child runs setup, call and teardown and sends each report back as it is made;
 - past the deadline (default 300 s, or `@pytest.mark.deadline(s)`) the parent has the child
@@ -14,6 +15,10 @@ in-process `ros_context` fixture runs in a child forked before it initialises rc
   has passed, and the process exit frees what the teardown could not;
 - the child leaves with os._exit, so nothing of it runs twice.
 
+Not every DDS test is forked: probe-based tests that follow 500 Hz streams missed messages
+in a forked child now and then (not understood; they are reliable in one process), so they
+run in the test process, where any test over 600 s ends the run with every thread's stack
+(`faulthandler_timeout`), and the probe is closed only after the node processes stopped.
 The node processes a test starts are in their own sessions and die with their parent
 (runtime/launcher.py), so killing the child ends them too.
 Set FLEXARM_TEST_NO_FORK=1 to run everything in one process (e.g. under a debugger).
@@ -42,12 +47,14 @@ def pytest_addoption(parser):
 
 
 def pytest_configure(config):
+    config.addinivalue_line('markers', 'forked: run in a forked child with a deadline')
     config.addinivalue_line(
         'markers', 'deadline(seconds): wall-clock limit of a forked DDS test (default 300 s)')
 
 
 def _isolated(item) -> bool:
-    return 'ros_context' in getattr(item, 'fixturenames', ()) and \
+    return (item.get_closest_marker('forked') is not None
+            or 'status_watch' in getattr(item, 'fixturenames', ())) and \
         not os.environ.get('FLEXARM_TEST_NO_FORK')
 
 

@@ -72,9 +72,13 @@ class Probe:
 
 
 @pytest.fixture
-def probe(ros_context):
+def probe(ros_context, request):
     p = Probe(ros_context)
     try:
         yield p
     finally:
+        # stop the node processes first: destroying a participant while its peers are still
+        # talking is where Fast DDS teardown deadlocks have been seen
+        if 'procs' in request.fixturenames:
+            request.getfixturevalue('procs').stop()
         p.close()

@@ -11,7 +11,7 @@ TALKER = str(Path(__file__).with_name('talker.py'))
 
 
 @pytest.fixture
-def status_watch(ros_context):
+def status_watch(ros_context, request):
     """watch(predicate, timeout) → spins until predicate(latest recorder values) holds."""
     from rclpy.experimental import EventsExecutor
     from rclpy.node import Node
@@ -47,6 +47,8 @@ def status_watch(ros_context):
     watch.node = node
     watch.executor = executor
     yield watch
+    if 'procs' in request.fixturenames:      # peers first (see the integration conftest)
+        request.getfixturevalue('procs').stop()
     executor.shutdown()
     node.destroy_node()
 

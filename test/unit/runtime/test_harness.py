@@ -105,10 +105,12 @@ def test_a_hung_dds_test_fails_with_its_stack_and_the_run_goes_on(pytester):
 import select
 import pytest
 
+@pytest.mark.forked
 @pytest.mark.deadline(2)
 def test_hangs(ros_context):
     select.select([], [], [])   # blocks for ever
 
+@pytest.mark.forked
 def test_after(ros_context):
     assert ros_context.ok()
 ''')
@@ -128,6 +130,7 @@ def stuck_teardown(ros_context):
     yield
     select.select([], [], [])
 
+@pytest.mark.forked
 def test_passes(stuck_teardown):
     assert True
 ''')
@@ -154,9 +157,13 @@ def test_a_failing_dds_test_under_faulthandler_timeout_fails_and_the_run_goes_on
     # a forked child once blocked for ever cancelling the parent's faulthandler watchdog
     _harness(pytester)
     pytester.makepyfile('''
+import pytest
+
+@pytest.mark.forked
 def test_fails(ros_context):
     assert False, 'on purpose'
 
+@pytest.mark.forked
 def test_after(ros_context):
     assert ros_context.ok()
 ''')
