@@ -4,7 +4,7 @@
    PI velocity loop (3 joints), the velocity_controller core step (watchdogs + shaper + PI),
    strain_feedback, pzt_velocity, lqr_hybrid (6 modes) and the Kalman filter update
    (fem_link, 6 modes, strain + accel, disturbance state), with the covariance recursion
-   and with the steady-state gain frozen (what a running estimator uses after ~2.4 s).
+   and with the steady-state gain frozen (what a running estimator uses after ~3 s).
 2. plant_sim (fem_link, realtime, sensors at R Hz) + estimator + vibration_damping
    (lqr_hybrid) + velocity_controller over DDS (loopback) for --duration s, in two layouts:
    a process per node, and the three cascade nodes composed in one `inner_cascade` process

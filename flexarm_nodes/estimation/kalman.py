@@ -13,8 +13,8 @@ the last interval (zero-order hold, sampled at its end). filterpy's KalmanFilter
 predict/update equations (seed 001 eqs. 24–31); the gain converges to the steady-state gain
 of the dual Riccati equation.
 
-Steady state: the model is time-invariant, so once the covariance stops changing (largest
-relative change of P over one step below `steady_state_tol`) the gain K and the innovation
+Steady state: the model is time-invariant, so once the covariance stops changing (every
+entry's change over one step below `steady_state_tol` · √(P_ii P_jj)) the gain K and the innovation
 covariance S are constant and only the state recursion remains:
 x⁻ = F x + B u,  x = x⁻ + K (y − H x⁻), two mat-vecs instead of the O(n³) covariance
 propagation. That switch changes the estimates by rounding only (the same K, to the
@@ -197,8 +197,11 @@ class DisturbanceKalman:
         self._last_prior = P_prior.copy()
         if tol <= 0 or last is None:
             return
-        scale = np.max(np.abs(P_prior))
-        if scale > 0 and np.max(np.abs(P_prior - last)) <= tol * scale:
+        # each entry against its own scale √(P_ii P_jj): the modal variances are many orders
+        # below the disturbance's, and must have settled too
+        d = np.sqrt(np.maximum(np.diag(P_prior), 0.0))
+        scale = np.outer(d, d)
+        if np.all(np.abs(P_prior - last) <= tol * scale):   # zero variance: unchanged
             self.steady_since = self.steps
             self._K = self.kf.K.copy()
             self._SI = self.kf.SI.copy()

@@ -103,14 +103,14 @@ def test_frozen_steady_state_gain_gives_the_full_recursions_estimates():
     full, lean = filt(0.0), filt(1e-12)
     rng = np.random.default_rng(5)
     worst = 0.0
-    for _ in range(4000):
+    for _ in range(6000):
         y, u = rng.normal(size=2) * np.array([0.5, 0.05]), rng.normal(size=2) * 0.1
         a, b = full.step(y, u), lean.step(y, u)
         scale = max(np.max(np.abs(a.x)), np.max(np.abs(a.f)), 1e-30)
         worst = max(worst, np.max(np.abs(a.x - b.x)) / scale, np.max(np.abs(a.f - b.f)) / scale)
         assert b.nis == pytest.approx(a.nis, rel=1e-6, abs=1e-9)
     assert full.steady_since is None
-    assert lean.steady_since is not None and lean.steady_since < 4000
+    assert lean.steady_since is not None and lean.steady_since < 6000
     assert worst < 1e-8
     lean.reset()
     assert lean.steady_since is None        # a reset restarts the covariance recursion

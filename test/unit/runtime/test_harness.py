@@ -106,7 +106,7 @@ import select
 import pytest
 
 @pytest.mark.forked
-@pytest.mark.deadline(2)
+@pytest.mark.deadline(10)
 def test_hangs(ros_context):
     select.select([], [], [])   # blocks for ever
 
@@ -116,7 +116,7 @@ def test_after(ros_context):
 ''')
     result = pytester.runpytest_subprocess('-p', 'no:cacheprovider', timeout=120)
     result.assert_outcomes(failed=1, passed=1)
-    result.stdout.fnmatch_lines(['*call did not finish within 2 s*', '*in test_hangs*'])
+    result.stdout.fnmatch_lines(['*call did not finish within 10 s*', '*in test_hangs*'])
 
 
 def test_a_teardown_hang_after_a_passed_call_keeps_the_result_and_is_reported(pytester):
