@@ -35,8 +35,12 @@ def tip_accel(procs, probe, law: str, feedforward: bool = True) -> np.ndarray:
                 if e.name == 'estimator' and int(e.values.get('nis_samples', 0)) > 0:
                     return e.values
         return None
-    assert probe.spin_until(lambda: nis() is not None, 30)     # NIS monitored on status
-    assert float(nis()['nis_mean']) > 0 and int(nis()['ignored_total']) == 0
+    if law != 'off':
+        # the lockstep loop runs through the estimator, so it saw every sample: NIS is
+        # monitored on status (with `off` the estimator is outside the loop, which may finish
+        # before all its subscriptions are matched)
+        assert probe.spin_until(lambda: nis() is not None, 30)
+        assert float(nis()['nis_mean']) > 0 and int(nis()['ignored_total']) == 0
     reset(procs, probe)
     assert t[0] == 0.0 and np.all(np.abs(np.diff(t) - 0.002) < 1e-9)   # every sample
     return a[t >= 0.5]
