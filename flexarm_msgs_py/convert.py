@@ -10,6 +10,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from flexarm_msgs_py.cdr import encode_joint_state
 from flexarm_msgs_py.errors import LengthMismatchError, NonFiniteError, UnknownJointError
 from flexarm_msgs_py.values import Level, StatusEntry, Trajectory, Wrench
 
@@ -42,7 +43,7 @@ def check_vector(values: Sequence[float] | np.ndarray, n: int | None, what: str,
     arr = np.asarray(values, dtype=float).reshape(-1)
     if n is not None and arr.size != n:
         raise LengthMismatchError(f'{what}: expected {n} values, got {arr.size}')
-    if finite and not np.all(np.isfinite(arr)):
+    if finite and not np.isfinite(arr).all():
         bad = int(np.flatnonzero(~np.isfinite(arr))[0])
         raise NonFiniteError(f'{what}[{bad}] = {arr[bad]} is not finite')
     return arr
@@ -61,6 +62,8 @@ def order_by_names(names: Sequence[str], values: Sequence[float], expected: Sequ
     if len(names) != len(values):
         raise LengthMismatchError(
             f'{what}: {len(names)} names but {len(values)} values')
+    if tuple(names) == expected:      # the usual case: already in order
+        return check_vector(values, len(expected), what, finite=finite)
     index = {name: i for i, name in enumerate(expected)}
     out = np.full(len(expected), np.nan)
     seen = set()
@@ -97,23 +100,44 @@ def make_joint_state(names: Sequence[str], stamp_ns: int, position=None, velocit
     return msg
 
 
+def joint_state_bytes(names: Sequence[str], stamp_ns: int, position=None, velocity=None,
+                      effort=None, frame_id: str = '') -> bytes:
+    """The JointState `make_joint_state` builds, serialized (CDR) for `Publisher.publish`:
+    high-rate publishers skip rclpy's message object and its field-by-field conversion."""
+    return encode_joint_state(tuple(names), stamp_ns, position, velocity, effort, frame_id)
+
+
 def read_joint_field(msg, field: str, expected: Sequence[str], *, what: str | None = None,
                      finite: bool = True) -> np.ndarray:
-    """One field ('position', 'velocity', 'effort') of a JointState in `expected` order."""
-    values = list(getattr(msg, field))
-    return order_by_names(list(msg.name), values, expected, what or f'JointState.{field}',
-                          finite=finite)
+    """One field ('position', 'velocity', 'effort') of a JointState in `expected` order.
+    `msg` is a message object or a :class:`flexarm_msgs_py.cdr.JointStateView`."""
+    return order_by_names(msg.name, getattr(msg, field), expected,
+                          what or f'JointState.{field}', finite=finite)
 
 
 # ---------------------------------------------------------------- estimate
-def make_estimate(stamp_ns: int, mode_names: Sequence[str], dist_names: Sequence[str],
-                  modal_position, modal_velocity, disturbance):
-    """`estimate` JointState: modes then disturbances (DESIGN §2)."""
+def _estimate_fields(mode_names, dist_names, modal_position, modal_velocity, disturbance):
     nm, nd = len(mode_names), len(dist_names)
     pos = np.concatenate([check_vector(modal_position, nm, 'modal_position'), np.zeros(nd)])
     vel = np.concatenate([check_vector(modal_velocity, nm, 'modal_velocity'), np.zeros(nd)])
     eff = np.concatenate([np.zeros(nm), check_vector(disturbance, nd, 'disturbance')])
-    return make_joint_state(list(mode_names) + list(dist_names), stamp_ns, pos, vel, eff)
+    return tuple(mode_names) + tuple(dist_names), pos, vel, eff
+
+
+def make_estimate(stamp_ns: int, mode_names: Sequence[str], dist_names: Sequence[str],
+                  modal_position, modal_velocity, disturbance):
+    """`estimate` JointState: modes then disturbances (DESIGN §2)."""
+    names, pos, vel, eff = _estimate_fields(mode_names, dist_names, modal_position,
+                                            modal_velocity, disturbance)
+    return make_joint_state(names, stamp_ns, pos, vel, eff)
+
+
+def estimate_bytes(stamp_ns: int, mode_names: Sequence[str], dist_names: Sequence[str],
+                   modal_position, modal_velocity, disturbance) -> bytes:
+    """`make_estimate`, serialized (CDR) for `Publisher.publish`."""
+    names, pos, vel, eff = _estimate_fields(mode_names, dist_names, modal_position,
+                                            modal_velocity, disturbance)
+    return encode_joint_state(names, stamp_ns, pos, vel, eff)
 
 
 def read_estimate(msg, mode_names: Sequence[str], dist_names: Sequence[str]):

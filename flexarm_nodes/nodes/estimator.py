@@ -17,7 +17,7 @@ import numpy as np
 from rclpy.node import Node
 
 from flexarm_msgs_py.convert import (
-    make_estimate,
+    estimate_bytes,
     read_imu_accel,
     read_joint_field,
     stamp_to_ns,
@@ -30,7 +30,12 @@ from flexarm_nodes.control.inputs import InputCounters, StampGate
 from flexarm_nodes.errors import ConfigError
 from flexarm_nodes.estimation.errors import EstimationError, EstimatorConfigError
 from flexarm_nodes.estimation.estimator import ModalEstimator
-from flexarm_nodes.nodes.cascade_common import StatusPublisher, load_robot, warn_throttled
+from flexarm_nodes.nodes.cascade_common import (
+    StatusPublisher,
+    load_robot,
+    subscribe_stream,
+    warn_throttled,
+)
 from flexarm_nodes.nodes.estimator_params import filter_params, model_params, settings_from
 from flexarm_nodes.nodes.params import ParamSpec, declare_all, thread_priority_param
 from flexarm_nodes.runtime.node_main import run_node
@@ -97,8 +102,7 @@ class EstimatorNode(Node):
         if self.robot.pzt_names:
             subs.append(('pzt_voltage', self._on_pzt))
         for key, cb in subs:
-            t = topic(key)
-            self.create_subscription(t.msg_class(), t.name, cb, q(key))
+            subscribe_stream(self, key, cb, self._bad)
         self.create_timer(self.p['status_period'], self._publish_status)
 
     def _on_change(self, changed: dict) -> None:
@@ -197,8 +201,8 @@ class EstimatorNode(Node):
             self.est.reset()
             return
         nf = len(self.est.dist_names)
-        self.last_msg = make_estimate(stamp, self.est.mode_names, self.est.dist_names,
-                                      est.x[:m], est.x[m:], est.f[:nf])
+        self.last_msg = estimate_bytes(stamp, self.est.mode_names, self.est.dist_names,
+                                       est.x[:m], est.x[m:], est.f[:nf])
         self.pub.publish(self.last_msg)
         self.steps += 1
 

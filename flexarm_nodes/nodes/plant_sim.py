@@ -48,6 +48,7 @@ FREERUN_BATCH_S = 0.005  # wall time simulated per freerun timer tick before yie
 POLL_S = 0.01            # lockstep resend/timeout poll period [s]
 EVENT_MIN_S = 0.1        # at most 10 event status messages per second
 STOP_LINGER_S = 0.5      # after stop_after: keep the process up so reliable messages arrive
+DEADLINE_WARMUP_NS = 1_000_000_000  # realtime deadlines count from t = 1 s (start-up before)
 
 
 def _lockstep_inputs_reason(value) -> str | None:
@@ -155,11 +156,12 @@ class PlantSim(Node):
         self._events: list[str] = []
         self._stale_seen = 0
         self._last: SensorSample | None = None
-        self.deadlines = CommandDeadlines(('motor_effort', 'pzt_voltage') if plant.pzt_names
-                                          else ('motor_effort',), config.period)
         self.bad_disturbances = 0
         self.stamp_base_ns = self.get_clock().now().nanoseconds if self.mode == 'realtime' \
             else 0
+        self.deadlines = CommandDeadlines(('motor_effort', 'pzt_voltage') if plant.pzt_names
+                                          else ('motor_effort',), config.period,
+                                          count_from_ns=self.stamp_base_ns + DEADLINE_WARMUP_NS)
         self._started = p['wait_for_subscribers'] == 0
         self._stopped_at: float | None = None
         self.pacer = RealtimePacer(config.period, time.monotonic(), p['max_catchup'])

@@ -18,7 +18,7 @@ import numpy as np
 from rclpy.node import Node
 
 from flexarm_msgs_py.convert import (
-    make_joint_state,
+    joint_state_bytes,
     read_float64_array,
     read_joint_field,
     read_joint_trajectory,
@@ -33,7 +33,12 @@ from flexarm_nodes.control.errors import ControlConfigError, TrajectoryRejected
 from flexarm_nodes.control.inputs import InputCounters, StampGate
 from flexarm_nodes.control.pi import ANTI_WINDUP
 from flexarm_nodes.control.velocity_loop import VelocityController
-from flexarm_nodes.nodes.cascade_common import StatusPublisher, load_robot, warn_throttled
+from flexarm_nodes.nodes.cascade_common import (
+    StatusPublisher,
+    load_robot,
+    subscribe_stream,
+    warn_throttled,
+)
 from flexarm_nodes.nodes.params import ParamSpec, declare_all, thread_priority_param
 from flexarm_nodes.runtime.node_main import run_node
 
@@ -129,14 +134,12 @@ class VelocityControllerNode(Node):
         self.pub = self.create_publisher(topic('motor_effort').msg_class(),
                                          topic('motor_effort').name, q('motor_effort'))
         self.status = StatusPublisher(self, 'velocity_controller')
-        js = topic('joint_states')
-        self.create_subscription(js.msg_class(), js.name, self._on_joint_states, q('joint_states'))
-        for key, cb in (('velocity_reference', self._on_reference),
+        for key, cb in (('joint_states', self._on_joint_states),
+                        ('velocity_reference', self._on_reference),
                         ('velocity_commands', self._on_commands),
                         ('damping_velocity', self._on_damping),
                         ('trajectory_command', self._on_trajectory)):
-            t = topic(key)
-            self.create_subscription(t.msg_class(), t.name, cb, q(key))
+            subscribe_stream(self, key, cb, self._bad)
         self.create_timer(self.p['status_period'], self._publish_status)
 
     # ------------------------------------------------------------ parameters
@@ -279,7 +282,7 @@ class VelocityControllerNode(Node):
         self.prev_ns = stamp
         out = self.ctl.step(stamp / NS, dt, q, v)
         self.steps += 1
-        self.last_msg = make_joint_state(self.names, stamp, effort=out.torque)
+        self.last_msg = joint_state_bytes(self.names, stamp, effort=out.torque)
         self.pub.publish(self.last_msg)
         self.source = out.source
 

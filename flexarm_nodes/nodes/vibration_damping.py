@@ -15,7 +15,7 @@ import sys
 import numpy as np
 from rclpy.node import Node
 
-from flexarm_msgs_py.convert import make_joint_state, read_estimate, read_joint_field, stamp_to_ns
+from flexarm_msgs_py.convert import joint_state_bytes, read_estimate, read_joint_field, stamp_to_ns
 from flexarm_msgs_py.errors import ContractError
 from flexarm_msgs_py.qos import topic_qos
 from flexarm_msgs_py.topics import topic
@@ -26,7 +26,12 @@ from flexarm_nodes.control.errors import ControlConfigError, DesignError
 from flexarm_nodes.control.inputs import InputCounters
 from flexarm_nodes.errors import ConfigError
 from flexarm_nodes.estimation.errors import EstimationError
-from flexarm_nodes.nodes.cascade_common import StatusPublisher, load_robot, warn_throttled
+from flexarm_nodes.nodes.cascade_common import (
+    StatusPublisher,
+    load_robot,
+    subscribe_stream,
+    warn_throttled,
+)
 from flexarm_nodes.nodes.estimator_params import model_params, settings_from
 from flexarm_nodes.nodes.params import ParamSpec, declare_all, thread_priority_param
 from flexarm_nodes.runtime.node_main import run_node
@@ -93,8 +98,9 @@ class VibrationDampingNode(Node):
                                                  topic('pzt_voltage').name, q('pzt_voltage'))
         self.status = StatusPublisher(self, 'vibration_damping')
         for key, cb in (('strain', self._on_strain), ('estimate', self._on_estimate)):
-            t = topic(key)
-            self.create_subscription(t.msg_class(), t.name, cb, q(key))
+            # samples of the input the present law does not read are dropped undecoded
+            subscribe_stream(self, key, cb, self._bad,
+                             wanted=lambda key=key: self.law.trigger == key)
         self.create_timer(self.p['status_period'], self._publish_status)
 
     def _settings(self, p) -> LawSettings:
@@ -173,7 +179,7 @@ class VibrationDampingNode(Node):
         if not np.all(np.isfinite(xi)):
             xi = np.zeros_like(xi)
             self.events.append('non-finite ξ replaced by 0')
-        xi_msg = make_joint_state(self.robot.joint_names, stamp, velocity=xi)
+        xi_msg = joint_state_bytes(self.robot.joint_names, stamp, velocity=xi)
         self.last_msgs = [(self.xi_pub, xi_msg)]
         self.xi_pub.publish(xi_msg)
         if self.pzt_pub is not None:
@@ -182,7 +188,7 @@ class VibrationDampingNode(Node):
             if not np.all(np.isfinite(v)):
                 v = np.zeros_like(v)
                 self.events.append('non-finite V replaced by 0')
-            v_msg = make_joint_state(self.robot.pzt_names, stamp, effort=v)
+            v_msg = joint_state_bytes(self.robot.pzt_names, stamp, effort=v)
             self.last_msgs.append((self.pzt_pub, v_msg))
             self.pzt_pub.publish(v_msg)
         self.steps += 1

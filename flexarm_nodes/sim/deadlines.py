@@ -5,8 +5,10 @@ wall time each sample went out and each answer came in; an answer later than one
 period after its sample, or none at all (the sample falls out of the last `horizon` samples
 unanswered), is a late cycle: the arm's next step had to run on the previous command. This
 is the probe-free view of the cascade's timing (no observer's own scheduling in it).
-Counted per command stream from its first answer on; reported on the plant's `status` as
-`<stream>_cycles`, `<stream>_late` and `<stream>_late_pct`.
+Counted per command stream from its first answer on, for samples stamped at or after
+`count_from_ns` (the plant starts counting after a warm-up: the first cycles of a freshly
+started graph, while DDS matches and Python warms up, are start-up, not timing); reported
+on the plant's `status` as `<stream>_cycles`, `<stream>_late` and `<stream>_late_pct`.
 """
 from __future__ import annotations
 
@@ -17,8 +19,10 @@ class CommandDeadlines:
     """Late answers per command stream (module docstring). Times are wall seconds given by
     the caller; stamps are the samples' header stamps [ns]."""
 
-    def __init__(self, streams: tuple[str, ...], period: float, horizon: int = 50) -> None:
+    def __init__(self, streams: tuple[str, ...], period: float, horizon: int = 50,
+                 count_from_ns: int = 0) -> None:
         self.streams = tuple(streams)
+        self.count_from_ns = int(count_from_ns)
         self.period = float(period)
         self.horizon = int(horizon)
         self.cycles = dict.fromkeys(self.streams, 0)
@@ -27,6 +31,8 @@ class CommandDeadlines:
 
     def published(self, stamp_ns: int, wall: float) -> None:
         """Sample `stamp_ns` went out at `wall`."""
+        if stamp_ns < self.count_from_ns:
+            return
         for stream, pending in self._pending.items():
             pending[stamp_ns] = wall
             while len(pending) > self.horizon:      # never answered: late

@@ -29,3 +29,13 @@ def test_samples_left_unanswered_past_the_horizon_are_late():
     for k in range(1, 6):
         d.published(k * 2 * MS, k * T)
     assert d.values()['motor_effort_late'] == '3'   # 5 pending, 2 kept: 3 fell out
+
+
+def test_samples_before_count_from_are_not_counted():
+    d = CommandDeadlines(('motor_effort',), T, count_from_ns=4 * MS)
+    d.answered('motor_effort', 0, 0.0)             # first answer: counting may start
+    for k in range(4):                             # 0, 2, 4, 6 ms, each answered 3 ms late
+        d.published(k * 2 * MS, k * T)
+        d.answered('motor_effort', k * 2 * MS, k * T + 0.003)
+    v = d.values()
+    assert (v['motor_effort_cycles'], v['motor_effort_late']) == ('2', '2')

@@ -1,0 +1,241 @@
+"""Serialized (CDR) form of the contract's high-rate messages, without rclpy's message objects.
+
+The 500 Hz cascade exchanges JointState and Imu messages. rclpy turns each received sample
+into a Python message object field by field (and each published one back), which costs
+more than the control law itself. A node that subscribes with ``raw=True`` gets the
+serialized bytes instead; :func:`decode_joint_state` / :func:`decode_imu` read them with
+numpy into light *views* (name tuple, float64 arrays) whose attributes mirror the
+message's (``msg.header.stamp.sec``, ``msg.name``, ``msg.position`` …), so the converters
+in :mod:`flexarm_msgs_py.convert` take either. :func:`encode_joint_state` writes bytes
+that ``Publisher.publish`` sends as they are.
+
+Format: the OMG CDR encoding ROS 2 uses on the wire: a 4-byte encapsulation header
+(``00 01 00 00``, little-endian CDR), then the fields in declaration order, each primitive
+aligned to its size relative to the byte after the header; a string is a uint32 length
+counting its NUL terminator, the bytes, NUL; a sequence a uint32 count then its elements.
+(``test/unit/msgs/test_cdr.py`` checks both directions against rclpy's own serializer.)
+No ROS import here: this module is usable from the ROS-free core and from bag tools.
+"""
+from __future__ import annotations
+
+import struct
+from collections.abc import Sequence
+
+import numpy as np
+
+from flexarm_msgs_py.errors import ContractError
+
+NS_PER_S = 1_000_000_000
+CDR_LE = b'\x00\x01\x00\x00'
+CDR_BE = b'\x00\x00\x00\x00'
+_U32 = struct.Struct('<I')
+_STAMP = struct.Struct('<iI')
+_F64 = np.dtype('<f8')
+
+
+class MalformedMessageError(ContractError):
+    """Serialized bytes that are not a valid message of the expected type."""
+
+
+class Stamp:
+    """builtin_interfaces/Time look-alike."""
+
+    __slots__ = ('sec', 'nanosec')
+
+    def __init__(self, sec: int, nanosec: int) -> None:
+        self.sec, self.nanosec = sec, nanosec
+
+
+class Header:
+    """std_msgs/Header look-alike."""
+
+    __slots__ = ('stamp', 'frame_id')
+
+    def __init__(self, stamp: Stamp, frame_id: str) -> None:
+        self.stamp, self.frame_id = stamp, frame_id
+
+
+class JointStateView:
+    """A decoded sensor_msgs/JointState: name (tuple of str) and float64 arrays."""
+
+    __slots__ = ('header', 'name', 'position', 'velocity', 'effort')
+
+    def __init__(self, header, name, position, velocity, effort) -> None:
+        self.header, self.name = header, name
+        self.position, self.velocity, self.effort = position, velocity, effort
+
+
+class Vector3:
+    """geometry_msgs/Vector3 look-alike."""
+
+    __slots__ = ('x', 'y', 'z')
+
+    def __init__(self, x: float, y: float, z: float) -> None:
+        self.x, self.y, self.z = x, y, z
+
+
+class ImuView:
+    """A decoded sensor_msgs/Imu: header, linear_acceleration and its covariance."""
+
+    __slots__ = ('header', 'linear_acceleration', 'linear_acceleration_covariance')
+
+    def __init__(self, header, linear_acceleration, covariance) -> None:
+        self.header, self.linear_acceleration = header, linear_acceleration
+        self.linear_acceleration_covariance = covariance
+
+
+class _Reader:
+    """Cursor over CDR bytes; offsets are relative to the end of the encapsulation header."""
+
+    __slots__ = ('buf', 'pos', 'what')
+
+    def __init__(self, data: bytes, what: str) -> None:
+        if len(data) < 4:
+            raise MalformedMessageError(f'{what}: {len(data)} bytes, shorter than the '
+                                        'CDR encapsulation header')
+        if data[:4] != CDR_LE:
+            kind = 'big-endian CDR' if data[:4] == CDR_BE else f'header {data[:4].hex()}'
+            raise MalformedMessageError(f'{what}: {kind} is not supported; expected '
+                                        'little-endian CDR (00 01 00 00)')
+        self.buf = memoryview(data)[4:]
+        self.pos = 0
+        self.what = what
+
+    def _need(self, n: int) -> None:
+        if self.pos + n > len(self.buf):
+            raise MalformedMessageError(f'{self.what}: truncated at byte {self.pos + 4} '
+                                        f'(needs {n} more of {len(self.buf) + 4})')
+
+    def align(self, n: int) -> None:
+        self.pos += -self.pos % n
+
+    def u32(self) -> int:
+        self.align(4)
+        self._need(4)
+        (v,) = _U32.unpack_from(self.buf, self.pos)
+        self.pos += 4
+        return v
+
+    def stamp(self) -> Stamp:
+        self.align(4)
+        self._need(8)
+        sec, nanosec = _STAMP.unpack_from(self.buf, self.pos)
+        self.pos += 8
+        return Stamp(sec, nanosec)
+
+    def string(self) -> str:
+        n = self.u32()
+        if n == 0:          # some writers send an empty string as length 0
+            return ''
+        self._need(n)
+        raw = self.buf[self.pos:self.pos + n - 1]
+        self.pos += n
+        try:
+            return str(raw, 'utf-8')
+        except UnicodeDecodeError:
+            raise MalformedMessageError(f'{self.what}: a string is not valid UTF-8') from None
+
+    def strings(self) -> tuple[str, ...]:
+        return tuple(self.string() for _ in range(self.u32()))
+
+    def f64_array(self, n: int) -> np.ndarray:
+        self.align(8)
+        self._need(8 * n)
+        arr = np.frombuffer(self.buf, _F64, n, self.pos).copy()   # writable, owns its data
+        self.pos += 8 * n
+        return arr
+
+    def f64_seq(self) -> np.ndarray:
+        n = self.u32()
+        if n == 0:
+            return np.empty(0)
+        return self.f64_array(n)
+
+    def header(self) -> Header:
+        stamp = self.stamp()
+        return Header(stamp, self.string())
+
+
+class _Writer:
+    __slots__ = ('parts', 'pos')
+
+    def __init__(self) -> None:
+        self.parts: list[bytes] = [CDR_LE]
+        self.pos = 0
+
+    def _pad(self, n: int) -> None:
+        k = -self.pos % n
+        if k:
+            self.parts.append(b'\0' * k)
+            self.pos += k
+
+    def raw(self, b: bytes) -> None:
+        self.parts.append(b)
+        self.pos += len(b)
+
+    def u32(self, v: int) -> None:
+        self._pad(4)
+        self.raw(_U32.pack(v))
+
+    def string(self, s: str) -> None:
+        b = s.encode('utf-8')
+        self.u32(len(b) + 1)
+        self.raw(b + b'\0')
+
+    def f64_seq(self, values) -> None:
+        if values is None:
+            self.u32(0)
+            return
+        arr = np.ascontiguousarray(values, dtype=_F64).reshape(-1)
+        self.u32(arr.size)
+        if arr.size:
+            self._pad(8)
+            self.raw(arr.tobytes())
+
+    def header(self, stamp_ns: int, frame_id: str) -> None:
+        self._pad(4)
+        ns = int(stamp_ns)
+        self.raw(_STAMP.pack(ns // NS_PER_S, ns % NS_PER_S))
+        self.string(frame_id)
+
+    def bytes(self) -> bytes:
+        return b''.join(self.parts)
+
+
+def decode_joint_state(data: bytes, what: str = 'JointState') -> JointStateView:
+    """A JointState view of CDR bytes (its arrays are copies); MalformedMessageError when
+    the bytes are not a JointState."""
+    r = _Reader(data, what)
+    header = r.header()
+    names = r.strings()
+    return JointStateView(header, names, r.f64_seq(), r.f64_seq(), r.f64_seq())
+
+
+def encode_joint_state(names: Sequence[str], stamp_ns: int, position=None, velocity=None,
+                       effort=None, frame_id: str = '') -> bytes:
+    """CDR bytes of a JointState (fields given as None are empty)."""
+    w = _Writer()
+    w.header(stamp_ns, frame_id)
+    w.u32(len(names))
+    for name in names:
+        w.string(name)
+    w.f64_seq(position)
+    w.f64_seq(velocity)
+    w.f64_seq(effort)
+    return w.bytes()
+
+
+def decode_imu(data: bytes, what: str = 'Imu') -> ImuView:
+    """An Imu view (linear acceleration and its covariance) of CDR bytes."""
+    r = _Reader(data, what)
+    header = r.header()
+    r.f64_array(4 + 9 + 3 + 9)          # orientation, its covariance, angular velocity, its cov.
+    x, y, z = r.f64_array(3)
+    cov = r.f64_array(9)
+    return ImuView(header, Vector3(float(x), float(y), float(z)), cov)
+
+
+DECODERS = {
+    'sensor_msgs/msg/JointState': decode_joint_state,
+    'sensor_msgs/msg/Imu': decode_imu,
+}
