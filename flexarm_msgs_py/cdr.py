@@ -235,6 +235,23 @@ def decode_imu(data: bytes, what: str = 'Imu') -> ImuView:
     return ImuView(header, Vector3(float(x), float(y), float(z)), cov)
 
 
+def encode_imu(stamp_ns: int, frame_id: str, linear_acceleration,
+               accel_variance: float = 0.0) -> bytes:
+    """CDR bytes of the Imu `convert.make_imu` builds: linear acceleration with a diagonal
+    covariance; orientation and angular velocity unknown (their covariance[0] = -1)."""
+    w = _Writer()
+    w.header(stamp_ns, frame_id)
+    unknown = np.zeros(9)
+    unknown[0] = -1.0
+    acc_cov = np.diag(np.full(3, float(accel_variance))).reshape(-1)
+    w._pad(8)
+    quaternion = [0.0, 0.0, 0.0, 1.0]           # the message's default orientation
+    w.raw(np.concatenate([quaternion, unknown, np.zeros(3), unknown,
+                          np.asarray(linear_acceleration, dtype=_F64).reshape(3),
+                          acc_cov]).astype(_F64).tobytes())
+    return w.bytes()
+
+
 DECODERS = {
     'sensor_msgs/msg/JointState': decode_joint_state,
     'sensor_msgs/msg/Imu': decode_imu,

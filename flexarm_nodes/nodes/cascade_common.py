@@ -3,14 +3,11 @@ messages and throttled warnings. No algorithm here (the cores are in control/, e
 """
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
-from flexarm_msgs_py.cdr import DECODERS
 from flexarm_msgs_py.convert import make_status
-from flexarm_msgs_py.errors import ContractError
 from flexarm_msgs_py.qos import topic_qos
 from flexarm_msgs_py.topics import topic
 from flexarm_msgs_py.values import Level, StatusEntry
@@ -73,27 +70,3 @@ class StatusPublisher:
 def warn_throttled(node, text: str) -> None:
     node.get_logger().warning(text, throttle_duration_sec=WARN_THROTTLE_S)
 
-
-def subscribe_stream(node, key: str, callback: Callable, on_bad: Callable[[str, Exception], None],
-                     wanted: Callable[[], bool] | None = None):
-    """Subscribe to contract topic `key`. JointState and Imu samples are taken serialized and
-    decoded by flexarm_msgs_py.cdr into views the converters read like messages, which halves
-    rclpy's per-sample cost; other types arrive as message objects. A sample that does not
-    decode goes to `on_bad(key, error)`; while `wanted()` is false samples are dropped before
-    decoding (a law that does not read this topic right now)."""
-    spec = topic(key)
-    decode = DECODERS.get(spec.type)
-    if decode is None:
-        return node.create_subscription(spec.msg_class(), spec.name, callback, topic_qos(key))
-
-    def on_bytes(data: bytes) -> None:
-        if wanted is not None and not wanted():
-            return
-        try:
-            msg = decode(data, key)
-        except ContractError as err:
-            on_bad(key, err)
-            return
-        callback(msg)
-    return node.create_subscription(spec.msg_class(), spec.name, on_bytes, topic_qos(key),
-                                    raw=True)

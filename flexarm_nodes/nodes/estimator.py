@@ -33,11 +33,11 @@ from flexarm_nodes.estimation.estimator import ModalEstimator
 from flexarm_nodes.nodes.cascade_common import (
     StatusPublisher,
     load_robot,
-    subscribe_stream,
     warn_throttled,
 )
 from flexarm_nodes.nodes.estimator_params import filter_params, model_params, settings_from
 from flexarm_nodes.nodes.params import ParamSpec, declare_all, thread_priority_param
+from flexarm_nodes.nodes.streams import subscribe_stream
 from flexarm_nodes.runtime.node_main import run_node
 
 NS = 1_000_000_000

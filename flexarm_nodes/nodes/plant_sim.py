@@ -26,6 +26,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from flexarm_msgs_py import convert as cv
+from flexarm_msgs_py.cdr import encode_imu
 from flexarm_msgs_py.errors import ContractError
 from flexarm_msgs_py.qos import topic_qos
 from flexarm_msgs_py.topics import topic
@@ -33,6 +34,7 @@ from flexarm_msgs_py.values import Level, StatusEntry
 from flexarm_nodes.errors import ConfigError, FlexarmError
 from flexarm_nodes.models.registry import build_plant
 from flexarm_nodes.nodes.params import ParamSpec, declare_all, thread_priority_param
+from flexarm_nodes.nodes.streams import subscribe_stream
 from flexarm_nodes.runtime.node_main import run_node
 from flexarm_nodes.sim.config import STALE_BEHAVIORS, SimConfig
 from flexarm_nodes.sim.deadlines import CommandDeadlines
@@ -210,14 +212,12 @@ class PlantSim(Node):
         self._pub_desc = pub_desc
 
     def _subs(self) -> None:
-        def sub(key, cb):
-            spec = topic(key)
-            self.create_subscription(spec.msg_class(), spec.name, self._quiet(cb),
-                                     topic_qos(key))
+        def malformed(key, err):
+            self._event(f'{key} dropped: {err}')
 
-        sub('motor_effort', self._on_torque)
-        sub('pzt_voltage', self._on_pzt)
-        sub('disturbance', self._on_disturbance)
+        for key, cb in (('motor_effort', self._on_torque), ('pzt_voltage', self._on_pzt),
+                        ('disturbance', self._on_disturbance)):
+            subscribe_stream(self, key, self._quiet(cb), malformed)
 
     @staticmethod
     def _accel_variance(plant) -> float:
@@ -254,7 +254,7 @@ class PlantSim(Node):
 
     def _on_command(self, key: str, offer, msg) -> None:
         stamp = cv.stamp_to_ns(msg.header.stamp)
-        if not offer(list(msg.name), list(msg.effort), self._cmd_now(), stamp):
+        if not offer(msg.name, msg.effort, self._cmd_now(), stamp):
             self._event(f'{key} dropped: {self._last_drop(key)}')
         elif self.mode == 'realtime':
             self.deadlines.answered(key, stamp, time.monotonic())
@@ -370,19 +370,15 @@ class PlantSim(Node):
         self._last = s
         stamp = self.stamp_base_ns + s.stamp_ns
         m = self._msgs
-        m.stamp(stamp)
         if self.pub_clock is not None:
+            m.clock.clock.sec, m.clock.clock.nanosec = divmod(int(stamp), cv.NS_PER_S)
             self.pub_clock.publish(m.clock)
-        js = m.joints
-        js.position, js.velocity, js.effort = (s.position.tolist(), s.velocity.tolist(),
-                                               s.effort.tolist())
-        self.pub_joints.publish(js)
-        m.strain.position = s.strain.tolist()
-        self.pub_strain.publish(m.strain)
+        # serialized directly (flexarm_msgs_py.cdr): no message objects per sample
+        self.pub_joints.publish(cv.joint_state_bytes(m.joint_names, stamp, s.position,
+                                                     s.velocity, s.effort))
+        self.pub_strain.publish(cv.joint_state_bytes(m.gauge_names, stamp, s.strain))
         if self.pub_accel is not None:
-            a = m.imu.linear_acceleration
-            a.x, a.y, a.z = (float(v) for v in s.accel)
-            self.pub_accel.publish(m.imu)
+            self.pub_accel.publish(encode_imu(stamp, m.accel_frame, s.accel, m.accel_variance))
         if resend:
             return
         wall = time.monotonic()
@@ -436,22 +432,15 @@ class PlantSim(Node):
 
 
 class _SampleMessages:
-    """The per-sample messages, built once with flexarm_msgs_py and refilled every sample
-    (building a message costs 10-50 µs, refilling a few)."""
+    """What every sample's messages share: names, the IMU frame and variance, and the /clock
+    message (refilled per sample)."""
 
     def __init__(self, joints, gauges, accel_frame: str, accel_variance: float) -> None:
-        self.joints = cv.make_joint_state(joints, 0, [0.0] * len(joints),
-                                          [0.0] * len(joints), [0.0] * len(joints))
-        self.strain = cv.make_joint_state(gauges, 0, [0.0] * len(gauges))
-        self.imu = cv.make_imu(0, accel_frame or 'tip_accel', [0.0] * 3, accel_variance)
+        self.joint_names = tuple(joints)
+        self.gauge_names = tuple(gauges)
+        self.accel_frame = accel_frame or 'tip_accel'
+        self.accel_variance = float(accel_variance)
         self.clock = cv.make_clock(0)
-        self._stamps = (self.joints.header.stamp, self.strain.header.stamp,
-                        self.imu.header.stamp, self.clock.clock)
-
-    def stamp(self, ns: int) -> None:
-        sec, nanosec = divmod(int(ns), cv.NS_PER_S)
-        for st in self._stamps:
-            st.sec, st.nanosec = sec, nanosec
 
 
 def _build(robot: str, seed: int):

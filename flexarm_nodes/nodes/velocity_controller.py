@@ -36,10 +36,10 @@ from flexarm_nodes.control.velocity_loop import VelocityController
 from flexarm_nodes.nodes.cascade_common import (
     StatusPublisher,
     load_robot,
-    subscribe_stream,
     warn_throttled,
 )
 from flexarm_nodes.nodes.params import ParamSpec, declare_all, thread_priority_param
+from flexarm_nodes.nodes.streams import subscribe_stream
 from flexarm_nodes.runtime.node_main import run_node
 
 NS = 1_000_000_000

@@ -98,3 +98,12 @@ def test_a_huge_count_is_truncation_not_a_huge_allocation():
     data[4 + 16:4 + 20] = (2 ** 31).to_bytes(4, 'little')
     with pytest.raises(MalformedMessageError, match='truncated'):
         decode_joint_state(bytes(data))
+
+
+@pytest.mark.parametrize('frame', ['', 'tip', 'tip_accel_frame'])
+def test_rclpy_reads_the_encoded_imu(frame):
+    from flexarm_msgs_py.cdr import encode_imu
+
+    msg = make_imu(3_000_000_007, frame, [0.5, -1.25, 9.81], accel_variance=0.04)
+    assert deserialize_message(encode_imu(3_000_000_007, frame, [0.5, -1.25, 9.81], 0.04),
+                               Imu) == msg
