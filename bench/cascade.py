@@ -18,18 +18,21 @@
    The first second (start-up) is not counted. The plant's own count is printed too (its
    status, sim/deadlines.py: answers later than one period after the sample went out, or
    none; the plant's own callback delay is in it, the probe's is not).
-   Run at 500 Hz and (unless --no-1khz) 1000 Hz; a baseline graph of plant_sim +
-   velocity_controller only is measured first in the same run (the machine's own floor).
+   Run at 500 Hz (--rt-repeats times; median and range) and (unless --no-1khz) 1000 Hz
+   once. Measured first in the same run: the machine's timer floor (bench/timer_floor.py: how
+   late a SCHED_FIFO thread on each CPU wakes from a 0.5 ms periodic sleep, nothing else
+   running) and a baseline graph of plant_sim + velocity_controller only.
 3. The same graph in lockstep (plant waits for motor_effort and pzt_voltage of every step;
    velocity_controller waits for damping_velocity): simulated steps per wall second.
 
-Last line (500 Hz runs): ``rate_hz=500 late_pct=<p> pzt_late_pct=<p> latency_p99_ms=<l>
-lockstep_steps_per_s=<s>`` for the composed layout, then the same keys prefixed
-``processes_`` for a process per node; late_pct is the torque late-cycle percentage and
-latency_p99_ms the sensor-to-torque p99.
+Last line (500 Hz runs, medians over the repeats): ``rate_hz=500 late_pct=<p>
+pzt_late_pct=<p> latency_p99_ms=<l> lockstep_steps_per_s=<s> plant_late_pct=<p>`` for the
+composed layout, then the same keys prefixed ``processes_`` for a process per node;
+late_pct is the probe's torque late-cycle percentage, plant_late_pct the plant's own count
+of late torque answers, latency_p99_ms the sensor-to-torque p99.
 
-    .venv/bin/python bench/cascade.py [--duration 10] [--repeats 5] [--no-1khz]
-        [--layout composed|processes] [--priority 50]
+    .venv/bin/python bench/cascade.py [--duration 10] [--repeats 5] [--rt-repeats 3]
+        [--no-1khz] [--layout composed|processes] [--priority 50]
 """
 from __future__ import annotations
 
@@ -47,6 +50,9 @@ import numpy as np
 from flexarm_nodes.runtime.domain import acquire_domain_id, release_domain_id
 from flexarm_nodes.runtime.env import apply_ros_defaults
 from flexarm_nodes.runtime.launcher import ProcessGroup, composed_argv, node_argv
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from timer_floor import describe, measure_floor  # noqa: E402  (bench/ sibling module)
 
 ROBOT = 'fem_link'
 MODEL = {'robot': ROBOT, 'n_modes': 6}
@@ -135,12 +141,15 @@ class Probe:
 
         self.node = rclpy.create_node('cascade_bench', namespace='/flexarm')
         self.recv: dict[str, dict[int, int]] = {k: {} for k in self.KEYS}
+        self.min_stamp = 0      # samples stamped earlier are a previous run's stragglers
         for key in self.KEYS:
             spec = topic(key)
 
             def cb(msg, key=key):
                 t = time.monotonic_ns()
-                self.recv[key].setdefault(stamp_to_ns(msg.header.stamp), t)
+                stamp = stamp_to_ns(msg.header.stamp)
+                if stamp >= self.min_stamp:
+                    self.recv[key].setdefault(stamp, t)
             self.node.create_subscription(spec.msg_class(), spec.name, cb, topic_qos(key))
         self.plant_status: dict[str, str] = {}
 
@@ -161,10 +170,11 @@ class Probe:
             self.ex.spin_once(timeout_sec=0.01)
         return cond()
 
-    def clear(self) -> None:
+    def clear(self, min_stamp: int = 0) -> None:
         for d in self.recv.values():
             d.clear()
         self.plant_status = {}
+        self.min_stamp = min_stamp
 
     def close(self) -> None:
         self.ex.shutdown()
@@ -236,7 +246,7 @@ def latencies(probe: Probe, src: str, dst: str, period_ns: int, t_from_ns: int):
 
 def run_realtime(probe: Probe, rate: float, duration: float, log_dir: str,
                  full: bool = True, layout: str = 'processes', priority: int = 0) -> dict:
-    probe.clear()
+    probe.clear(min_stamp=time.time_ns())     # realtime stamps: the plant's start time + t_k
     with ProcessGroup(log_dir=log_dir) as group:
         start_graph(group, probe, rate, 'realtime', duration, full, layout, priority)
         period = int(round(1e9 / rate))
@@ -282,12 +292,52 @@ def run_lockstep(probe: Probe, rate: float, duration: float, log_dir: str,
     return steps / wall if ok and wall > 0 else float('nan')
 
 
+def print_realtime(r: dict, rate: float, layout: str) -> None:
+    flag = '' if r['ok'] else ' (INCOMPLETE)'
+    print(f'realtime {rate:g} Hz, {LAYOUTS[layout]}: {ROBOT} + estimator + '
+          f'vibration_damping (lqr_hybrid) + velocity_controller, {r["samples"]} '
+          f'cycles ({r["skipped"]} skipped by the plant: realtime overruns){flag}:')
+    print(f'  sensor->torque: late {r["late_torque"]:.3f} %, latency p50 '
+          f'{r["p50_torque"]:.3f} ms, p99 {r["p99_torque"]:.3f} ms')
+    print(f'  sensor->estimator->damping->PZT: late {r["late_pzt"]:.3f} %, latency '
+          f'p50 {r["p50_pzt"]:.3f} ms, p99 {r["p99_pzt"]:.3f} ms')
+    print(f'  plant side (answer later than one period after its sample or none, '
+          f'{r["plant_cycles"]} cycles from t = 1 s): motor_effort {r["plant_late_torque"]} %, '
+          f'pzt_voltage {r["plant_late_pzt"]} %', flush=True)
+
+
+SUMMARY_KEYS = ('late_torque', 'late_pzt', 'p50_torque', 'p99_torque', 'p99_pzt',
+                'plant_late_torque', 'plant_late_pzt')
+
+
+def summarize(runs: list[dict]) -> dict:
+    """Median of each figure over the runs, and its (min, max) under key + '_range'."""
+    out = dict(runs[0])
+    for key in SUMMARY_KEYS:
+        vals = [float(r[key]) for r in runs]
+        out[key] = statistics.median(vals)
+        out[key + '_range'] = (min(vals), max(vals))
+    return out
+
+
+def print_summary(s: dict, rate: float, layout: str) -> None:
+    def fig(key, unit):
+        lo, hi = s[key + '_range']
+        return f'{s[key]:.3f}{unit} ({lo:.3f}-{hi:.3f})'
+    print(f'realtime {rate:g} Hz, {LAYOUTS[layout]}, median (range) of the repeats: torque late '
+          f'{fig("late_torque", " %")}, PZT late {fig("late_pzt", " %")}, torque p99 '
+          f'{fig("p99_torque", " ms")}; plant side torque late {fig("plant_late_torque", " %")}, '
+          f'PZT late {fig("plant_late_pzt", " %")}', flush=True)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--duration', type=float, default=10.0, help='sim seconds per graph run')
     ap.add_argument('--lockstep-duration', type=float, default=10.0)
     ap.add_argument('--repeats', type=int, default=5)
     ap.add_argument('--steps', type=int, default=2000)
+    ap.add_argument('--rt-repeats', type=int, default=3,
+                    help='realtime 500 Hz runs per layout (median and range are printed)')
     ap.add_argument('--no-1khz', action='store_true')
     ap.add_argument('--layout', choices=tuple(LAYOUTS), action='append',
                     help='node layout(s) to measure (repeatable; default: both)')
@@ -299,6 +349,9 @@ def main() -> int:
 
     print('load average at start: ' + ' '.join(f'{v:.2f}' for v in os.getloadavg())
           + f' ({os.cpu_count()} CPUs)')
+    floor = measure_floor(args.duration, 0.0005, args.priority)
+    print(f'timer floor (bench/timer_floor.py, {args.duration:g} s, every CPU at once):')
+    print('\n'.join(describe(floor, args.duration)))
     print(f'core step cost (median of {args.repeats} x {args.steps} calls):')
     for name, us in bench_cores(args.steps, args.repeats).items():
         print(f'  {name:68s} {us:8.1f} µs')
@@ -334,21 +387,15 @@ def main() -> int:
         sps = {}
         for layout in args.layout:
             for rate in rates:
-                r = run_realtime(probe, rate, args.duration, log_dir, layout=layout,
-                                 priority=args.priority)
-                results[layout, rate] = r
-                flag = '' if r['ok'] else ' (INCOMPLETE)'
-                print(f'realtime {rate:g} Hz, {LAYOUTS[layout]}: {ROBOT} + estimator + '
-                      f'vibration_damping (lqr_hybrid) + velocity_controller, {r["samples"]} '
-                      f'cycles ({r["skipped"]} skipped by the plant: realtime overruns){flag}:')
-                print(f'  sensor->torque: late {r["late_torque"]:.3f} %, latency p50 '
-                      f'{r["p50_torque"]:.3f} ms, p99 {r["p99_torque"]:.3f} ms')
-                print(f'  sensor->estimator->damping->PZT: late {r["late_pzt"]:.3f} %, latency '
-                      f'p50 {r["p50_pzt"]:.3f} ms, p99 {r["p99_pzt"]:.3f} ms')
-                print(f'  plant side (answer later than one period after its sample or none, '
-                      f'{r["plant_cycles"]} cycles from the first command, start-up included): '
-                      f'motor_effort {r["plant_late_torque"]} %, pzt_voltage '
-                      f'{r["plant_late_pzt"]} %')
+                runs = []
+                for _ in range(args.rt_repeats if rate == 500.0 else 1):
+                    r = run_realtime(probe, rate, args.duration, log_dir, layout=layout,
+                                     priority=args.priority)
+                    runs.append(r)
+                    print_realtime(r, rate, layout)
+                results[layout, rate] = summarize(runs)
+                if len(runs) > 1:
+                    print_summary(results[layout, rate], rate, layout)
             sps[layout] = run_lockstep(probe, 500.0, args.lockstep_duration, log_dir, layout,
                                        args.priority)
             print(f'lockstep, {LAYOUTS[layout]} (plant waits for motor_effort + pzt_voltage, '
@@ -364,7 +411,8 @@ def main() -> int:
         tag = '' if layout == 'composed' else f'{layout}_'
         line.append(f'{tag}late_pct={r["late_torque"]:.3f} {tag}pzt_late_pct='
                     f'{r["late_pzt"]:.3f} {tag}latency_p99_ms={r["p99_torque"]:.3f} '
-                    f'{tag}lockstep_steps_per_s={sps[layout]:.0f}')
+                    f'{tag}lockstep_steps_per_s={sps[layout]:.0f} '
+                    f'{tag}plant_late_pct={r["plant_late_torque"]:.3f}')
     print('rate_hz=500 ' + ' '.join(reversed(line)))
     return 0
 

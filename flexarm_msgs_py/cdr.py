@@ -23,7 +23,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from flexarm_msgs_py.errors import ContractError
+from flexarm_msgs_py.errors import MalformedMessageError
 
 NS_PER_S = 1_000_000_000
 CDR_LE = b'\x00\x01\x00\x00'
@@ -31,10 +31,6 @@ CDR_BE = b'\x00\x00\x00\x00'
 _U32 = struct.Struct('<I')
 _STAMP = struct.Struct('<iI')
 _F64 = np.dtype('<f8')
-
-
-class MalformedMessageError(ContractError):
-    """Serialized bytes that are not a valid message of the expected type."""
 
 
 class Stamp:

@@ -17,5 +17,9 @@ class UnknownJointError(ContractError):
     """A name in a message is not one of the expected joint/channel names."""
 
 
+class MalformedMessageError(ContractError):
+    """Serialized bytes that are not a valid message of the expected type."""
+
+
 class UnknownTopicError(ContractError, KeyError):
     """A topic key is not part of the contract."""

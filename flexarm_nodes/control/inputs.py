@@ -6,17 +6,25 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
-from flexarm_msgs_py.errors import LengthMismatchError, NonFiniteError, UnknownJointError
+from flexarm_msgs_py.errors import (
+    LengthMismatchError,
+    MalformedMessageError,
+    NonFiniteError,
+    UnknownJointError,
+)
 
 
 def reason_key(err: Exception) -> str:
-    """'nonfinite', 'length', 'unknown_name' or 'invalid' for a rejected message."""
+    """'nonfinite', 'length', 'unknown_name', 'malformed' or 'invalid' for a rejected
+    message."""
     if isinstance(err, NonFiniteError):
         return 'nonfinite'
     if isinstance(err, LengthMismatchError):
         return 'length'
     if isinstance(err, UnknownJointError):
         return 'unknown_name'
+    if isinstance(err, MalformedMessageError):
+        return 'malformed'
     return 'invalid'
 
 

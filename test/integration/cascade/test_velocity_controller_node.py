@@ -86,6 +86,7 @@ def test_bad_commands_are_ignored_counted_and_nothing_moves(procs, probe, extra)
             cmd.publish(cv.make_float64_array([0.1, 0.1]))
             ref.publish(cv.make_joint_state(['joint1', 'elbow', 'joint3'], ns,
                                             velocity=[0.1, 0.1, 0.1]))
+            ref.publish(cv.joint_state_bytes(NAMES, ns, velocity=[0.1, 0.1, 0.1])[:-9])
 
     probe.on('joint_states', garbage)
     run_until(probe, 0.3)
@@ -99,7 +100,9 @@ def test_bad_commands_are_ignored_counted_and_nothing_moves(procs, probe, extra)
     st = vc_status(probe)
     assert int(st['velocity_commands_ignored_length']) >= 10
     assert int(st['velocity_reference_ignored_unknown_name']) >= 10
-    assert 'unknown name' in st['velocity_reference_last_rejection']
+    assert int(st['velocity_reference_ignored_malformed']) >= 10   # truncated CDR bytes
+    why = st['velocity_reference_last_rejection']
+    assert 'unknown name' in why or 'truncated' in why, why
     assert int(st['trajectories_rejected']) == 1
     assert 'exceeds the limit' in st['trajectory_command_last_rejection']
     q = np.stack([series(probe.msgs['joint_states'], 'position', j)[1] for j in range(3)], 1)
