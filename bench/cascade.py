@@ -244,6 +244,12 @@ def latencies(probe: Probe, src: str, dst: str, period_ns: int, t_from_ns: int):
         float(np.percentile(lat, 99))
 
 
+def process_cpu_s(pid: int) -> float:
+    """CPU seconds (user + system) process `pid` has used so far."""
+    fields = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
+
+
 def run_realtime(probe: Probe, rate: float, duration: float, log_dir: str,
                  full: bool = True, layout: str = 'processes', priority: int = 0) -> dict:
     probe.clear(min_stamp=time.time_ns())     # realtime stamps: the plant's start time + t_k
@@ -252,10 +258,16 @@ def run_realtime(probe: Probe, rate: float, duration: float, log_dir: str,
         period = int(round(1e9 / rate))
         span = int(duration * 1e9) - 2 * period     # realtime stamps: start time + t_k
 
-        def done():
+        def spanned(s):
             js = probe.recv['joint_states']
-            return bool(js) and max(js) - min(js) >= span
-        ok = probe.spin_until(done, duration + 60)
+            return bool(js) and max(js) - min(js) >= s
+        probe.spin_until(lambda: spanned(int(1e9)), duration + 60)    # past start-up
+        pids = {c.name: c.proc.pid for c in group.children}
+        cpu0 = {n: process_cpu_s(p) for n, p in pids.items()}
+        w0 = time.monotonic()
+        ok = probe.spin_until(lambda: spanned(span), duration + 60)
+        wall = time.monotonic() - w0
+        cpu = {n: 100.0 * (process_cpu_s(p) - cpu0[n]) / wall for n, p in pids.items()}
         probe.spin_until(lambda: False, 0.3)
         group.stop()
     skip = min(probe.recv['joint_states'], default=0) + int(1e9)   # first second: start-up
@@ -267,7 +279,7 @@ def run_realtime(probe: Probe, rate: float, duration: float, log_dir: str,
                 p99_torque=p99_t, late_pzt=late_v, p50_pzt=p50_v, p99_pzt=p99_v,
                 plant_late_torque=ps.get('motor_effort_late_pct', 'nan'),
                 plant_late_pzt=ps.get('pzt_voltage_late_pct', 'nan'),
-                plant_cycles=ps.get('motor_effort_cycles', '0'))
+                plant_cycles=ps.get('motor_effort_cycles', '0'), cpu=cpu)
 
 
 def run_lockstep(probe: Probe, rate: float, duration: float, log_dir: str,
@@ -303,7 +315,9 @@ def print_realtime(r: dict, rate: float, layout: str) -> None:
           f'p50 {r["p50_pzt"]:.3f} ms, p99 {r["p99_pzt"]:.3f} ms')
     print(f'  plant side (answer later than one period after its sample or none, '
           f'{r["plant_cycles"]} cycles from t = 1 s): motor_effort {r["plant_late_torque"]} %, '
-          f'pzt_voltage {r["plant_late_pzt"]} %', flush=True)
+          f'pzt_voltage {r["plant_late_pzt"]} %')
+    print('  CPU of one core (after start-up): ' + ', '.join(
+        f'{n} {v:.0f} %' for n, v in r['cpu'].items()), flush=True)
 
 
 SUMMARY_KEYS = ('late_torque', 'late_pzt', 'p50_torque', 'p99_torque', 'p99_pzt',
