@@ -54,6 +54,12 @@ def run(args: argparse.Namespace) -> int:
         print(f'  seed 001: {100 * pr.SEED001["delay_0"]:.0f} % at 0 dT -> '
               f'{100 * pr.SEED001["delay_3"]:.0f} % at 3 dT; hybrid '
               f'{100 * pr.SEED001["hybrid"]:.1f} %')
+        ff = pr.fem_feedforward_study(q0=args.lqr_q0)
+        print(f'  feed-forward at 0 dT: {100 * ff.residual:.0f} % of the hub torque\'s modal '
+              f'input (‖Γ_f − Γ̄ K_f‖ / ‖Γ_f‖) is out of the PZT\'s reach; RMS ratio with the '
+              f'estimated torque {100 * ff.ratios[(False, False)]:.1f} -> '
+              f'{100 * ff.ratios[(False, True)]:.1f} %, with the true torque '
+              f'{100 * ff.ratios[(True, False)]:.1f} -> {100 * ff.ratios[(True, True)]:.1f} %')
     if 'tudora' in only:
         res = pr.tudora_decay(args.strain_gains)
         print('seed 002 / tudora3: link-1 decay rate after an initial deflection, arm '

@@ -37,7 +37,9 @@ class RunSpec:
     trajectory: executed from t = 0; excitation(t) → extra joint torque [N·m] added to the
     motor command (unknown to the estimator when its torque_input is 'unknown');
     pulses: (start [s], Wrench) disturbance pulses; pi_enabled False: the motor torque is only
-    the excitation (seed 001's torque-driven hub).
+    the excitation (seed 001's torque-driven hub); disturbance_oracle: the damping law is
+    given the true excitation(t) in place of the estimated disturbance (separates what the
+    estimator costs a feed-forward from what the actuator geometry allows).
     """
 
     duration: float = 5.0
@@ -56,6 +58,7 @@ class RunSpec:
     limits: LimitSettings = field(default_factory=LimitSettings)
     law: LawSettings = field(default_factory=LawSettings)
     reference_timeout: float = 0.0
+    disturbance_oracle: bool = False
 
 
 @dataclass(frozen=True)
@@ -104,9 +107,12 @@ def run_closed_loop(plant: Plant, spec: RunSpec) -> RunResult:
         if estimator is not None:
             est = estimator.step(s.strain, s.accel, joint_torque=s.effort,
                                  joint_accel=(s.velocity - v_prev) / T, pzt=pzt_prev)
+        dist = None if est is None else est.f
+        if spec.disturbance_oracle and spec.excitation is not None:
+            dist = np.asarray(spec.excitation(t), dtype=float)
         out = law.step(t, T, DampingInput(strain=s.strain,
                                           modal_state=None if est is None else est.x,
-                                          disturbance=None if est is None else est.f))
+                                          disturbance=dist))
         if law.uses_xi:
             ctl.set_damping(t, out.xi)
         if spec.reference is not None and t >= next_ref - 1e-9:

@@ -39,3 +39,13 @@ def dlqr(Phi: np.ndarray, Gamma: np.ndarray, Q: np.ndarray,
 def feedforward_gain(Gamma_bar: np.ndarray, Gamma_f: np.ndarray) -> np.ndarray:
     """K_f = Γ̄⁺ Γ_f (minimum-norm least squares of Γ̄ K_f = Γ_f)."""
     return np.linalg.pinv(np.atleast_2d(Gamma_bar)) @ np.atleast_2d(Gamma_f)
+
+
+def feedforward_residual(Gamma_bar: np.ndarray, Gamma_f: np.ndarray) -> float:
+    """‖Γ_f − Γ̄ K_f‖ / ‖Γ_f‖ (Frobenius): the share of the disturbance's input that the
+    actuators cannot cancel, whatever the estimate (0: fully cancellable; 1: orthogonal)."""
+    G, F = np.atleast_2d(Gamma_bar), np.atleast_2d(Gamma_f)
+    norm = float(np.linalg.norm(F))
+    if norm == 0.0:
+        return 0.0
+    return float(np.linalg.norm(F - G @ feedforward_gain(G, F)) / norm)

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from flexarm_msgs_py.values import Trajectory
-from flexarm_nodes.control.cascade import LawSettings, LimitSettings, PiSettings
+from flexarm_nodes.control.cascade import LawSettings, LimitSettings, PiSettings, build_law
 from flexarm_nodes.control.closed_loop import (
     RunSpec,
     decay_rate,
@@ -23,6 +23,7 @@ from flexarm_nodes.control.closed_loop import (
     run_closed_loop,
     settling_time,
 )
+from flexarm_nodes.control.lqr import feedforward_residual
 from flexarm_nodes.estimation.estimator import EstimatorSettings
 from flexarm_nodes.models.registry import build_plant
 
@@ -112,6 +113,35 @@ def fem_rms_ratios(delays=(0, 1, 2, 3, 4, 6), duration: float = 4.0, q0: float =
             ratios[(h, ff)] = rms_ratio(res.accel[m, 1], off.accel[m, 1])
             vmax[(h, ff)] = float(np.max(np.abs(res.pzt)))
     return FemStudy((float(f[0]), float(f[1])), q0, r, ratios, vmax)
+
+
+@dataclass(frozen=True)
+class FeedforwardStudy:
+    residual: float                               # ‖Γ_f − Γ̄ K_f‖ / ‖Γ_f‖
+    ratios: dict[tuple[bool, bool], float]        # (true disturbance?, feed-forward) -> RMS
+
+
+def fem_feedforward_study(duration: float = 4.0, q0: float = 1e8, r: float = 1.0,
+                          settle: float = 0.5) -> FeedforwardStudy:
+    """Why K_f = Γ̄⁺Γ_f does little here: the residual share of the hub torque's modal input
+    that the one PZT cannot reach, and the RMS ratios (h = 0) with the estimated and with
+    the true torque given to the law, each with and without the feed-forward."""
+    plant = build_plant('fem_link')
+    exc, _ = fem_excitation(plant)
+    est = fem_estimator_settings()
+    law = build_law(LawSettings(law='lqr_hybrid', lqr_q0=q0, lqr_r=r, estimator=est),
+                    plant.linearize(), len(plant.gauge_names))
+    residual = feedforward_residual(law.delay.Gamma_bar, law.dm.Gamma_f)
+    base = dict(duration=duration, excitation=exc, pi_enabled=False)
+    off = run_closed_loop(plant, RunSpec(**base))
+    m = off.t >= settle
+    ratios = {}
+    for oracle in (False, True):
+        for ff in (False, True):
+            res = run_closed_loop(plant, RunSpec(**base, disturbance_oracle=oracle, law=LawSettings(
+                law='lqr_hybrid', lqr_q0=q0, lqr_r=r, feedforward=ff, estimator=est)))
+            ratios[(oracle, ff)] = rms_ratio(res.accel[m, 1], off.accel[m, 1])
+    return FeedforwardStudy(residual, ratios)
 
 
 def tudora_initial_deflection(plant, q, amount: float = 0.002) -> np.ndarray:

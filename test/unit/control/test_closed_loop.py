@@ -43,3 +43,15 @@ def test_pzt_velocity_settles_the_quintic_residual_faster_than_off():
     s_pzt = settling_time(pzt.t, pzt.strain[:, 0], 1.0, 0.5)
     assert s_pzt < 0.6 * s_off
     assert np.max(np.abs(pzt.pzt)) <= 150.0
+
+
+def test_feedforward_study_separates_estimate_from_geometry():
+    """seed 001's K_f on fem_link: one PZT cannot reach most of the hub torque's modal input,
+    so even the true torque fed forward helps only a little; the estimated one lags."""
+    from flexarm_nodes.control.paper_runs import fem_feedforward_study
+
+    s = fem_feedforward_study(duration=2.0, q0=1e10)
+    assert 0.9 < s.residual < 1.0
+    assert s.ratios[(True, True)] < s.ratios[(True, False)]          # true torque: helps
+    assert s.ratios[(True, False)] == pytest.approx(s.ratios[(False, False)])  # unused
+    assert s.ratios[(False, True)] > s.ratios[(True, True)]          # estimate: worse

@@ -5,7 +5,7 @@ import scipy.linalg
 
 from flexarm_nodes.control.damping import DampingInput
 from flexarm_nodes.control.errors import DesignError
-from flexarm_nodes.control.lqr import dlqr, feedforward_gain
+from flexarm_nodes.control.lqr import dlqr, feedforward_gain, feedforward_residual
 from flexarm_nodes.control.lqr_hybrid import LqrHybrid
 from flexarm_nodes.control.reference_plant import hub_beam_model
 from flexarm_nodes.estimation.delay_free import DelayFreeTransform
@@ -40,6 +40,17 @@ def test_feedforward_is_minimum_norm_least_squares():
     # no other gain leaves a smaller residual
     for d in (-1e-3, 1e-3):
         assert np.linalg.norm(Gf - Gb @ Kf) <= np.linalg.norm(Gf - Gb @ (Kf + d))
+
+
+def test_feedforward_residual_is_the_sine_of_the_angle_between_the_inputs():
+    G = np.array([[1.0], [0.0], [0.0]])
+    for angle in (0.0, np.pi / 6, np.pi / 4, np.pi / 2):
+        F = 3.0 * np.array([[np.cos(angle)], [np.sin(angle)], [0.0]])
+        assert feedforward_residual(G, F) == pytest.approx(np.sin(angle), abs=1e-12)
+    assert feedforward_residual(G, np.zeros((3, 1))) == 0.0
+    # two actuators spanning the disturbance's input cancel it entirely
+    G2 = np.array([[1.0, 0.0], [0.0, 1.0], [0.0, 0.0]])
+    assert feedforward_residual(G2, np.array([[0.3], [-2.0], [0.0]])) == pytest.approx(0.0)
 
 
 def test_hybrid_law_uses_delay_free_state_and_saturates():
