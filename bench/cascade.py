@@ -6,10 +6,12 @@
    (fem_link, 6 modes, strain + accel, disturbance state), with the covariance recursion
    and with the steady-state gain frozen (what a running estimator uses after ~3 s).
 2. plant_sim (fem_link, realtime, sensors at R Hz) + estimator + vibration_damping
-   (lqr_hybrid) + velocity_controller over DDS (loopback) for --duration s, in two layouts:
-   a process per node, and the three cascade nodes composed in one `inner_cascade` process
-   (one executor). The graph's nodes run with `thread_priority` --priority (SCHED_FIFO; 0 =
-   normal scheduling), the probe at --priority − 10. The probe records the receive time of
+   (lqr_hybrid) + velocity_controller over DDS (loopback) for --duration s, in three
+   layouts: a process per node; the three cascade nodes composed in one `inner_cascade`
+   process (one executor); and `split`: estimator + vibration_damping composed (the PZT
+   chain), velocity_controller in its own process (the torque path). The graph's nodes run
+   with `thread_priority` --priority (SCHED_FIFO; 0 = normal scheduling), the probe at
+   --priority − 10. The probe records the receive time of
    every joint_states(t_k), motor_effort(t_k), tip_accel(t_k) and pzt_voltage(t_k):
    - sensor-to-torque latency = motor_effort(t_k) − joint_states(t_k) receive times;
    - sensor-to-PZT latency (estimator → damping chain) = pzt_voltage(t_k) − tip_accel(t_k);
@@ -27,12 +29,12 @@
 
 Last line (500 Hz runs, medians over the repeats): ``rate_hz=500 late_pct=<p>
 pzt_late_pct=<p> latency_p99_ms=<l> lockstep_steps_per_s=<s> plant_late_pct=<p>`` for the
-composed layout, then the same keys prefixed ``processes_`` for a process per node;
+split layout, then the same keys prefixed ``processes_`` and ``composed_`` for the others;
 late_pct is the probe's torque late-cycle percentage, plant_late_pct the plant's own count
 of late torque answers, latency_p99_ms the sensor-to-torque p99.
 
     .venv/bin/python bench/cascade.py [--duration 10] [--repeats 5] [--rt-repeats 3]
-        [--no-1khz] [--layout composed|processes] [--priority 50]
+        [--no-1khz] [--layout split|processes|composed] [--priority 50]
 """
 from __future__ import annotations
 
@@ -57,7 +59,10 @@ from timer_floor import describe, measure_floor  # noqa: E402  (bench/ sibling m
 ROBOT = 'fem_link'
 MODEL = {'robot': ROBOT, 'n_modes': 6}
 LAYOUTS = {'processes': 'a process per node',
-           'composed': 'one inner_cascade process (three nodes, one executor)'}
+           'composed': 'one inner_cascade process (three nodes, one executor)',
+           'split': 'estimator + vibration_damping in one inner_cascade process, '
+                    'velocity_controller in its own'}
+HEADLINE = 'split'        # the layout whose figures the last line gives without a prefix
 
 
 # ------------------------------------------------------------------ 1. cores
@@ -184,8 +189,8 @@ class Probe:
 def start_graph(group: ProcessGroup, probe: Probe, rate: float, mode: str,
                 duration: float, full: bool = True, layout: str = 'processes',
                 priority: int = 0) -> None:
-    """full=False: the baseline graph, plant_sim + velocity_controller only. layout:
-    'processes' (a process per node) or 'composed' (one inner_cascade process)."""
+    """full=False: the baseline graph, plant_sim + velocity_controller only. layout: one of
+    LAYOUTS ('processes', 'composed', 'split')."""
     lock = mode == 'lockstep'
     est = {**MODEL, 'torque_input': 'known', 'strain_noise_std': 0.05,
            'accel_noise_std': 0.02, 'lockstep': lock, 'sensor_period': 1.0 / rate}
@@ -203,12 +208,17 @@ def start_graph(group: ProcessGroup, probe: Probe, rate: float, mode: str,
                                       'sensor_period': 1.0 / rate}
     nodes['velocity_controller'] = {'robot': ROBOT, 'lockstep': lock,
                                     'wait_for_damping': lock and full, 'nominal_dt': 1.0 / rate}
-    if layout == 'composed':
+    together = {'composed': set(nodes), 'split': {'estimator', 'vibration_damping'}}.get(
+        layout, set()) & set(nodes)
+    if len(together) < 2:
+        together = set()          # the baseline graph: nothing to compose
+    if together:
         group.start('inner_cascade', composed_argv(
-            nodes, Path(group.log_dir or tempfile.gettempdir()) / 'inner_cascade.yaml',
+            {n: p for n, p in nodes.items() if n in together},
+            Path(group.log_dir or tempfile.gettempdir()) / 'inner_cascade.yaml',
             {'thread_priority': priority}))
-    else:
-        for name, params in nodes.items():
+    for name, params in nodes.items():
+        if name not in together:
             group.start(name, node_argv(name, {**params, 'thread_priority': priority}))
     names = [probe.node.resolve_topic_name(t) for t in
              (('motor_effort', 'pzt_voltage', 'estimate', 'damping_velocity') if full
@@ -354,7 +364,7 @@ def main() -> int:
                     help='realtime 500 Hz runs per layout (median and range are printed)')
     ap.add_argument('--no-1khz', action='store_true')
     ap.add_argument('--layout', choices=tuple(LAYOUTS), action='append',
-                    help='node layout(s) to measure (repeatable; default: both)')
+                    help='node layout(s) to measure (repeatable; default: all three)')
     ap.add_argument('--priority', type=int, default=50,
                     help='thread_priority (SCHED_FIFO) of the graph nodes; the probe runs at '
                     'priority - 10 (0: normal scheduling for all; default 50)')
@@ -420,14 +430,14 @@ def main() -> int:
         release_domain_id(domain)
     print('load average at end: ' + ' '.join(f'{v:.2f}' for v in os.getloadavg()))
     line = []
-    for layout in args.layout:
+    for layout in sorted(args.layout, key=lambda name: name != HEADLINE):
         r = results[layout, 500.0]
-        tag = '' if layout == 'composed' else f'{layout}_'
+        tag = '' if layout == HEADLINE else f'{layout}_'
         line.append(f'{tag}late_pct={r["late_torque"]:.3f} {tag}pzt_late_pct='
                     f'{r["late_pzt"]:.3f} {tag}latency_p99_ms={r["p99_torque"]:.3f} '
                     f'{tag}lockstep_steps_per_s={sps[layout]:.0f} '
                     f'{tag}plant_late_pct={r["plant_late_torque"]:.3f}')
-    print('rate_hz=500 ' + ' '.join(reversed(line)))
+    print('rate_hz=500 ' + ' '.join(line))
     return 0
 
 
