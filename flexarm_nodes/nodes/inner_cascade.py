@@ -19,7 +19,9 @@ node's fully qualified name (`/**` for all of them):
 
 A plain `-p name:=value` reaches every node that declares `name`. `--nodes` picks a
 subset in chain order (e.g. `--nodes vibration_damping,velocity_controller` for strain
-feedback, which needs no estimator).
+feedback, which needs no estimator; `--nodes estimator,vibration_damping` with the
+velocity_controller in its own process keeps the torque path off the estimator's thread,
+which bench/cascade.py measured best at 500 Hz on a 2-core machine).
 """
 from __future__ import annotations
 
