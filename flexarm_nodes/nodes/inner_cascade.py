@@ -3,8 +3,8 @@
 The same three nodes as their own executables (same names, topics, parameters, status),
 composed into one process and one EventsExecutor, like an rclcpp component container: the
 sensor → estimate → damping_velocity → motor_effort chain then runs without process switches
-on a 2-core machine, which is what keeps a 500 Hz cascade on time (bench/cascade.py measures
-both layouts). Parameters are given per node the ROS way, in a params file keyed by each
+(bench/cascade.py measures this layout, a process per node, and the `split` one named
+below). Parameters are given per node the ROS way, in a params file keyed by each
 node's fully qualified name (`/**` for all of them):
 
     inner_cascade --ros-args -r __ns:=/flexarm --params-file cascade.yaml
