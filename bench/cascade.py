@@ -140,7 +140,8 @@ class Probe:
         import rclpy
         from rclpy.experimental import EventsExecutor
 
-        from flexarm_msgs_py.convert import read_status, stamp_to_ns
+        from flexarm_msgs_py.cdr import header_stamp_ns
+        from flexarm_msgs_py.convert import read_status
         from flexarm_msgs_py.qos import topic_qos
         from flexarm_msgs_py.topics import topic
 
@@ -150,12 +151,13 @@ class Probe:
         for key in self.KEYS:
             spec = topic(key)
 
-            def cb(msg, key=key):
+            def cb(data, key=key):      # serialized: only the stamp is read (a cheap probe)
                 t = time.monotonic_ns()
-                stamp = stamp_to_ns(msg.header.stamp)
+                stamp = header_stamp_ns(data)
                 if stamp >= self.min_stamp:
                     self.recv[key].setdefault(stamp, t)
-            self.node.create_subscription(spec.msg_class(), spec.name, cb, topic_qos(key))
+            self.node.create_subscription(spec.msg_class(), spec.name, cb, topic_qos(key),
+                                          raw=True)
         self.plant_status: dict[str, str] = {}
 
         def on_status(msg):
@@ -229,10 +231,10 @@ def start_graph(group: ProcessGroup, probe: Probe, rate: float, mode: str,
 
 
 def latencies(probe: Probe, src: str, dst: str, period_ns: int, t_from_ns: int):
-    """(expected cycles, late %, skipped by the plant, p50 ms, p99 ms). Expected cycles span
-    the sample grid between the first and last received sensor stamp; a cycle the plant
-    skipped (realtime overrun) or whose command came later than one period (or never) is
-    late."""
+    """(expected cycles, late %, missing, p50 ms, p99 ms). Expected cycles span the sample
+    grid between the first and last received sensor stamp; a cycle whose sample the probe
+    never received (the plant skipped it in a realtime overrun, or the probe fell behind) or
+    whose command came later than one period (or never) is late."""
     stamps = sorted(s for s in probe.recv[src] if s >= t_from_ns)
     if not stamps:
         return 0, 100.0, 0, float('nan'), float('nan')
@@ -285,7 +287,8 @@ def run_realtime(probe: Probe, rate: float, duration: float, log_dir: str,
                                                  period, skip)
     _, late_v, _, p50_v, p99_v = latencies(probe, 'tip_accel', 'pzt_voltage', period, skip)
     ps = probe.plant_status
-    return dict(ok=ok, samples=n, skipped=skipped, late_torque=late_t, p50_torque=p50_t,
+    return dict(ok=ok, samples=n, skipped=skipped,
+                plant_skipped=ps.get('skipped_samples', '?'), late_torque=late_t, p50_torque=p50_t,
                 p99_torque=p99_t, late_pzt=late_v, p50_pzt=p50_v, p99_pzt=p99_v,
                 plant_late_torque=ps.get('motor_effort_late_pct', 'nan'),
                 plant_late_pzt=ps.get('pzt_voltage_late_pct', 'nan'),
@@ -318,7 +321,8 @@ def print_realtime(r: dict, rate: float, layout: str) -> None:
     flag = '' if r['ok'] else ' (INCOMPLETE)'
     print(f'realtime {rate:g} Hz, {LAYOUTS[layout]}: {ROBOT} + estimator + '
           f'vibration_damping (lqr_hybrid) + velocity_controller, {r["samples"]} '
-          f'cycles ({r["skipped"]} skipped by the plant: realtime overruns){flag}:')
+          f'cycles ({r["skipped"]} samples not received; the plant skipped '
+          f'{r["plant_skipped"]} in realtime overruns){flag}:')
     print(f'  sensor->torque: late {r["late_torque"]:.3f} %, latency p50 '
           f'{r["p50_torque"]:.3f} ms, p99 {r["p99_torque"]:.3f} ms')
     print(f'  sensor->estimator->damping->PZT: late {r["late_pzt"]:.3f} %, latency '
@@ -403,7 +407,7 @@ def main() -> int:
         base = run_realtime(probe, 500.0, args.duration, log_dir, full=False,
                             priority=args.priority)
         print(f'baseline: realtime 500 Hz, {ROBOT} + velocity_controller only, '
-              f'{base["samples"]} cycles ({base["skipped"]} skipped by the plant): sensor->torque '
+              f'{base["samples"]} cycles ({base["skipped"]} not received): sensor->torque '
               f'late {base["late_torque"]:.3f} %, p50 {base["p50_torque"]:.3f} ms, p99 '
               f'{base["p99_torque"]:.3f} ms; plant side motor_effort late '
               f'{base["plant_late_torque"]} % of {base["plant_cycles"]}')

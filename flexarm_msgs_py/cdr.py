@@ -198,6 +198,13 @@ class _Writer:
         return b''.join(self.parts)
 
 
+def header_stamp_ns(data: bytes, what: str = 'message') -> int:
+    """The header stamp [ns] of a serialized message that starts with a std_msgs/Header
+    (JointState, Imu, DiagnosticArray, ...), read without decoding the rest."""
+    stamp = _Reader(data, what).stamp()
+    return stamp.sec * NS_PER_S + stamp.nanosec
+
+
 def decode_joint_state(data: bytes, what: str = 'JointState') -> JointStateView:
     """A JointState view of CDR bytes (its arrays are copies); MalformedMessageError when
     the bytes are not a JointState."""

@@ -107,3 +107,13 @@ def test_rclpy_reads_the_encoded_imu(frame):
     msg = make_imu(3_000_000_007, frame, [0.5, -1.25, 9.81], accel_variance=0.04)
     assert deserialize_message(encode_imu(3_000_000_007, frame, [0.5, -1.25, 9.81], 0.04),
                                Imu) == msg
+
+
+def test_header_stamp_of_any_stamped_message():
+    from flexarm_msgs_py.cdr import header_stamp_ns
+
+    for ns in STAMPS:
+        assert header_stamp_ns(serialize_message(make_joint_state(('a',), ns, [1.0]))) == ns
+        assert header_stamp_ns(serialize_message(make_imu(ns, 'tip', [0.0, 0.0, 1.0]))) == ns
+    with pytest.raises(MalformedMessageError, match='truncated'):
+        header_stamp_ns(b'\x00\x01\x00\x00\x01\x00')
