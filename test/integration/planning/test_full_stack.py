@@ -32,8 +32,11 @@ def stack(procs, probe):
     probe.on('status', on_status)
     goal_pub = probe.node.create_publisher(
         cv_topic('goal').msg_class(), cv_topic('goal').name, cv_qos('goal'))
+    # the probe must hear the plant too: a lockstep run can finish a short move within the
+    # few seconds a missed discovery announcement can delay that
     assert probe.spin_until(lambda: goal_pub.get_subscription_count() > 0 and
-                            len(planner) > 5, 60), 'stack did not start'
+                            len(planner) > 5 and probe.msgs['joint_states'], 60), \
+        'stack did not start'
     return probe, goal_pub, planner, events
 
 
