@@ -28,7 +28,7 @@
    velocity_controller waits for damping_velocity): simulated steps per wall second.
 
 Last line (500 Hz runs, medians over the repeats): ``rate_hz=500 late_pct=<p>
-pzt_late_pct=<p> latency_p99_ms=<l> lockstep_steps_per_s=<s> plant_late_pct=<p>`` for the
+latency_p99_ms=<l> lockstep_steps_per_s=<s> pzt_late_pct=<p> plant_late_pct=<p>`` for the
 split layout, then the same keys prefixed ``processes_`` and ``composed_`` for the others;
 late_pct is the probe's torque late-cycle percentage, plant_late_pct the plant's own count
 of late torque answers, latency_p99_ms the sensor-to-torque p99.
@@ -437,9 +437,10 @@ def main() -> int:
     for layout in sorted(args.layout, key=lambda name: name != HEADLINE):
         r = results[layout, 500.0]
         tag = '' if layout == HEADLINE else f'{layout}_'
-        line.append(f'{tag}late_pct={r["late_torque"]:.3f} {tag}pzt_late_pct='
-                    f'{r["late_pzt"]:.3f} {tag}latency_p99_ms={r["p99_torque"]:.3f} '
+        line.append(f'{tag}late_pct={r["late_torque"]:.3f} '
+                    f'{tag}latency_p99_ms={r["p99_torque"]:.3f} '
                     f'{tag}lockstep_steps_per_s={sps[layout]:.0f} '
+                    f'{tag}pzt_late_pct={r["late_pzt"]:.3f} '
                     f'{tag}plant_late_pct={r["plant_late_torque"]:.3f}')
     print('rate_hz=500 ' + ' '.join(line))
     return 0
