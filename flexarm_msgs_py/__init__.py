@@ -7,6 +7,7 @@ lazily, so the ROS-free core can use the value types and names without a ROS ins
 from flexarm_msgs_py.errors import (
     ContractError,
     LengthMismatchError,
+    MalformedMessageError,
     NonFiniteError,
     UnknownJointError,
     UnknownTopicError,
@@ -15,6 +16,6 @@ from flexarm_msgs_py.topics import TOPICS, TopicSpec, topic
 
 __all__ = [
     'TOPICS', 'TopicSpec', 'topic',
-    'ContractError', 'LengthMismatchError', 'NonFiniteError', 'UnknownJointError',
-    'UnknownTopicError',
+    'ContractError', 'LengthMismatchError', 'MalformedMessageError', 'NonFiniteError',
+    'UnknownJointError', 'UnknownTopicError',
 ]
