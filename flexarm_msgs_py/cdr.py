@@ -14,6 +14,8 @@ Format: the OMG CDR encoding ROS 2 uses on the wire: a 4-byte encapsulation head
 aligned to its size relative to the byte after the header; a string is a uint32 length
 counting its NUL terminator, the bytes, NUL; a sequence a uint32 count then its elements.
 (``test/unit/msgs/test_cdr.py`` checks both directions against rclpy's own serializer.)
+Only little-endian CDR is read here, what every ROS 2 middleware sends on x86 and ARM; the
+nodes hand anything else to rclpy's deserializer (flexarm_nodes/nodes/streams.py).
 No ROS import here: this module is usable from the ROS-free core and from bag tools.
 """
 from __future__ import annotations
