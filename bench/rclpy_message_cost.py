@@ -1,13 +1,16 @@
-"""Cost of one rclpy message in one process: publish + take + callback, objects vs raw CDR.
+"""Cost of one rclpy message in one process: build, publish, take, read, three ways.
 
 A JointState of one joint (the cascade's typical message) is published and received by a
-subscription of the same node under the EventsExecutor, --count times, once as a message
-object (rclpy converts to and from C on both ends) and once as serialised bytes
-(`raw=True`). Prints µs per message (median of --repeats) and their ratio: what a raw-bytes
-codec on the hot path could save per message.
+subscription of the same node under the EventsExecutor, --count times:
+- objects: built with convert.make_joint_state, published as a message object (rclpy
+  converts it to C and back), its position read with convert.read_joint_field;
+- codec: what the cascade nodes do: encoded with convert.joint_state_bytes, published as
+  bytes, taken with `raw=True`, decoded by flexarm_msgs_py.cdr and read the same way;
+- raw: the same bytes every time, nothing decoded (the floor of rclpy + DDS alone).
+Prints µs per message (median of --repeats) and the ratio objects / codec.
 
     .venv/bin/python bench/rclpy_message_cost.py [--count 3000] [--repeats 5]
-Last line: ``object_us=<a> raw_us=<b> ratio=<a/b>``
+Last line: ``object_us=<a> codec_us=<c> raw_us=<b> ratio=<a/c>``
 """
 from __future__ import annotations
 
@@ -22,30 +25,39 @@ import numpy as np
 from flexarm_nodes.runtime.domain import acquire_domain_id, release_domain_id
 from flexarm_nodes.runtime.env import apply_ros_defaults
 
+MODES = ('objects', 'codec', 'raw')
 
-def per_message_us(raw: bool, count: int) -> float:
+
+def per_message_us(mode: str, count: int) -> float:
     import rclpy
     from rclpy.experimental import EventsExecutor
-    from rclpy.serialization import serialize_message
 
     from flexarm_msgs_py import convert as cv
+    from flexarm_msgs_py.cdr import decode_joint_state
     from flexarm_msgs_py.qos import topic_qos
     from flexarm_msgs_py.topics import topic
 
     spec = topic('joint_states')
     node = rclpy.create_node('message_cost')
     got = []
-    msg = cv.make_joint_state(['j1'], 1, position=np.ones(1), velocity=np.ones(1),
-                              effort=np.ones(1))
-    data = serialize_message(msg) if raw else msg
-    node.create_subscription(spec.msg_class(), '/message_cost', lambda m: got.append(1),
-                             topic_qos('joint_states'), raw=raw)
+    one = np.ones(1)
+    names = ('j1',)
+    fixed = cv.joint_state_bytes(names, 1, one, one, one)
+    build = {'objects': lambda k: cv.make_joint_state(names, k, one, one, one),
+             'codec': lambda k: cv.joint_state_bytes(names, k, one, one, one),
+             'raw': lambda k: fixed}[mode]
+    read = {'objects': lambda m: cv.read_joint_field(m, 'position', names),
+            'codec': lambda b: cv.read_joint_field(decode_joint_state(b), 'position', names),
+            'raw': lambda b: None}[mode]
+    node.create_subscription(spec.msg_class(), '/message_cost',
+                             lambda m: got.append(read(m)), topic_qos('joint_states'),
+                             raw=mode != 'objects')
     pub = node.create_publisher(spec.msg_class(), '/message_cost', topic_qos('joint_states'))
     ex = EventsExecutor()
     ex.add_node(node)
     t0 = time.perf_counter()
     for i in range(count):
-        pub.publish(data)
+        pub.publish(build(i))
         while len(got) <= i:
             ex.spin_once(timeout_sec=0.1)
     us = (time.perf_counter() - t0) / count * 1e6
@@ -67,16 +79,17 @@ def main() -> int:
     rclpy.init()
     try:
         res = {}
-        for raw in (False, True):
-            per_message_us(raw, 200)   # warm-up
-            res[raw] = statistics.median(per_message_us(raw, args.count)
-                                         for _ in range(args.repeats))
-            print(f'{"raw CDR bytes" if raw else "message objects"}: {res[raw]:.1f} µs per '
-                  f'publish + receive (median of {args.repeats} x {args.count})')
+        for mode in MODES:
+            per_message_us(mode, 200)   # warm-up
+            res[mode] = statistics.median(per_message_us(mode, args.count)
+                                          for _ in range(args.repeats))
+            print(f'{mode}: {res[mode]:.1f} µs per build + publish + receive + read (median '
+                  f'of {args.repeats} x {args.count})')
     finally:
         rclpy.shutdown()
         release_domain_id(domain)
-    print(f'object_us={res[False]:.1f} raw_us={res[True]:.1f} ratio={res[False] / res[True]:.2f}')
+    print(f'object_us={res["objects"]:.1f} codec_us={res["codec"]:.1f} raw_us={res["raw"]:.1f} '
+          f'ratio={res["objects"] / res["codec"]:.2f}')
     return 0
 
 

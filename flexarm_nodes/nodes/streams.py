@@ -12,10 +12,11 @@ from flexarm_msgs_py.topics import topic
 def subscribe_stream(node, key: str, callback: Callable, on_bad: Callable[[str, Exception], None],
                      wanted: Callable[[], bool] | None = None):
     """Subscribe to contract topic `key`. JointState and Imu samples are taken serialized and
-    decoded by flexarm_msgs_py.cdr into views the converters read like messages, which halves
-    rclpy's per-sample cost; other types arrive as message objects. A sample that does not
-    decode goes to `on_bad(key, error)`; while `wanted()` is false samples are dropped before
-    decoding (a law that does not read this topic right now)."""
+    decoded by flexarm_msgs_py.cdr into views the converters read like messages, a third
+    cheaper per sample than rclpy's message objects (bench/rclpy_message_cost.py); other
+    types arrive as message objects. A sample that does not decode goes to
+    `on_bad(key, error)`; while `wanted()` is false samples are dropped before decoding (a
+    law that does not read this topic right now)."""
     spec = topic(key)
     decode = DECODERS.get(spec.type)
     if decode is None:
