@@ -159,6 +159,7 @@ class PlantSim(Node):
         self._stale_seen = 0
         self._last: SensorSample | None = None
         self.bad_disturbances = 0
+        self.malformed_commands = 0     # command samples that did not decode
         self.stamp_base_ns = self.get_clock().now().nanoseconds if self.mode == 'realtime' \
             else 0
         self.deadlines = CommandDeadlines(('motor_effort', 'pzt_voltage') if plant.pzt_names
@@ -213,6 +214,7 @@ class PlantSim(Node):
 
     def _subs(self) -> None:
         def malformed(key, err):
+            self.malformed_commands += 1
             self._event(f'{key} dropped: {err}')
 
         for key, cb in (('motor_effort', self._on_torque), ('pzt_voltage', self._on_pzt),
@@ -413,7 +415,8 @@ class PlantSim(Node):
             'clock_mode': self.mode, 'robot': self.plant.name, 't_sim': f'{loop.t:.6f}',
             'real_time_factor': f'{self.rtf.value():.3f}', 'samples': loop.k,
             'internal_steps': loop.internal_steps, 'stale': str(loop.stale).lower(),
-            'stale_events': loop.stale_events, 'dropped_commands': loop.dropped,
+            'stale_events': loop.stale_events,
+            'dropped_commands': loop.dropped + self.malformed_commands,
             'rejected_disturbances': self.bad_disturbances,
             'disturbances': loop.pulses.count,
         }

@@ -130,8 +130,9 @@ def test_nan_and_malformed_torques_never_reach_the_model(procs, probe):
     for effort in bad:
         probe.pub['motor_effort'].publish(cv.make_joint_state([], 0, effort=effort))
     probe.pub['motor_effort'].publish(cv.make_joint_state(['nope'], 0, effort=[1.0]))
+    probe.pub['motor_effort'].publish(cv.joint_state_bytes(names, 0, effort=[1.0])[:-5])
     assert probe.spin_until(
-        lambda: int(status_values(probe).get('dropped_commands', '0')) >= 5, 10)
+        lambda: int(status_values(probe).get('dropped_commands', '0')) >= 6, 10)
     probe.pub['motor_effort'].publish(cv.make_joint_state(names, 0, effort=[0.02]))
     assert probe.spin_until(lambda: probe.msgs['joint_states'][-1].effort[0] == 0.02, 10)
     for m in probe.msgs['joint_states']:
