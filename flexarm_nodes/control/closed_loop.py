@@ -78,6 +78,9 @@ class RunResult:
 
 def run_closed_loop(plant: Plant, spec: RunSpec) -> RunResult:
     """Run `spec` on `plant` (reset first) and return the sampled signals."""
+    if spec.disturbance_oracle and spec.excitation is None:
+        raise ValueError('disturbance_oracle needs an excitation: there is no true '
+                         'disturbance to give the law')
     sim = SimLoop(plant, SimConfig(sensor_rate=spec.sensor_rate, command_timeout=0.0,
                                    seed=spec.seed))
     sim.reset(spec.q0, spec.elastic0, spec.elastic_velocity0)

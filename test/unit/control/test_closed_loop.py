@@ -55,3 +55,9 @@ def test_feedforward_study_separates_estimate_from_geometry():
     assert s.ratios[(True, True)] < s.ratios[(True, False)]          # true torque: helps
     assert s.ratios[(True, False)] == pytest.approx(s.ratios[(False, False)])  # unused
     assert s.ratios[(False, True)] > s.ratios[(True, True)]          # estimate: worse
+
+
+def test_disturbance_oracle_without_excitation_is_refused():
+    with pytest.raises(ValueError, match='needs an excitation'):
+        run_closed_loop(build_plant('piezo_link'), RunSpec(duration=0.1,
+                                                           disturbance_oracle=True))
