@@ -69,4 +69,3 @@ class StatusPublisher:
 
 def warn_throttled(node, text: str) -> None:
     node.get_logger().warning(text, throttle_duration_sec=WARN_THROTTLE_S)
-

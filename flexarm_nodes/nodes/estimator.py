@@ -30,11 +30,7 @@ from flexarm_nodes.control.inputs import InputCounters, StampGate
 from flexarm_nodes.errors import ConfigError
 from flexarm_nodes.estimation.errors import EstimationError, EstimatorConfigError
 from flexarm_nodes.estimation.estimator import ModalEstimator
-from flexarm_nodes.nodes.cascade_common import (
-    StatusPublisher,
-    load_robot,
-    warn_throttled,
-)
+from flexarm_nodes.nodes.cascade_common import StatusPublisher, load_robot, warn_throttled
 from flexarm_nodes.nodes.estimator_params import filter_params, model_params, settings_from
 from flexarm_nodes.nodes.params import ParamSpec, declare_all, thread_priority_param
 from flexarm_nodes.nodes.streams import subscribe_stream

@@ -33,11 +33,7 @@ from flexarm_nodes.control.errors import ControlConfigError, TrajectoryRejected
 from flexarm_nodes.control.inputs import InputCounters, StampGate
 from flexarm_nodes.control.pi import ANTI_WINDUP
 from flexarm_nodes.control.velocity_loop import VelocityController
-from flexarm_nodes.nodes.cascade_common import (
-    StatusPublisher,
-    load_robot,
-    warn_throttled,
-)
+from flexarm_nodes.nodes.cascade_common import StatusPublisher, load_robot, warn_throttled
 from flexarm_nodes.nodes.params import ParamSpec, declare_all, thread_priority_param
 from flexarm_nodes.nodes.streams import subscribe_stream
 from flexarm_nodes.runtime.node_main import run_node

@@ -26,11 +26,7 @@ from flexarm_nodes.control.errors import ControlConfigError, DesignError
 from flexarm_nodes.control.inputs import InputCounters
 from flexarm_nodes.errors import ConfigError
 from flexarm_nodes.estimation.errors import EstimationError
-from flexarm_nodes.nodes.cascade_common import (
-    StatusPublisher,
-    load_robot,
-    warn_throttled,
-)
+from flexarm_nodes.nodes.cascade_common import StatusPublisher, load_robot, warn_throttled
 from flexarm_nodes.nodes.estimator_params import model_params, settings_from
 from flexarm_nodes.nodes.params import ParamSpec, declare_all, thread_priority_param
 from flexarm_nodes.nodes.streams import subscribe_stream
@@ -137,8 +133,7 @@ class VibrationDampingNode(Node):
         return dt
 
     def _on_strain(self, msg) -> None:
-        if self.law.trigger != 'strain':
-            return        # the present law runs on `estimate`: nothing to read here
+        # only called while the present law triggers on strain (subscribe_stream's `wanted`)
         try:
             strain = read_joint_field(msg, 'position', self.robot.gauge_names,
                                       what='strain.position')
@@ -150,8 +145,7 @@ class VibrationDampingNode(Node):
         self._run(stamp, DampingInput(strain=strain))
 
     def _on_estimate(self, msg) -> None:
-        if self.law.trigger != 'estimate':
-            return
+        # only called while the present law triggers on estimate (subscribe_stream's `wanted`)
         law = self.law
         try:
             modes = law.dm.model.mode_names
