@@ -20,6 +20,7 @@ No ROS import here: this module is usable from the ROS-free core and from bag to
 """
 from __future__ import annotations
 
+import functools
 import struct
 from collections.abc import Sequence
 
@@ -246,15 +247,28 @@ def encode_imu(stamp_ns: int, frame_id: str, linear_acceleration,
     covariance; orientation and angular velocity unknown (their covariance[0] = -1)."""
     w = _Writer()
     w.header(stamp_ns, frame_id)
+    w._pad(8)
+    w.raw(_IMU_UNKNOWN)
+    w.raw(np.asarray(linear_acceleration, dtype=_F64).reshape(3).tobytes())
+    w.raw(_diagonal_covariance(float(accel_variance)))
+    return w.bytes()
+
+
+def _imu_unknown() -> bytes:
+    """Orientation (the message's default quaternion), its covariance, angular velocity and
+    its covariance, with covariance[0] = -1: 'not measured' (sensor_msgs/Imu)."""
     unknown = np.zeros(9)
     unknown[0] = -1.0
-    acc_cov = np.diag(np.full(3, float(accel_variance))).reshape(-1)
-    w._pad(8)
-    quaternion = [0.0, 0.0, 0.0, 1.0]           # the message's default orientation
-    w.raw(np.concatenate([quaternion, unknown, np.zeros(3), unknown,
-                          np.asarray(linear_acceleration, dtype=_F64).reshape(3),
-                          acc_cov]).astype(_F64).tobytes())
-    return w.bytes()
+    return np.concatenate([[0.0, 0.0, 0.0, 1.0], unknown, np.zeros(3), unknown]).astype(
+        _F64).tobytes()
+
+
+_IMU_UNKNOWN = _imu_unknown()
+
+
+@functools.lru_cache(maxsize=16)
+def _diagonal_covariance(variance: float) -> bytes:
+    return np.diag(np.full(3, variance)).astype(_F64).reshape(-1).tobytes()
 
 
 DECODERS = {
