@@ -22,6 +22,10 @@ run in the test process, where any test over 600 s ends the run with every threa
 The node processes a test starts are in their own sessions and die with their parent
 (runtime/launcher.py), so killing the child ends them too.
 Set FLEXARM_TEST_NO_FORK=1 to run everything in one process (e.g. under a debugger).
+A test is not forked either when Fast DDS threads already run in the test process (an
+earlier in-process test started them; they outlive rclpy.shutdown): the child would inherit
+their locks held and block in rclpy.init. It then runs in the process, and the terminal
+summary says so. (The suite's own order runs the forked bag tests first.)
 """
 from __future__ import annotations
 
@@ -39,6 +43,7 @@ from _pytest.runner import call_and_report
 DEFAULT_DEADLINE_S = 300.0
 TEARDOWN_GRACE_S = 60.0
 _teardown_hangs: list[tuple[str, str, float]] = []
+_not_forked: list[str] = []
 
 
 def pytest_addoption(parser):
@@ -56,6 +61,18 @@ def _isolated(item) -> bool:
     return (item.get_closest_marker('forked') is not None
             or 'status_watch' in getattr(item, 'fixturenames', ())) and \
         not os.environ.get('FLEXARM_TEST_NO_FORK')
+
+
+def dds_threads_running() -> bool:
+    """True if a Fast DDS thread (named dds.*) lives in this process."""
+    for tid in os.listdir('/proc/self/task'):
+        try:
+            with open(f'/proc/self/task/{tid}/comm') as f:
+                if f.read().startswith('dds.'):
+                    return True
+        except OSError:
+            continue        # the thread ended meanwhile
+    return False
 
 
 def _deadline(item) -> float:
@@ -152,6 +169,9 @@ def _hang_report(item, when: str, seconds: float, stacks: str):
 def pytest_runtest_protocol(item, nextitem):
     if not _isolated(item):
         return None
+    if dds_threads_running():
+        _not_forked.append(item.nodeid)
+        return None
     item.ihook.pytest_runtest_logstart(nodeid=item.nodeid, location=item.location)
     seconds = _deadline(item)
     fd, stack_path = tempfile.mkstemp(prefix='flexarm-stacks-', suffix='.txt')
@@ -200,9 +220,13 @@ def pytest_runtest_protocol(item, nextitem):
 
 
 def pytest_terminal_summary(terminalreporter):
+    tr = terminalreporter
+    if _not_forked:
+        tr.section('run in the test process, not forked (DDS threads of an earlier test live)')
+        for nodeid in _not_forked:
+            tr.write_line(nodeid)
     if not _teardown_hangs:
         return
-    tr = terminalreporter
     tr.section('test-side rclpy teardown hangs (child killed; test results kept)')
     for nodeid, stacks, grace in _teardown_hangs:
         tr.write_line(f'{nodeid}: teardown exceeded {grace:.0f} s')

@@ -170,3 +170,24 @@ def test_after(ros_context):
     result = pytester.runpytest_subprocess('-p', 'no:cacheprovider', '-o',
                                            'faulthandler_timeout=600', timeout=120)
     result.assert_outcomes(failed=1, passed=1)
+
+
+def test_a_forked_test_after_an_in_process_dds_test_runs_in_the_process(pytester):
+    # the fork would copy the earlier test's Fast DDS threads' locks: rclpy.init blocked
+    _harness(pytester)
+    pytester.makepyfile('''
+import pytest
+
+def test_in_process(ros_context):
+    import rclpy
+    node = rclpy.create_node('in_process', context=ros_context)
+    node.destroy_node()
+
+@pytest.mark.forked
+@pytest.mark.deadline(60)
+def test_forked_after(ros_context):
+    assert ros_context.ok()
+''')
+    result = pytester.runpytest_subprocess('-p', 'no:cacheprovider', timeout=120)
+    result.assert_outcomes(passed=2)
+    result.stdout.fnmatch_lines(['*not forked*', '*test_forked_after*'])
