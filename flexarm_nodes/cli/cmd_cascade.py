@@ -60,6 +60,17 @@ def run(args: argparse.Namespace) -> int:
               f'estimated torque {100 * ff.ratios[(False, False)]:.1f} -> '
               f'{100 * ff.ratios[(False, True)]:.1f} %, with the true torque '
               f'{100 * ff.ratios[(True, False)]:.1f} -> {100 * ff.ratios[(True, True)]:.1f} %')
+        dw = pr.fem_delay_weighting(q0=args.lqr_q0)
+
+        def series(key) -> str:
+            return ' / '.join(f'{100 * key(h):.1f}' for h in dw.delays)
+        print('  delay ' + '/'.join(str(h) for h in dw.delays) + ' dT with Q0·I on the '
+              'predicted state x(k+h) = Φ^h z instead of z (lqr_cost predicted): '
+              f'{series(lambda h: dw.ratios[("predicted", False, h)])} %, hybrid '
+              f'{series(lambda h: dw.hybrid[h])} %')
+        print('  same, the law given the true modal state: Q0·I on z '
+              f'{series(lambda h: dw.ratios[("delay_free", True, h)])} %, on x(k+h) '
+              f'{series(lambda h: dw.ratios[("predicted", True, h)])} %')
     if 'tudora' in only:
         res = pr.tudora_decay(args.strain_gains)
         print('seed 002 / tudora3: link-1 decay rate after an initial deflection, arm '

@@ -46,7 +46,8 @@ class LimitSettings:
 @dataclass(frozen=True)
 class LawSettings:
     """Damping law name and its parameters (units: strain gains rad/s/µε, PZT gains
-    V·s/µε, voltages V, cutoffs Hz)."""
+    V·s/µε, voltages V, cutoffs Hz). lqr_cost: the state the LQR weight acts on with an
+    input delay ('delay_free': z, 'predicted': x̂_{k+h}; see control/lqr.py)."""
 
     law: str = 'off'
     strain_gains: tuple[float, ...] = ()
@@ -58,6 +59,7 @@ class LawSettings:
     lqr_r: float = 1.0
     lqr_delay_steps: int = 0
     lqr_apply_delay: bool = True
+    lqr_cost: str = 'delay_free'
     feedforward: bool = True
     estimator: EstimatorSettings = field(default_factory=EstimatorSettings)
 
@@ -121,4 +123,4 @@ def build_law(s: LawSettings, lm: LinearModel, n_gauges: int) -> DampingLaw:
     dm = build_discrete_model(lm, s.estimator)
     return LqrHybrid(dm, nj, q0=s.lqr_q0, r=s.lqr_r, h=s.lqr_delay_steps,
                      feedforward=s.feedforward, voltage_limit=s.voltage_limit,
-                     apply_delay=s.lqr_apply_delay)
+                     apply_delay=s.lqr_apply_delay, cost=s.lqr_cost)

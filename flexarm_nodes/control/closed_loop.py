@@ -23,6 +23,7 @@ from flexarm_nodes.control.cascade import (
 )
 from flexarm_nodes.control.damping import DampingInput
 from flexarm_nodes.estimation.estimator import ModalEstimator
+from flexarm_nodes.estimation.modal import modal_coordinates
 from flexarm_nodes.models.plant import Plant
 from flexarm_nodes.sim.config import SimConfig
 from flexarm_nodes.sim.loop import SimLoop, joint_inertia, torque_limits
@@ -39,7 +40,9 @@ class RunSpec:
     pulses: (start [s], Wrench) disturbance pulses; pi_enabled False: the motor torque is only
     the excitation (seed 001's torque-driven hub); disturbance_oracle: the damping law is
     given the true excitation(t) in place of the estimated disturbance (separates what the
-    estimator costs a feed-forward from what the actuator geometry allows).
+    estimator costs a feed-forward from what the actuator geometry allows); state_oracle:
+    the law is given the plant's true modal state (the full state projected on the model's
+    modes, `modal.modal_coordinates`) in place of the estimate (LTI plants with free joints).
     """
 
     duration: float = 5.0
@@ -59,6 +62,7 @@ class RunSpec:
     law: LawSettings = field(default_factory=LawSettings)
     reference_timeout: float = 0.0
     disturbance_oracle: bool = False
+    state_oracle: bool = False
 
 
 @dataclass(frozen=True)
@@ -91,6 +95,7 @@ def run_closed_loop(plant: Plant, spec: RunSpec) -> RunResult:
     estimator = None
     if law.trigger == 'estimate':
         estimator = ModalEstimator(lm, spec.law.estimator)
+    true_state = _state_oracle(plant, lm, estimator) if spec.state_oracle else None
     ctl = build_controller(plant.joint_names, joint_inertia(plant), torque_limits(plant),
                            spec.pi, spec.limits, reference_timeout=spec.reference_timeout)
     s = sim.sample()
@@ -113,8 +118,10 @@ def run_closed_loop(plant: Plant, spec: RunSpec) -> RunResult:
         dist = None if est is None else est.f
         if spec.disturbance_oracle and spec.excitation is not None:
             dist = np.asarray(spec.excitation(t), dtype=float)
-        out = law.step(t, T, DampingInput(strain=s.strain,
-                                          modal_state=None if est is None else est.x,
+        x_law = None if est is None else est.x
+        if true_state is not None:
+            x_law = true_state()
+        out = law.step(t, T, DampingInput(strain=s.strain, modal_state=x_law,
                                           disturbance=dist))
         if law.uses_xi:
             ctl.set_damping(t, out.xi)
@@ -139,6 +146,23 @@ def run_closed_loop(plant: Plant, spec: RunSpec) -> RunResult:
     arr = {k: np.array(v) for k, v in rows.items()}
     return RunResult(arr['t'], arr['q'], arr['v'], arr['torque'], arr['strain'], arr['accel'],
                      arr['xi'], arr['pzt'], arr['f'])
+
+
+def _state_oracle(plant: Plant, lm, estimator: ModalEstimator | None
+                  ) -> Callable[[], np.ndarray]:
+    """x(t_k) of the estimator's modes from the plant's true state (RunSpec.state_oracle)."""
+    n = lm.M.shape[0]
+    state = getattr(plant, 'state', None)
+    if estimator is None or state is None or np.size(state()) != 2 * n \
+            or estimator.dm.model.joints != 'free':
+        raise ValueError('state_oracle needs a law driven by the estimate (lqr_hybrid, joints '
+                         'free) on a plant whose state() has the linear model\'s coordinates')
+    model, M = estimator.dm.model, lm.M
+
+    def true_state() -> np.ndarray:
+        x = state()
+        return modal_coordinates(model, M, x[:n], x[n:])
+    return true_state
 
 
 # ------------------------------------------------------------------ metrics

@@ -4,7 +4,8 @@
 
 x̂ and f̂ come from the estimator (:mod:`flexarm_nodes.estimation.kalman`); S_k from the law's
 own history of computed inputs (the same delay-free transform the estimator uses), K from the
-discrete LQR on (Φ, Γ̄ = Φ^{−h} Γ) with Q = Q0·I and R = r·I, K_f = Γ̄⁺ Γ_f. The inputs are the
+discrete LQR on (Φ, Γ̄ = Φ^{−h} Γ) with Q = Q0·I and R = r·I, K_f = Γ̄⁺ Γ_f; with
+cost='predicted' Q acts on x̂_{k+h} = Φ^h ẑ instead (`lqr.delay_design`). The inputs are the
 PZT voltages (the robot's delayed inputs), saturated at the voltage limit; the computed u_k
 acts h samples later (the plant's input delay, or this law's own FIFO with `apply_delay`).
 """
@@ -14,7 +15,7 @@ import numpy as np
 
 from flexarm_nodes.control.damping import DampingInput, DampingLaw, DampingOutput
 from flexarm_nodes.control.errors import ControlConfigError
-from flexarm_nodes.control.lqr import dlqr, feedforward_gain
+from flexarm_nodes.control.lqr import delay_design
 from flexarm_nodes.estimation.delay_free import DelayFreeTransform, InputHistory
 from flexarm_nodes.estimation.modal import DiscreteModel
 
@@ -28,7 +29,7 @@ class LqrHybrid(DampingLaw):
 
     def __init__(self, dm: DiscreteModel, n_joints: int, *, q0: float = 1e8, r: float = 1.0,
                  h: int = 0, feedforward: bool = True, voltage_limit: float = 150.0,
-                 apply_delay: bool = False) -> None:
+                 apply_delay: bool = False, cost: str = 'delay_free') -> None:
         n_in = dm.Gamma_u.shape[1]
         n_pzt = n_in - n_joints
         if n_pzt < 1:
@@ -46,13 +47,14 @@ class LqrHybrid(DampingLaw):
         self.feedforward = bool(feedforward)
         self.voltage_limit = float(voltage_limit)
         self.q0, self.r = float(q0), float(r)
+        self.cost = cost
         self.design()
 
     def design(self) -> None:
         nx = self.dm.Phi.shape[0]
-        self.K, self.P = dlqr(self.dm.Phi, self.delay.Gamma_bar, self.q0 * np.eye(nx),
-                              self.r * np.eye(self.n_pzt))
-        self.K_f = feedforward_gain(self.delay.Gamma_bar, self.dm.Gamma_f)
+        self.K, self.P, self.K_f = delay_design(
+            self.dm.Phi, self.delay.Gamma_bar, self.dm.Gamma_f, self.delay.h,
+            self.q0 * np.eye(nx), self.r * np.eye(self.n_pzt), self.cost)
 
     def set_weights(self, q0: float | None = None, r: float | None = None) -> None:
         """Redesign with new weights (keeps the old gains if the design fails)."""

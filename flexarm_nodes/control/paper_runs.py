@@ -5,7 +5,9 @@ the papers report beside them. Used by `flexarm cascade` and the docs.
   1 µε (the paper's 0.1 V through a 0.1 V/µε amplifier) with `off` and `pzt_velocity`.
 - seed 001 (fem_link): torque-driven hub under a two-tone torque at the first two free
   resonances (unknown to the estimator); RMS ratio of the tip acceleration with
-  `lqr_hybrid` vs `off`, over input delays h, with and without the feed-forward.
+  `lqr_hybrid` vs `off`, over input delays h, with and without the feed-forward; the same
+  with the LQR weight on the predicted state x̂_{k+h} instead of z (`lqr_cost`), each also
+  with the true modal state given to the law.
 - seed 002 (tudora3): link-1 free-decay rate with `strain_feedback` at q2 = 0, −π/4, −π/2.
 """
 from __future__ import annotations
@@ -142,6 +144,39 @@ def fem_feedforward_study(duration: float = 4.0, q0: float = 1e8, r: float = 1.0
                 law='lqr_hybrid', lqr_q0=q0, lqr_r=r, feedforward=ff, estimator=est)))
             ratios[(oracle, ff)] = rms_ratio(res.accel[m, 1], off.accel[m, 1])
     return FeedforwardStudy(residual, ratios)
+
+
+@dataclass(frozen=True)
+class DelayWeightingStudy:
+    delays: tuple[int, ...]
+    ratios: dict[tuple[str, bool, int], float]    # (lqr_cost, true state?, h) -> RMS, no K_f
+    hybrid: dict[int, float]                      # lqr_cost predicted, estimate, with K_f
+
+
+def fem_delay_weighting(delays=(0, 1, 2, 3, 4, 6), duration: float = 4.0, q0: float = 1e8,
+                        r: float = 1.0, settle: float = 0.5) -> DelayWeightingStudy:
+    """Where the delay penalty of `fem_rms_ratios` comes from: the RMS ratio over h with Q0·I
+    on z = Φ^{−h} x̂_{k+h} (lqr_cost delay_free, seed 001 eq. 35 on the transform of
+    §2.4) and on x̂_{k+h} itself (predicted), with the estimate and with the true modal
+    state (RunSpec.state_oracle). ('delay_free', False, h) is not run: see fem_rms_ratios."""
+    plant = build_plant('fem_link')
+    exc, _ = fem_excitation(plant)
+    est = fem_estimator_settings()
+    base = dict(duration=duration, excitation=exc, pi_enabled=False)
+    off = run_closed_loop(plant, RunSpec(**base))
+    m = off.t >= settle
+
+    def ratio(h: int, cost: str, oracle: bool, ff: bool) -> float:
+        res = run_closed_loop(plant, RunSpec(**base, state_oracle=oracle, law=LawSettings(
+            law='lqr_hybrid', lqr_q0=q0, lqr_r=r, lqr_delay_steps=h, lqr_cost=cost,
+            feedforward=ff, estimator=est)))
+        return rms_ratio(res.accel[m, 1], off.accel[m, 1])
+    ratios, hybrid = {}, {}
+    for h in delays:
+        for cost, oracle in (('delay_free', True), ('predicted', False), ('predicted', True)):
+            ratios[(cost, oracle, h)] = ratio(h, cost, oracle, False)
+        hybrid[h] = ratio(h, 'predicted', False, True)
+    return DelayWeightingStudy(tuple(delays), ratios, hybrid)
 
 
 def tudora_initial_deflection(plant, q, amount: float = 0.002) -> np.ndarray:

@@ -196,6 +196,22 @@ def modal_model(lm: LinearModel, *, joints: str = 'free', n_modes: int | None = 
                       np.array(rows_Df), shapes)
 
 
+def modal_coordinates(model: ModalModel, M: np.ndarray, z: np.ndarray,
+                      z_dot: np.ndarray) -> np.ndarray:
+    """x = [p; ṗ] of the kept modes from a physical state (z, ż) of the same LinearModel:
+    p = Φᵀ M z (Φᵀ M Φ = I; the rigid and the dropped modes are M-orthogonal to Φ).
+    Free joints only (clamped shapes are normalised with M_ee, not M)."""
+    if model.joints != 'free':
+        raise EstimatorConfigError('modal_coordinates: only for joints = free')
+    S = model.shapes
+    z, z_dot = np.asarray(z, dtype=float), np.asarray(z_dot, dtype=float)
+    if z.shape != (S.shape[0],) or z_dot.shape != (S.shape[0],):
+        raise EstimatorConfigError(f'modal_coordinates: z {z.shape}, ż {z_dot.shape}: '
+                                   f'expected ({S.shape[0]},) each')
+    SM = S.T @ np.asarray(M, dtype=float)
+    return np.concatenate([SM @ z, SM @ z_dot])
+
+
 @dataclass(frozen=True)
 class DiscreteModel:
     """ZOH discretisation of a ModalModel with sample time dt [s]:

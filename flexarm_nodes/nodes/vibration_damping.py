@@ -24,6 +24,7 @@ from flexarm_nodes.control.cascade import LawSettings, build_law
 from flexarm_nodes.control.damping import LAWS, DampingInput
 from flexarm_nodes.control.errors import ControlConfigError, DesignError
 from flexarm_nodes.control.inputs import InputCounters
+from flexarm_nodes.control.lqr import COSTS
 from flexarm_nodes.errors import ConfigError
 from flexarm_nodes.estimation.errors import EstimationError
 from flexarm_nodes.nodes.cascade_common import StatusPublisher, load_robot, warn_throttled
@@ -61,6 +62,9 @@ def damping_params() -> tuple[ParamSpec, ...]:
                   'model)', 'samples', 0, 100, read_only=True),
         ParamSpec('lqr_apply_delay', True, 'hold computed voltages h samples before '
                   'publishing (false: the plant has the delay)', read_only=True),
+        ParamSpec('lqr_cost', 'delay_free', 'lqr_hybrid with a delay: Q weights the '
+                  'delay-free state z (delay_free) or the predicted state x(k+h) = Φ^h z '
+                  '(predicted)', choices=COSTS),
         ParamSpec('feedforward', True, 'lqr_hybrid Moore–Penrose disturbance feed-forward'),
         ParamSpec('status_period', 0.5, 'periodic status interval (wall time)', 's', 0.05,
                   60.0, read_only=True),
@@ -105,7 +109,8 @@ class VibrationDampingNode(Node):
                            derivative_cutoff_hz=p['derivative_cutoff_hz'],
                            voltage_limit=p['voltage_limit'], lqr_q0=p['lqr_q0'],
                            lqr_r=p['lqr_r'], lqr_delay_steps=p['lqr_delay_steps'],
-                           lqr_apply_delay=p['lqr_apply_delay'], feedforward=p['feedforward'],
+                           lqr_apply_delay=p['lqr_apply_delay'], lqr_cost=p['lqr_cost'],
+                           feedforward=p['feedforward'],
                            estimator=settings_from(p))
 
     def _build(self, p):

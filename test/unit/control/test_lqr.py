@@ -4,8 +4,8 @@ import pytest
 import scipy.linalg
 
 from flexarm_nodes.control.damping import DampingInput
-from flexarm_nodes.control.errors import DesignError
-from flexarm_nodes.control.lqr import dlqr, feedforward_gain, feedforward_residual
+from flexarm_nodes.control.errors import ControlConfigError, DesignError
+from flexarm_nodes.control.lqr import delay_design, dlqr, feedforward_gain, feedforward_residual
 from flexarm_nodes.control.lqr_hybrid import LqrHybrid
 from flexarm_nodes.control.reference_plant import hub_beam_model
 from flexarm_nodes.estimation.delay_free import DelayFreeTransform
@@ -67,3 +67,29 @@ def test_hybrid_law_uses_delay_free_state_and_saturates():
     assert u1 == pytest.approx(np.clip(-law.K @ z, -150, 150))
     huge = law.control(np.array([1.0, 0, 0, 0]), np.zeros(1))
     assert abs(huge[0]) == 150.0
+
+
+def test_predicted_cost_is_the_delay_free_design_shifted_by_h():
+    """Q on x̂_{k+h} = Φ^h z: K_h = K_0 Φ^h, P_h = (Φ^h)ᵀ P_0 Φ^h, eig(Φ − Γ̄K_h) =
+    eig(Φ − ΓK_0), K_f = Γ⁺Φ^hΓ_f; Q on z itself (delay_free) is another design."""
+    dm = discretize(modal_model(hub_beam_model()), 0.002)
+    G, Gf = dm.Gamma_u[:, 1:], dm.Gamma_f
+    Q, R = 1e8 * np.eye(4), np.eye(1)
+    K0, P0, Kf0 = delay_design(dm.Phi, G, Gf, 0, Q, R, 'predicted')
+    assert K0 == pytest.approx(dlqr(dm.Phi, G, Q, R)[0], rel=1e-9)
+    assert Kf0 == pytest.approx(feedforward_gain(G, Gf))
+    h = 3
+    Gb = DelayFreeTransform(dm.Phi, G, h).Gamma_bar
+    Ph = np.linalg.matrix_power(dm.Phi, h)
+    K, P, Kf = delay_design(dm.Phi, Gb, Gf, h, Q, R, 'predicted')
+    assert np.allclose(K, K0 @ Ph, rtol=1e-6, atol=1e-9 * np.abs(K0).max())
+    assert np.allclose(P, Ph.T @ P0 @ Ph, rtol=1e-6, atol=1e-9 * np.abs(P0).max())
+    assert Kf == pytest.approx(np.linalg.pinv(G) @ Ph @ Gf)
+
+    def poles(A):
+        return np.sort_complex(np.linalg.eigvals(A))
+    assert poles(dm.Phi - Gb @ K) == pytest.approx(poles(dm.Phi - G @ K0), abs=1e-8)
+    Kz, _, _ = delay_design(dm.Phi, Gb, Gf, h, Q, R, 'delay_free')
+    assert np.linalg.norm(Kz - K0 @ Ph) > 0.01 * np.linalg.norm(K0 @ Ph)
+    with pytest.raises(ControlConfigError, match='lqr_cost'):
+        delay_design(dm.Phi, Gb, Gf, h, Q, R, 'future')

@@ -68,3 +68,19 @@ def test_bad_settings_rejected():
         modal_model(lm, use_strain=False, use_accel=False)
     with pytest.raises(EstimatorConfigError, match='dt'):
         discretize(modal_model(lm), 0.0)
+
+
+def test_modal_coordinates_invert_the_mode_shapes():
+    """p = Φᵀ M z recovers the kept modes of z = Φ p + (rigid motion); clamped refused."""
+    from flexarm_nodes.estimation.modal import modal_coordinates
+
+    lm = hub_beam_model()
+    mm = modal_model(lm, n_modes=1)
+    w2, phi = scipy.linalg.eigh(lm.K, lm.M)
+    p, pd = np.array([1e-3]), np.array([-0.2])
+    rigid = phi[:, 0] * 0.7                            # the hub's rigid mode (ω = 0)
+    other = phi[:, 2] * 5e-4                           # a dropped flexible mode
+    x = modal_coordinates(mm, lm.M, mm.shapes @ p + rigid + other, mm.shapes @ pd + rigid)
+    assert x == pytest.approx(np.concatenate([p, pd]), abs=1e-12)
+    with pytest.raises(EstimatorConfigError, match='joints = free'):
+        modal_coordinates(modal_model(lm, joints='clamped'), lm.M, x, x)
