@@ -62,15 +62,20 @@ def run(args: argparse.Namespace) -> int:
               f'{100 * ff.ratios[(True, False)]:.1f} -> {100 * ff.ratios[(True, True)]:.1f} %')
         dw = pr.fem_delay_weighting(q0=args.lqr_q0)
 
-        def series(key) -> str:
-            return ' / '.join(f'{100 * key(h):.1f}' for h in dw.delays)
+        def series(d, cost, oracle) -> str:
+            return ' / '.join(f'{100 * d.ratios[(cost, oracle, h)]:.1f}' for h in d.delays)
         print('  delay ' + '/'.join(str(h) for h in dw.delays) + ' dT with Q0·I on the '
               'predicted state x(k+h) = Φ^h z instead of z (lqr_cost predicted): '
-              f'{series(lambda h: dw.ratios[("predicted", False, h)])} %, hybrid '
-              f'{series(lambda h: dw.hybrid[h])} %')
+              f'{series(dw, "predicted", False)} %, hybrid '
+              + ' / '.join(f'{100 * dw.hybrid[h]:.1f}' for h in dw.delays) + ' %')
         print('  same, the law given the true modal state: Q0·I on z '
-              f'{series(lambda h: dw.ratios[("delay_free", True, h)])} %, on x(k+h) '
-              f'{series(lambda h: dw.ratios[("predicted", True, h)])} %')
+              f'{series(dw, "delay_free", True)} %, on x(k+h) {series(dw, "predicted", True)} %')
+        d5 = pr.fem_delay_weighting(delays=tuple(range(7)), q0=args.lqr_q0, sensor_rate=200.0,
+                                    hybrid=False)
+        print(f'  dT = {1e3 * d5.sample_time:g} ms (seed 001\'s dT is lost), delay '
+              + '/'.join(str(h) for h in d5.delays) + ' dT: Q0·I on z '
+              f'{series(d5, "delay_free", False)} % (true state '
+              f'{series(d5, "delay_free", True)} %), on x(k+h) {series(d5, "predicted", False)} %')
     if 'tudora' in only:
         res = pr.tudora_decay(args.strain_gains)
         print('seed 002 / tudora3: link-1 decay rate after an initial deflection, arm '

@@ -148,21 +148,26 @@ def fem_feedforward_study(duration: float = 4.0, q0: float = 1e8, r: float = 1.0
 
 @dataclass(frozen=True)
 class DelayWeightingStudy:
+    sample_time: float                            # ΔT [s]
     delays: tuple[int, ...]
     ratios: dict[tuple[str, bool, int], float]    # (lqr_cost, true state?, h) -> RMS, no K_f
     hybrid: dict[int, float]                      # lqr_cost predicted, estimate, with K_f
 
 
 def fem_delay_weighting(delays=(0, 1, 2, 3, 4, 6), duration: float = 4.0, q0: float = 1e8,
-                        r: float = 1.0, settle: float = 0.5) -> DelayWeightingStudy:
-    """Where the delay penalty of `fem_rms_ratios` comes from: the RMS ratio over h with Q0·I
-    on z = Φ^{−h} x̂_{k+h} (lqr_cost delay_free, seed 001 eq. 35 on the transform of
-    §2.4) and on x̂_{k+h} itself (predicted), with the estimate and with the true modal
-    state (RunSpec.state_oracle). ('delay_free', False, h) is not run: see fem_rms_ratios."""
+                        r: float = 1.0, settle: float = 0.5, sensor_rate: float = 500.0,
+                        hybrid: bool = True) -> DelayWeightingStudy:
+    """Where the delay dependence of `fem_rms_ratios` comes from: the RMS ratio over h with
+    Q0·I on z = Φ^{−h} x̂_{k+h} (lqr_cost delay_free, seed 001 eq. 35 on the transform of
+    §2.4) and on x̂_{k+h} itself (predicted), each with the estimate and with the true modal
+    state (RunSpec.state_oracle), at the sample time 1/sensor_rate; `hybrid`: also the
+    predicted cost with K_f (else `.hybrid` is empty)."""
+    from dataclasses import replace
+
     plant = build_plant('fem_link')
     exc, _ = fem_excitation(plant)
-    est = fem_estimator_settings()
-    base = dict(duration=duration, excitation=exc, pi_enabled=False)
+    est = replace(fem_estimator_settings(), dt=1.0 / sensor_rate)
+    base = dict(duration=duration, excitation=exc, pi_enabled=False, sensor_rate=sensor_rate)
     off = run_closed_loop(plant, RunSpec(**base))
     m = off.t >= settle
 
@@ -171,12 +176,14 @@ def fem_delay_weighting(delays=(0, 1, 2, 3, 4, 6), duration: float = 4.0, q0: fl
             law='lqr_hybrid', lqr_q0=q0, lqr_r=r, lqr_delay_steps=h, lqr_cost=cost,
             feedforward=ff, estimator=est)))
         return rms_ratio(res.accel[m, 1], off.accel[m, 1])
-    ratios, hybrid = {}, {}
+    ratios, with_ff = {}, {}
     for h in delays:
-        for cost, oracle in (('delay_free', True), ('predicted', False), ('predicted', True)):
-            ratios[(cost, oracle, h)] = ratio(h, cost, oracle, False)
-        hybrid[h] = ratio(h, 'predicted', False, True)
-    return DelayWeightingStudy(tuple(delays), ratios, hybrid)
+        for cost in ('delay_free', 'predicted'):
+            for oracle in (False, True):
+                ratios[(cost, oracle, h)] = ratio(h, cost, oracle, False)
+        if hybrid:
+            with_ff[h] = ratio(h, 'predicted', False, True)
+    return DelayWeightingStudy(1.0 / sensor_rate, tuple(delays), ratios, with_ff)
 
 
 def tudora_initial_deflection(plant, q, amount: float = 0.002) -> np.ndarray:

@@ -63,18 +63,22 @@ def test_disturbance_oracle_without_excitation_is_refused():
                                                            disturbance_oracle=True))
 
 
-def test_delay_penalty_is_the_weighting_of_the_delay_free_state():
+def test_delay_effect_is_the_weighting_of_the_delay_free_state():
     """seed 001 on fem_link, true modal state: Q0·I on z = Φ^{-h} x(k+h) loses most of the
-    damping at h = 3; the same weight on the predicted x(k+h) keeps the h = 0 figure, and
-    with the estimate the delayed loop then does better than the undelayed one."""
+    damping at h = 3 (ΔT = 2 ms) or gains a lot (ΔT = 5 ms); the same weight on the
+    predicted x(k+h) keeps the h = 0 figure at both, and with the estimate (2 ms) the
+    delayed loop then does better than the undelayed one."""
     from flexarm_nodes.control.paper_runs import fem_delay_weighting
 
-    s = fem_delay_weighting(delays=(0, 3), duration=2.0, q0=1e10)
-    r = s.ratios
+    r = fem_delay_weighting(delays=(0, 3), duration=2.0, q0=1e10, hybrid=False).ratios
     assert r[('delay_free', True, 3)] > 2.5 * r[('delay_free', True, 0)]
     assert r[('predicted', True, 3)] == pytest.approx(r[('predicted', True, 0)], abs=0.01)
     assert r[('predicted', True, 0)] == pytest.approx(r[('delay_free', True, 0)])
     assert r[('predicted', False, 3)] < r[('predicted', False, 0)]
+    r5 = fem_delay_weighting(delays=(0, 3), duration=2.0, q0=1e10, sensor_rate=200.0,
+                              hybrid=False).ratios
+    assert r5[('delay_free', True, 3)] < 0.75 * r5[('delay_free', True, 0)]
+    assert r5[('predicted', True, 3)] == pytest.approx(r5[('predicted', True, 0)], abs=0.01)
 
 
 def test_state_oracle_needs_the_estimated_law():
