@@ -12,7 +12,9 @@ def register(sub) -> None:
                        description='Run the vibration-damping studies in-process (no ROS): '
                        'piezo_link quintic settling with pzt_velocity vs off (seed 000), '
                        'fem_link tip-acceleration RMS ratio with lqr_hybrid over input delays, '
-                       'with and without feed-forward (seed 001), tudora3 strain_feedback '
+                       'with and without feed-forward, with the LQR weight on z or on the '
+                       'predicted state, estimated or true state, at 2 and 5 ms (seed 001), '
+                       'tudora3 strain_feedback '
                        'decay over q2 (seed 002); prints each beside the paper figure.')
     p.add_argument('--only', choices=('piezo', 'fem', 'tudora'), action='append',
                    help='run only these studies (repeatable)')
