@@ -21,19 +21,23 @@ No ROS import here: this module is usable from the ROS-free core and from bag to
 from __future__ import annotations
 
 import functools
-import struct
 from collections.abc import Sequence
 
 import numpy as np
 
+from flexarm_msgs_py.cdr_layout import (
+    CDR_LE,
+    F64,
+    NS_PER_S,
+    STAMP,
+    U32,
+    ImuLayout,
+    JointStateLayout,
+    LayoutCache,
+)
 from flexarm_msgs_py.errors import MalformedMessageError
 
-NS_PER_S = 1_000_000_000
-CDR_LE = b'\x00\x01\x00\x00'
 CDR_BE = b'\x00\x00\x00\x00'
-_U32 = struct.Struct('<I')
-_STAMP = struct.Struct('<iI')
-_F64 = np.dtype('<f8')
 
 
 class Stamp:
@@ -111,14 +115,14 @@ class _Reader:
     def u32(self) -> int:
         self.align(4)
         self._need(4)
-        (v,) = _U32.unpack_from(self.buf, self.pos)
+        (v,) = U32.unpack_from(self.buf, self.pos)
         self.pos += 4
         return v
 
     def stamp(self) -> Stamp:
         self.align(4)
         self._need(8)
-        sec, nanosec = _STAMP.unpack_from(self.buf, self.pos)
+        sec, nanosec = STAMP.unpack_from(self.buf, self.pos)
         self.pos += 8
         return Stamp(sec, nanosec)
 
@@ -140,7 +144,7 @@ class _Reader:
     def f64_array(self, n: int) -> np.ndarray:
         self.align(8)
         self._need(8 * n)
-        arr = np.frombuffer(self.buf, _F64, n, self.pos).copy()   # writable, owns its data
+        arr = np.frombuffer(self.buf, F64, n, self.pos).copy()   # writable, owns its data
         self.pos += 8 * n
         return arr
 
@@ -155,52 +159,6 @@ class _Reader:
         return Header(stamp, self.string())
 
 
-class _Writer:
-    __slots__ = ('parts', 'pos')
-
-    def __init__(self) -> None:
-        self.parts: list[bytes] = [CDR_LE]
-        self.pos = 0
-
-    def _pad(self, n: int) -> None:
-        k = -self.pos % n
-        if k:
-            self.parts.append(b'\0' * k)
-            self.pos += k
-
-    def raw(self, b: bytes) -> None:
-        self.parts.append(b)
-        self.pos += len(b)
-
-    def u32(self, v: int) -> None:
-        self._pad(4)
-        self.raw(_U32.pack(v))
-
-    def string(self, s: str) -> None:
-        b = s.encode('utf-8')
-        self.u32(len(b) + 1)
-        self.raw(b + b'\0')
-
-    def f64_seq(self, values) -> None:
-        if values is None:
-            self.u32(0)
-            return
-        arr = np.ascontiguousarray(values, dtype=_F64).reshape(-1)
-        self.u32(arr.size)
-        if arr.size:
-            self._pad(8)
-            self.raw(arr.tobytes())
-
-    def header(self, stamp_ns: int, frame_id: str) -> None:
-        self._pad(4)
-        ns = int(stamp_ns)
-        self.raw(_STAMP.pack(ns // NS_PER_S, ns % NS_PER_S))
-        self.string(frame_id)
-
-    def bytes(self) -> bytes:
-        return b''.join(self.parts)
-
-
 def header_stamp_ns(data: bytes, what: str = 'message') -> int:
     """The header stamp [ns] of a serialized message that starts with a std_msgs/Header
     (JointState, Imu, DiagnosticArray, ...), read without decoding the rest."""
@@ -210,34 +168,52 @@ def header_stamp_ns(data: bytes, what: str = 'message') -> int:
 
 def decode_joint_state(data: bytes, what: str = 'JointState') -> JointStateView:
     """A JointState view of CDR bytes (its arrays are copies); MalformedMessageError when
-    the bytes are not a JointState."""
+    the bytes are not a JointState. A stream's layout seen before is read by offsets
+    (cdr_layout.py), anything else field by field."""
+    layout = _JOINT_STATE_LAYOUTS.find(data) if type(data) is bytes else None
+    if layout is not None:
+        sec, nanosec, (pos, vel, eff) = layout.read(data)
+        return JointStateView(Header(Stamp(sec, nanosec), layout.frame_id), layout.names,
+                              pos, vel, eff)
     r = _Reader(data, what)
     header = r.header()
     names = r.strings()
-    return JointStateView(header, names, r.f64_seq(), r.f64_seq(), r.f64_seq())
+    view = JointStateView(header, names, r.f64_seq(), r.f64_seq(), r.f64_seq())
+    if type(data) is bytes:
+        _JOINT_STATE_LAYOUTS.learn(data, header.frame_id, names,
+                                   (view.position.size, view.velocity.size, view.effort.size))
+    return view
 
 
 def encode_joint_state(names: Sequence[str], stamp_ns: int, position=None, velocity=None,
                        effort=None, frame_id: str = '') -> bytes:
     """CDR bytes of a JointState (fields given as None are empty)."""
-    w = _Writer()
-    w.header(stamp_ns, frame_id)
-    w.u32(len(names))
-    for name in names:
-        w.string(name)
-    w.f64_seq(position)
-    w.f64_seq(velocity)
-    w.f64_seq(effort)
-    return w.bytes()
+    arrays = (_f64(position), _f64(velocity), _f64(effort))
+    layout = _JOINT_STATE_LAYOUTS.get(frame_id, tuple(names),
+                                      (arrays[0].size, arrays[1].size, arrays[2].size))
+    return layout.encode(stamp_ns, arrays)
+
+
+def _f64(values) -> np.ndarray:
+    if values is None:
+        return _EMPTY
+    return np.ascontiguousarray(values, dtype=F64).reshape(-1)
 
 
 def decode_imu(data: bytes, what: str = 'Imu') -> ImuView:
     """An Imu view (linear acceleration and its covariance) of CDR bytes."""
+    layout = _IMU_LAYOUTS.find(data) if type(data) is bytes else None
+    if layout is not None:
+        sec, nanosec, (x, y, z), cov = layout.read(data)
+        return ImuView(Header(Stamp(sec, nanosec), layout.frame_id),
+                       Vector3(float(x), float(y), float(z)), cov)
     r = _Reader(data, what)
     header = r.header()
-    r.f64_array(4 + 9 + 3 + 9)          # orientation, its covariance, angular velocity, its cov.
+    r.f64_array(ImuLayout.FLOATS_BEFORE_ACCEL)
     x, y, z = r.f64_array(3)
     cov = r.f64_array(9)
+    if type(data) is bytes:
+        _IMU_LAYOUTS.learn(data, header.frame_id)
     return ImuView(header, Vector3(float(x), float(y), float(z)), cov)
 
 
@@ -245,13 +221,9 @@ def encode_imu(stamp_ns: int, frame_id: str, linear_acceleration,
                accel_variance: float = 0.0) -> bytes:
     """CDR bytes of the Imu `convert.make_imu` builds: linear acceleration with a diagonal
     covariance; orientation and angular velocity unknown (their covariance[0] = -1)."""
-    w = _Writer()
-    w.header(stamp_ns, frame_id)
-    w._pad(8)
-    w.raw(_IMU_UNKNOWN)
-    w.raw(np.asarray(linear_acceleration, dtype=_F64).reshape(3).tobytes())
-    w.raw(_diagonal_covariance(float(accel_variance)))
-    return w.bytes()
+    accel = np.ascontiguousarray(linear_acceleration, dtype=F64).reshape(3)
+    return _IMU_LAYOUTS.get(frame_id).encode(stamp_ns, accel,
+                                             _diagonal_covariance(float(accel_variance)))
 
 
 def _imu_unknown() -> bytes:
@@ -260,15 +232,19 @@ def _imu_unknown() -> bytes:
     unknown = np.zeros(9)
     unknown[0] = -1.0
     return np.concatenate([[0.0, 0.0, 0.0, 1.0], unknown, np.zeros(3), unknown]).astype(
-        _F64).tobytes()
+        F64).tobytes()
 
 
 _IMU_UNKNOWN = _imu_unknown()
+_EMPTY = np.empty(0, dtype=F64)
+# layouts seen (encoded or decoded) in this process: a process has a handful of streams
+_JOINT_STATE_LAYOUTS = LayoutCache(JointStateLayout)
+_IMU_LAYOUTS = LayoutCache(lambda frame_id: ImuLayout(frame_id, _IMU_UNKNOWN))
 
 
 @functools.lru_cache(maxsize=16)
 def _diagonal_covariance(variance: float) -> bytes:
-    return np.diag(np.full(3, variance)).astype(_F64).reshape(-1).tobytes()
+    return np.diag(np.full(3, variance)).astype(F64).reshape(-1).tobytes()
 
 
 DECODERS = {
