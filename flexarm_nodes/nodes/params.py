@@ -89,6 +89,23 @@ def _descriptor(spec: ParamSpec):
     return desc
 
 
+def _as_declared(spec: ParamSpec | None, param):
+    """`param` with integer values turned into floats when `spec` is a float (or float
+    list) parameter; anything else unchanged."""
+    if spec is None:
+        return param
+    from rclpy.parameter import Parameter
+
+    default, value = spec.default, param.value
+    if isinstance(default, float) and param.type_ == Parameter.Type.INTEGER:
+        return Parameter(param.name, Parameter.Type.DOUBLE, float(value))
+    floats = spec.array_type == 'double' or (
+        isinstance(default, list) and bool(default) and isinstance(default[0], float))
+    if floats and param.type_ == Parameter.Type.INTEGER_ARRAY:
+        return Parameter(param.name, Parameter.Type.DOUBLE_ARRAY, [float(v) for v in value])
+    return param
+
+
 def _normalise(spec: ParamSpec, value: Any) -> Any:
     if value is None and isinstance(spec.default, list):
         return []
@@ -135,6 +152,14 @@ def declare_all(node, specs: Sequence[ParamSpec],
         return SetParametersResult(successful=True)
 
     node.add_on_set_parameters_callback(callback)
+    # `-p sensor_rate:=1000` and `ros2 param set … 1000` give integers: a float parameter
+    # takes them as the float they mean (rclpy alone refuses the type)
+    node.add_pre_set_parameters_callback(
+        lambda params: [_as_declared(by_name.get(p.name), p) for p in params])
+    overrides = getattr(node, '_parameter_overrides', None)   # rclpy has no public hook for
+    if isinstance(overrides, dict):                            # the overrides at declaration
+        for name, param in list(overrides.items()):
+            overrides[name] = _as_declared(by_name.get(name), param)
     values = {}
     for spec in specs:
         try:

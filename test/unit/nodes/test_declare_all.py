@@ -48,3 +48,35 @@ def test_runtime_changes_are_validated_and_reported(ros_context):
         assert '[Hz]' in desc.description and '[1, 5000]' in desc.description
     finally:
         node.destroy_node()
+
+
+def test_integers_for_float_parameters_are_taken_as_floats(ros_context):
+    """`-p rate:=1000` (an INTEGER override) and `ros2 param set … 2000` (an INTEGER set) on a
+    float parameter: taken as 1000.0 / 2000.0, still range-checked."""
+    from rclpy.parameter import Parameter
+
+    specs = _specs() + (ParamSpec('gains', [0.5, 0.5], 'gains'),
+                        ParamSpec('count', 3, 'an integer parameter stays integer'))
+    node = _node(ros_context, [('rate', 1000), ('gains', [1, 2])])
+    try:
+        values = declare_all(node, specs)
+        assert values['rate'] == 1000.0 and isinstance(values['rate'], float)
+        assert values['gains'] == [1.0, 2.0]
+        assert node.get_parameter('rate').type_ == Parameter.Type.DOUBLE
+        ok = node.set_parameters([Parameter('rate', value=2000)])[0]
+        assert ok.successful and node.get_parameter('rate').value == 2000.0
+        bad = node.set_parameters([Parameter('rate', value=9000)])[0]
+        assert not bad.successful and '[1, 5000]' in bad.reason
+        wrong = node.set_parameters([Parameter('count', value=2.5)])[0]
+        assert not wrong.successful
+    finally:
+        node.destroy_node()
+
+
+def test_an_integer_override_out_of_range_names_the_float_range(ros_context):
+    node = _node(ros_context, [('rate', 0)])
+    try:
+        with pytest.raises(ConfigError, match=r'rate = 0.0 out of range \[1, 5000\] Hz'):
+            declare_all(node, _specs())
+    finally:
+        node.destroy_node()
