@@ -7,7 +7,11 @@ subscription of the same node under the EventsExecutor, --count times:
 - codec: what the cascade nodes do: encoded with convert.joint_state_bytes, published as
   bytes, taken with `raw=True`, decoded by flexarm_msgs_py.cdr and read the same way;
 - raw: the same bytes every time, nothing decoded (the floor of rclpy + DDS alone).
-Prints µs per message (median of --repeats) and the ratio objects / codec.
+Prints µs per message (median of --repeats) and the ratio objects / codec. Then the codec
+alone, per call, for the cascade's messages (3-joint joint_states, 1-gauge strain, the
+6-mode + 1-disturbance estimate, tip_accel Imu): encode and decode by the cached layout
+(flexarm_msgs_py/cdr_layout.py, what a running stream takes) against the first-sample path
+(a layout built for the call; the field-by-field reader).
 
     .venv/bin/python bench/rclpy_message_cost.py [--count 3000] [--repeats 5]
 Last line: ``object_us=<a> codec_us=<c> raw_us=<b> ratio=<a/c>``
@@ -66,6 +70,47 @@ def per_message_us(mode: str, count: int) -> float:
     return us
 
 
+def codec_us(repeats: int, calls: int = 5000) -> list[tuple[str, float, float, float, float]]:
+    """(message, encode cached, encode uncached, decode cached, decode field by field) µs."""
+    from flexarm_msgs_py import cdr
+    from flexarm_msgs_py.cdr_layout import ImuLayout
+
+    def us(fn) -> float:
+        out = []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            for _ in range(calls):
+                fn()
+            out.append((time.perf_counter() - t0) / calls * 1e6)
+        return statistics.median(out)
+
+    v3, v1, v7 = np.array([0.1, 0.2, 0.3]), np.array([3.0]), np.arange(7.0)
+    cases = [('joint_states (3 joints)', ('joint1', 'joint2', 'joint3'), (v3, v3, v3)),
+             ('strain (1 gauge)', ('gauge_root',), (v1, None, None)),
+             ('estimate (6 modes + 1)', tuple(f'mode{i}' for i in range(6)) + ('tau_hub',),
+              (v7, v7, v7))]
+    rows = [_joint_state_row(us, *case) for case in cases]
+    acc = np.array([0.0, 0.3, 0.0])
+    imu = cdr.encode_imu(123, 'tip', acc, 0.01)
+    cov = np.diag([0.01] * 3).tobytes()
+    rows.append(('tip_accel (Imu)', us(lambda: cdr.encode_imu(123, 'tip', acc, 0.01)),
+                 us(lambda: ImuLayout('tip', cdr.IMU_UNKNOWN).encode(123, acc, cov)),
+                 us(lambda: cdr.decode_imu(imu)), us(lambda: cdr.read_imu(imu))))
+    return rows
+
+
+def _joint_state_row(us, label: str, names: tuple, arrays: tuple):
+    from flexarm_msgs_py import cdr
+    from flexarm_msgs_py.cdr_layout import JointStateLayout
+
+    data = cdr.encode_joint_state(names, 123, *arrays)
+    lens = tuple(0 if a is None else a.size for a in arrays)
+    full = [np.empty(0) if a is None else a for a in arrays]
+    return (label, us(lambda: cdr.encode_joint_state(names, 123, *arrays)),
+            us(lambda: JointStateLayout('', names, lens).encode(123, full)),
+            us(lambda: cdr.decode_joint_state(data)), us(lambda: cdr.read_joint_state(data)))
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--count', type=int, default=3000)
@@ -88,6 +133,10 @@ def main() -> int:
     finally:
         rclpy.shutdown()
         release_domain_id(domain)
+    print(f'codec alone, µs per call (median of {args.repeats} x 5000):')
+    print(f'  {"message":26s} {"encode":>8s} {"1st":>6s} {"decode":>8s} {"1st":>6s}')
+    for label, enc, enc1, dec, dec1 in codec_us(args.repeats):
+        print(f'  {label:26s} {enc:8.2f} {enc1:6.2f} {dec:8.2f} {dec1:6.2f}')
     print(f'object_us={res["objects"]:.1f} codec_us={res["codec"]:.1f} raw_us={res["raw"]:.1f} '
           f'ratio={res["objects"] / res["codec"]:.2f}')
     return 0

@@ -169,20 +169,25 @@ def header_stamp_ns(data: bytes, what: str = 'message') -> int:
 def decode_joint_state(data: bytes, what: str = 'JointState') -> JointStateView:
     """A JointState view of CDR bytes (its arrays are copies); MalformedMessageError when
     the bytes are not a JointState. A stream's layout seen before is read by offsets
-    (cdr_layout.py), anything else field by field."""
+    (cdr_layout.py), anything else by :func:`read_joint_state`, which teaches the layout."""
     layout = _JOINT_STATE_LAYOUTS.find(data) if type(data) is bytes else None
     if layout is not None:
         sec, nanosec, (pos, vel, eff) = layout.read(data)
         return JointStateView(Header(Stamp(sec, nanosec), layout.frame_id), layout.names,
                               pos, vel, eff)
+    view = read_joint_state(data, what)
+    if type(data) is bytes:
+        _JOINT_STATE_LAYOUTS.learn(data, view.header.frame_id, view.name,
+                                   (view.position.size, view.velocity.size, view.effort.size))
+    return view
+
+
+def read_joint_state(data: bytes, what: str = 'JointState') -> JointStateView:
+    """:func:`decode_joint_state` field by field, without the layout cache."""
     r = _Reader(data, what)
     header = r.header()
     names = r.strings()
-    view = JointStateView(header, names, r.f64_seq(), r.f64_seq(), r.f64_seq())
-    if type(data) is bytes:
-        _JOINT_STATE_LAYOUTS.learn(data, header.frame_id, names,
-                                   (view.position.size, view.velocity.size, view.effort.size))
-    return view
+    return JointStateView(header, names, r.f64_seq(), r.f64_seq(), r.f64_seq())
 
 
 def encode_joint_state(names: Sequence[str], stamp_ns: int, position=None, velocity=None,
@@ -207,14 +212,19 @@ def decode_imu(data: bytes, what: str = 'Imu') -> ImuView:
         sec, nanosec, (x, y, z), cov = layout.read(data)
         return ImuView(Header(Stamp(sec, nanosec), layout.frame_id),
                        Vector3(float(x), float(y), float(z)), cov)
+    view = read_imu(data, what)
+    if type(data) is bytes:
+        _IMU_LAYOUTS.learn(data, view.header.frame_id)
+    return view
+
+
+def read_imu(data: bytes, what: str = 'Imu') -> ImuView:
+    """:func:`decode_imu` field by field, without the layout cache."""
     r = _Reader(data, what)
     header = r.header()
     r.f64_array(ImuLayout.FLOATS_BEFORE_ACCEL)
     x, y, z = r.f64_array(3)
-    cov = r.f64_array(9)
-    if type(data) is bytes:
-        _IMU_LAYOUTS.learn(data, header.frame_id)
-    return ImuView(header, Vector3(float(x), float(y), float(z)), cov)
+    return ImuView(header, Vector3(float(x), float(y), float(z)), r.f64_array(9))
 
 
 def encode_imu(stamp_ns: int, frame_id: str, linear_acceleration,
@@ -235,11 +245,11 @@ def _imu_unknown() -> bytes:
         F64).tobytes()
 
 
-_IMU_UNKNOWN = _imu_unknown()
+IMU_UNKNOWN = _imu_unknown()
 _EMPTY = np.empty(0, dtype=F64)
 # layouts seen (encoded or decoded) in this process: a process has a handful of streams
 _JOINT_STATE_LAYOUTS = LayoutCache(JointStateLayout)
-_IMU_LAYOUTS = LayoutCache(lambda frame_id: ImuLayout(frame_id, _IMU_UNKNOWN))
+_IMU_LAYOUTS = LayoutCache(lambda frame_id: ImuLayout(frame_id, IMU_UNKNOWN))
 
 
 @functools.lru_cache(maxsize=16)

@@ -7,14 +7,21 @@ import pytest
 from rclpy.serialization import serialize_message
 
 from flexarm_msgs_py import cdr
-from flexarm_msgs_py.cdr import decode_imu, decode_joint_state, encode_imu, encode_joint_state
+from flexarm_msgs_py.cdr import (
+    decode_imu,
+    decode_joint_state,
+    encode_imu,
+    encode_joint_state,
+    read_imu,
+    read_joint_state,
+)
 from flexarm_msgs_py.cdr_layout import ImuLayout, JointStateLayout
 from flexarm_msgs_py.convert import make_imu, make_joint_state, stamp_to_ns
 
 
 def field_by_field(data: bytes):
-    """The slow reader alone (a bytearray never takes the layout path)."""
-    return decode_joint_state(bytearray(data))
+    """The field-by-field reader alone (no layout cache)."""
+    return read_joint_state(data)
 
 
 def same_view(a, b) -> None:
@@ -126,7 +133,7 @@ def test_imu_layout_reads_what_rclpy_wrote(frame):
     first = decode_imu(data)
     assert cdr._IMU_LAYOUTS.find(data) is not None
     second = decode_imu(data)
-    for view in (first, second):
+    for view in (first, second, read_imu(data)):
         assert view.header.frame_id == frame
         acc = view.linear_acceleration
         assert (acc.x, acc.y, acc.z) == (0.5, -1.0, 9.81)
