@@ -23,22 +23,29 @@
    Run at 500 Hz (--rt-repeats times; median and range) and (unless --no-1khz) 1000 Hz
    once. Measured first in the same run: the machine's timer floor (bench/timer_floor.py: how
    late a SCHED_FIFO thread on each CPU wakes from a 0.5 ms periodic sleep, nothing else
-   running) and a baseline graph of plant_sim + velocity_controller only.
+   running) and a baseline graph of plant_sim + velocity_controller only. Every graph runs
+   with flexarm's Fast DDS profile (config/fastdds/writer_timing.xml: reliable writers
+   heartbeat every 50 ms); for the split layout each 500 Hz run is followed by one with Fast
+   DDS's own writer timing (heartbeat every 3 s), the A/B of that profile (unless
+   --no-dds-baseline).
 3. The same graph in lockstep (plant waits for motor_effort and pzt_voltage of every step;
    velocity_controller waits for damping_velocity): simulated steps per wall second.
 
 Last line (500 Hz runs, medians over the repeats): ``rate_hz=500 late_pct=<p>
-latency_p99_ms=<l> lockstep_steps_per_s=<s> pzt_late_pct=<p> plant_late_pct=<p>`` for the
-split layout, then the same keys prefixed ``processes_`` and ``composed_`` for the others;
-late_pct is the probe's torque late-cycle percentage, plant_late_pct the plant's own count
-of late torque answers, latency_p99_ms the sensor-to-torque p99.
+latency_p99_ms=<l> lockstep_steps_per_s=<s> pzt_late_pct=<p> plant_late_pct=<p>
+plant_pzt_late_pct=<p>`` for the split layout, then the same keys prefixed ``processes_`` and
+``composed_`` for the others, then ``fastdds_default_plant_late_pct`` and
+``fastdds_default_plant_pzt_late_pct`` (split, Fast DDS's writer timing); late_pct and
+pzt_late_pct are the probe's late-cycle percentages (torque, PZT), plant_late_pct and
+plant_pzt_late_pct the plant's own count, latency_p99_ms the sensor-to-torque p99.
 
     .venv/bin/python bench/cascade.py [--duration 10] [--repeats 5] [--rt-repeats 3]
-        [--no-1khz] [--layout split|processes|composed] [--priority 50]
+        [--no-1khz] [--no-dds-baseline] [--layout split|processes|composed] [--priority 50]
 """
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import os
 import statistics
@@ -50,7 +57,7 @@ from pathlib import Path
 import numpy as np
 
 from flexarm_nodes.runtime.domain import acquire_domain_id, release_domain_id
-from flexarm_nodes.runtime.env import apply_ros_defaults
+from flexarm_nodes.runtime.env import FASTDDS_PROFILE_VARS, apply_ros_defaults
 from flexarm_nodes.runtime.launcher import ProcessGroup, composed_argv, node_argv
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -317,9 +324,9 @@ def run_lockstep(probe: Probe, rate: float, duration: float, log_dir: str,
     return steps / wall if ok and wall > 0 else float('nan')
 
 
-def print_realtime(r: dict, rate: float, layout: str) -> None:
+def print_realtime(r: dict, rate: float, layout: str, tag: str = '') -> None:
     flag = '' if r['ok'] else ' (INCOMPLETE)'
-    print(f'realtime {rate:g} Hz, {LAYOUTS[layout]}: {ROBOT} + estimator + '
+    print(f'realtime {rate:g} Hz, {LAYOUTS[layout]}{tag}: {ROBOT} + estimator + '
           f'vibration_damping (lqr_hybrid) + velocity_controller, {r["samples"]} '
           f'cycles ({r["skipped"]} samples not received; the plant skipped '
           f'{r["plant_skipped"]} in realtime overruns){flag}:')
@@ -348,14 +355,37 @@ def summarize(runs: list[dict]) -> dict:
     return out
 
 
-def print_summary(s: dict, rate: float, layout: str) -> None:
+def print_summary(s: dict, rate: float, layout: str, tag: str = '') -> None:
     def fig(key, unit):
         lo, hi = s[key + '_range']
         return f'{s[key]:.3f}{unit} ({lo:.3f}-{hi:.3f})'
-    print(f'realtime {rate:g} Hz, {LAYOUTS[layout]}, median (range) of the repeats: torque late '
+    print(f'realtime {rate:g} Hz, {LAYOUTS[layout]}{tag}, median (range) of the repeats: '
+          f'torque late '
           f'{fig("late_torque", " %")}, PZT late {fig("late_pzt", " %")}, torque p99 '
           f'{fig("p99_torque", " ms")}; plant side torque late {fig("plant_late_torque", " %")}, '
           f'PZT late {fig("plant_late_pzt", " %")}', flush=True)
+
+
+EMPTY_FASTDDS_PROFILE = ('<?xml version="1.0" encoding="UTF-8" ?>\n<profiles xmlns='
+                         '"http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"/>\n')
+DDS_DEFAULT_TAG = ", Fast DDS's default writer timing (heartbeat every 3 s)"
+
+
+@contextlib.contextmanager
+def fastdds_profile_file(path: Path):
+    """The graph's children started inside use the Fast DDS profile `path` instead of
+    flexarm's (runtime/env.py keeps a profile the environment names)."""
+    saved = {v: os.environ.get(v) for v in FASTDDS_PROFILE_VARS}
+    for v in FASTDDS_PROFILE_VARS:
+        os.environ[v] = str(path)
+    try:
+        yield
+    finally:
+        for v, value in saved.items():
+            if value is None:
+                os.environ.pop(v, None)
+            else:
+                os.environ[v] = value
 
 
 def main() -> int:
@@ -367,6 +397,9 @@ def main() -> int:
     ap.add_argument('--rt-repeats', type=int, default=3,
                     help='realtime 500 Hz runs per layout (median and range are printed)')
     ap.add_argument('--no-1khz', action='store_true')
+    ap.add_argument('--no-dds-baseline', action='store_true',
+                    help="skip the interleaved 500 Hz runs of the headline layout with Fast "
+                    "DDS's default writer timing instead of flexarm's profile")
     ap.add_argument('--layout', choices=tuple(LAYOUTS), action='append',
                     help='node layout(s) to measure (repeatable; default: all three)')
     ap.add_argument('--priority', type=int, default=50,
@@ -413,17 +446,29 @@ def main() -> int:
               f'{base["plant_late_torque"]} % of {base["plant_cycles"]}')
         rates = (500.0,) if args.no_1khz else (500.0, 1000.0)
         sps = {}
+        dds_default = Path(log_dir) / 'fastdds_defaults.xml'
+        dds_default.write_text(EMPTY_FASTDDS_PROFILE)
         for layout in args.layout:
             for rate in rates:
-                runs = []
+                runs, plain = [], []
+                ab = rate == 500.0 and layout == HEADLINE and not args.no_dds_baseline
                 for _ in range(args.rt_repeats if rate == 500.0 else 1):
                     r = run_realtime(probe, rate, args.duration, log_dir, layout=layout,
                                      priority=args.priority)
                     runs.append(r)
                     print_realtime(r, rate, layout)
+                    if ab:       # interleaved: the same machine state for both
+                        with fastdds_profile_file(dds_default):
+                            r = run_realtime(probe, rate, args.duration, log_dir,
+                                             layout=layout, priority=args.priority)
+                        plain.append(r)
+                        print_realtime(r, rate, layout, DDS_DEFAULT_TAG)
                 results[layout, rate] = summarize(runs)
                 if len(runs) > 1:
                     print_summary(results[layout, rate], rate, layout)
+                if plain:
+                    results['fastdds_default'] = summarize(plain)
+                    print_summary(results['fastdds_default'], rate, layout, DDS_DEFAULT_TAG)
             sps[layout] = run_lockstep(probe, 500.0, args.lockstep_duration, log_dir, layout,
                                        args.priority)
             print(f'lockstep, {LAYOUTS[layout]} (plant waits for motor_effort + pzt_voltage, '
@@ -441,7 +486,12 @@ def main() -> int:
                     f'{tag}latency_p99_ms={r["p99_torque"]:.3f} '
                     f'{tag}lockstep_steps_per_s={sps[layout]:.0f} '
                     f'{tag}pzt_late_pct={r["late_pzt"]:.3f} '
-                    f'{tag}plant_late_pct={r["plant_late_torque"]:.3f}')
+                    f'{tag}plant_late_pct={r["plant_late_torque"]:.3f} '
+                    f'{tag}plant_pzt_late_pct={r["plant_late_pzt"]:.3f}')
+    if 'fastdds_default' in results:
+        r = results['fastdds_default']
+        line.append(f'fastdds_default_plant_late_pct={r["plant_late_torque"]:.3f} '
+                    f'fastdds_default_plant_pzt_late_pct={r["plant_late_pzt"]:.3f}')
     print('rate_hz=500 ' + ' '.join(line))
     return 0
 
