@@ -210,6 +210,7 @@ def start_graph(group: ProcessGroup, probe: Probe, rate: float, mode: str,
         plant['lockstep_inputs'] = ['motor_effort', 'pzt_voltage']
     else:
         plant['wait_for_subscribers'] = 2 if full else 0   # readers on every sensor topic
+        plant['wait_for_commands'] = full     # and the cascade's commands connected at t = 0
     nodes = {}
     if full:
         nodes['estimator'] = est

@@ -115,6 +115,10 @@ def plant_sim_params() -> tuple[ParamSpec, ...]:
                   'strain (and tip_accel) each have this many subscribers (0 = start at once)',
                   '', 0, 1000,
                   read_only=True),
+        ParamSpec('wait_for_commands', False, 'realtime/freerun: also hold t = 0 until '
+                  'motor_effort (and pzt_voltage on a robot with PZTs) each have a publisher '
+                  '(a controller graph started first is connected before the arm moves)',
+                  read_only=True),
         ParamSpec('stop_after', 0.0, 'exit (code 0) when sim time reaches this (0 = run '
                   'until stopped)', 's', 0.0, 1e6, read_only=True),
     )
@@ -165,7 +169,7 @@ class PlantSim(Node):
         self.deadlines = CommandDeadlines(('motor_effort', 'pzt_voltage') if plant.pzt_names
                                           else ('motor_effort',), config.period,
                                           count_from_ns=self.stamp_base_ns + DEADLINE_WARMUP_NS)
-        self._started = p['wait_for_subscribers'] == 0
+        self._started = p['wait_for_subscribers'] == 0 and not p['wait_for_commands']
         self._stopped_at: float | None = None
         self.pacer = RealtimePacer(config.period, time.monotonic(), p['max_catchup'])
         # freerun with max_rtf > 0: paced at max_rtf × real time, never skipping samples
@@ -306,19 +310,31 @@ class PlantSim(Node):
 
     def _waiting_for_subscribers(self) -> bool:
         """realtime/freerun hold t = 0 until every sensor topic has `wait_for_subscribers`
-        matched readers."""
+        matched readers and, with `wait_for_commands`, every command topic a publisher."""
         if self._started:
             return False
-        sensors = [self.pub_joints, self.pub_strain] + (
-            [self.pub_accel] if self.pub_accel is not None else [])
-        if min(pub.get_subscription_count() for pub in sensors) < \
-                self.p['wait_for_subscribers']:
+        if self._start_blockers():
             return True
         self._started = True
         self.pacer.start = time.monotonic()
         if self.rtf_cap is not None:
             self.rtf_cap.start = self.pacer.start
         return False
+
+    def _start_blockers(self) -> list[str]:
+        """What t = 0 still waits for ('subscribers of joint_states', 'a publisher of
+        motor_effort', ...); empty when the simulation may start."""
+        out = []
+        sensors = [('joint_states', self.pub_joints), ('strain', self.pub_strain)] + (
+            [('tip_accel', self.pub_accel)] if self.pub_accel is not None else [])
+        need = self.p['wait_for_subscribers']
+        out += [f'{need} subscribers of {key}' for key, pub in sensors
+                if pub.get_subscription_count() < need]
+        if self.p['wait_for_commands']:
+            keys = ('motor_effort', 'pzt_voltage') if self.plant.pzt_names else ('motor_effort',)
+            out += [f'a publisher of {key}' for key in keys
+                    if self.count_publishers(topic(key).name) == 0]
+        return out
 
     def _realtime_tick(self) -> None:
         if self._waiting_for_subscribers() or not self._running:
@@ -426,9 +442,13 @@ class PlantSim(Node):
         if self.mode == 'realtime':
             values.update(overruns=self.pacer.overruns, skipped_samples=self.pacer.skipped)
             values.update(self.deadlines.values())
+        waiting = [] if self._started or self.mode == 'lockstep' else self._start_blockers()
+        if waiting:
+            values['waiting_for'] = ', '.join(waiting)
         level = Level.WARN if loop.stale or events else Level.OK
         message = '; '.join(events[-3:]) if events else (
-            'stale commands: braking' if loop.stale else 'running')
+            'stale commands: braking' if loop.stale else
+            f'holding t = 0 for {values["waiting_for"]}' if waiting else 'running')
         entry = StatusEntry('plant_sim', level, message, self.plant.name,
                             {k: str(v) for k, v in values.items()})
         self.pub_status.publish(cv.make_status(self.stamp_base_ns + loop.t_ns, [entry]))

@@ -3,11 +3,14 @@ from __future__ import annotations
 
 import math
 import subprocess
+import time
 
 import numpy as np
 import pytest
 
 from flexarm_msgs_py import convert as cv
+from flexarm_msgs_py.qos import topic_qos
+from flexarm_msgs_py.topics import topic
 from flexarm_nodes.paths import shipped_robots
 
 pytestmark = [pytest.mark.ros,
@@ -198,8 +201,6 @@ def test_lockstep_timeout_proceeds_with_held_commands_and_counts_misses(procs, p
 
 
 def test_realtime_stamps_are_wall_clock_based_on_the_sample_grid(procs, probe):
-    import time
-
     start_plant(procs, clock_mode='realtime')
     assert probe.spin_until(lambda: len(probe.msgs['joint_states']) > 100, 20)
     js = stamps(probe.msgs['joint_states'])
@@ -225,6 +226,56 @@ def test_realtime_counts_samples_left_without_an_answer_as_late(procs, probe):
     assert v['motor_effort_late'] == v['motor_effort_cycles']
     assert float(v['motor_effort_late_pct']) == 100.0
     assert v['pzt_voltage_cycles'] == '0'          # no pzt_voltage stream: not counted
+
+
+def test_wait_for_commands_holds_t0_until_every_command_topic_has_a_publisher(procs,
+                                                                            ros_context):
+    """In its own namespace (the shared probe publishes commands from the start): the plant
+    names what it waits for on status and samples nothing after t = 0 until motor_effort and
+    then pzt_voltage (piezo_link has a PZT) each have a publisher."""
+    import rclpy
+    from rclpy.experimental import EventsExecutor
+
+    ns = '/held'
+    node = rclpy.create_node('held_probe', namespace=ns, context=ros_context)
+    got = {'status': [], 'joint_states': []}
+    for key in got:
+        spec = topic(key)
+        node.create_subscription(spec.msg_class(), spec.name,
+                                 lambda m, key=key: got[key].append(m), topic_qos(key))
+    ex = EventsExecutor(context=ros_context)
+    ex.add_node(node)
+
+    def spin_until(cond, timeout):
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline and not cond():
+            ex.spin_once(timeout_sec=0.02)
+        return cond()
+
+    def waiting_for():
+        if not got['status']:
+            return None
+        return cv.read_status(got['status'][-1])[0].values.get('waiting_for', '')
+    try:
+        procs.start_node('plant_sim', 'plant_sim', namespace=ns, params={
+            'robot': ROBOT, 'clock_mode': 'realtime', 'status_rate': 20.0,
+            'wait_for_commands': True})
+        assert spin_until(lambda: waiting_for() == 'a publisher of motor_effort, a publisher '
+                          'of pzt_voltage', 30), waiting_for()
+        entry = cv.read_status(got['status'][-1])[0]
+        assert 'holding t = 0' in entry.message
+        pubs = [node.create_publisher(topic('motor_effort').msg_class(),
+                                      topic('motor_effort').name, topic_qos('motor_effort'))]
+        assert spin_until(lambda: waiting_for() == 'a publisher of pzt_voltage', 30), \
+            waiting_for()
+        assert len(set(stamps(got['joint_states']))) <= 1     # held at the t = 0 sample
+        pubs.append(node.create_publisher(topic('pzt_voltage').msg_class(),
+                                          topic('pzt_voltage').name, topic_qos('pzt_voltage')))
+        assert spin_until(lambda: len(got['joint_states']) > 10, 30)
+        assert spin_until(lambda: waiting_for() == '', 30)      # (then braking: no torque)
+    finally:
+        ex.shutdown()
+        node.destroy_node()
 
 
 def test_plant_owns_sim_time_and_never_subscribes_to_clock(procs, probe):
