@@ -33,11 +33,12 @@
 
 Last line (500 Hz runs, medians over the repeats): ``rate_hz=500 late_pct=<p>
 latency_p99_ms=<l> lockstep_steps_per_s=<s> pzt_late_pct=<p> plant_late_pct=<p>
-plant_pzt_late_pct=<p>`` for the split layout, then the same keys prefixed ``processes_`` and
+plant_pzt_late_pct=<p> latency_p50_ms=<l>`` for the split layout, then the same keys prefixed ``processes_`` and
 ``composed_`` for the others, then ``fastdds_default_plant_late_pct`` and
 ``fastdds_default_plant_pzt_late_pct`` (split, Fast DDS's writer timing); late_pct and
 pzt_late_pct are the probe's late-cycle percentages (torque, PZT), plant_late_pct and
-plant_pzt_late_pct the plant's own count, latency_p99_ms the sensor-to-torque p99.
+plant_pzt_late_pct the plant's own count, latency_p99_ms / latency_p50_ms the sensor-to-torque
+p99 / p50.
 
     .venv/bin/python bench/cascade.py [--duration 10] [--repeats 5] [--rt-repeats 3]
         [--no-1khz] [--no-dds-baseline] [--layout split|processes|composed] [--priority 50]
@@ -362,7 +363,8 @@ def print_summary(s: dict, rate: float, layout: str, tag: str = '') -> None:
         return f'{s[key]:.3f}{unit} ({lo:.3f}-{hi:.3f})'
     print(f'realtime {rate:g} Hz, {LAYOUTS[layout]}{tag}, median (range) of the repeats: '
           f'torque late '
-          f'{fig("late_torque", " %")}, PZT late {fig("late_pzt", " %")}, torque p99 '
+          f'{fig("late_torque", " %")}, PZT late {fig("late_pzt", " %")}, torque p50 '
+          f'{fig("p50_torque", " ms")}, p99 '
           f'{fig("p99_torque", " ms")}; plant side torque late {fig("plant_late_torque", " %")}, '
           f'PZT late {fig("plant_late_pzt", " %")}', flush=True)
 
@@ -488,7 +490,8 @@ def main() -> int:
                     f'{tag}lockstep_steps_per_s={sps[layout]:.0f} '
                     f'{tag}pzt_late_pct={r["late_pzt"]:.3f} '
                     f'{tag}plant_late_pct={r["plant_late_torque"]:.3f} '
-                    f'{tag}plant_pzt_late_pct={r["plant_late_pzt"]:.3f}')
+                    f'{tag}plant_pzt_late_pct={r["plant_late_pzt"]:.3f} '
+                    f'{tag}latency_p50_ms={r["p50_torque"]:.3f}')
     if 'fastdds_default' in results:
         r = results['fastdds_default']
         line.append(f'fastdds_default_plant_late_pct={r["plant_late_torque"]:.3f} '
