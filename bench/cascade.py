@@ -33,9 +33,10 @@
 
 Last line (500 Hz runs, medians over the repeats): ``rate_hz=500 late_pct=<p>
 latency_p99_ms=<l> lockstep_steps_per_s=<s> pzt_late_pct=<p> plant_late_pct=<p>
-plant_pzt_late_pct=<p> latency_p50_ms=<l>`` for the split layout, then the same keys prefixed ``processes_`` and
-``composed_`` for the others, then ``fastdds_default_plant_late_pct`` and
-``fastdds_default_plant_pzt_late_pct`` (split, Fast DDS's writer timing); late_pct and
+plant_pzt_late_pct=<p> latency_p50_ms=<l>`` for the split layout, then the same keys
+prefixed ``processes_`` and ``composed_`` for the others, then
+``fastdds_default_plant_late_pct`` and ``fastdds_default_plant_pzt_late_pct`` (split, Fast
+DDS's writer timing); late_pct and
 pzt_late_pct are the probe's late-cycle percentages (torque, PZT), plant_late_pct and
 plant_pzt_late_pct the plant's own count, latency_p99_ms / latency_p50_ms the sensor-to-torque
 p99 / p50.
