@@ -317,7 +317,10 @@ def run_lockstep(probe: Probe, rate: float, duration: float, log_dir: str,
                 first['w'] = time.monotonic()
                 first['n'] = len(probe.recv['joint_states'])
             return max(probe.recv['joint_states'], default=-1) >= int((duration - 0.01) * 1e9)
-        ok = probe.spin_until(started, 600)
+        plant = next(c for c in group.children if c.name == 'plant_sim')
+        # the plant exits at stop_after: then only what is still in flight can arrive
+        probe.spin_until(lambda: started() or plant.proc.poll() is not None, 600)
+        ok = started() or probe.spin_until(started, 2.0)
         if not ok:
             print(f'  lockstep run incomplete: last stamp '
                   f'{max(probe.recv["joint_states"], default=-1) / 1e9:.3f} s', flush=True)
