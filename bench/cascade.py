@@ -64,6 +64,7 @@ from flexarm_nodes.runtime.launcher import ProcessGroup, composed_argv, node_arg
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from timer_floor import describe, measure_floor  # noqa: E402  (bench/ sibling module)
+from timing import time_call  # noqa: E402
 
 ROBOT = 'fem_link'
 MODEL = {'robot': ROBOT, 'n_modes': 6}
@@ -75,17 +76,6 @@ HEADLINE = 'split'        # the layout whose figures the last line gives without
 
 
 # ------------------------------------------------------------------ 1. cores
-def time_call(fn, steps: int, repeats: int) -> float:
-    """Median µs per call."""
-    out = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        for _ in range(steps):
-            fn()
-        out.append((time.perf_counter() - t0) / steps * 1e6)
-    return statistics.median(out)
-
-
 def bench_cores(steps: int, repeats: int) -> dict[str, float]:
     from flexarm_nodes.control.cascade import LawSettings, build_law
     from flexarm_nodes.control.damping import DampingInput

@@ -23,11 +23,15 @@ import os
 import statistics
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
 from flexarm_nodes.runtime.domain import acquire_domain_id, release_domain_id
 from flexarm_nodes.runtime.env import apply_ros_defaults
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from timing import time_call  # noqa: E402  (bench/ sibling module)
 
 MODES = ('objects', 'codec', 'raw')
 
@@ -76,13 +80,7 @@ def codec_us(repeats: int, calls: int = 5000) -> list[tuple[str, float, float, f
     from flexarm_msgs_py.cdr_layout import ImuLayout
 
     def us(fn) -> float:
-        out = []
-        for _ in range(repeats):
-            t0 = time.perf_counter()
-            for _ in range(calls):
-                fn()
-            out.append((time.perf_counter() - t0) / calls * 1e6)
-        return statistics.median(out)
+        return time_call(fn, calls, repeats)
 
     v3, v1, v7 = np.array([0.1, 0.2, 0.3]), np.array([3.0]), np.arange(7.0)
     cases = [('joint_states (3 joints)', ('joint1', 'joint2', 'joint3'), (v3, v3, v3)),
