@@ -19,6 +19,8 @@ import time
 
 from flexarm_nodes.errors import ConfigError
 
+GOAL_RESEND_S = 0.5   # resend period until the planner has answered the goal [s]
+
 
 def register(sub) -> None:
     p = sub.add_parser('goal', help='send a goal configuration to the MPC planner',
@@ -121,12 +123,17 @@ def send(args: argparse.Namespace, goal, names) -> int:
                                position=goal if goal is not None else [])
         msg.header.frame_id = goal_id
         pub.publish(msg)
-        start = time.monotonic()
+        start = sent = time.monotonic()
         deadline = start + args.timeout
         last_print = 0.0
         want_done = args.wait
         while time.monotonic() < deadline:
             executor.spin_once(timeout_sec=0.05)
+            if progress.outcome == 'pending' and time.monotonic() - sent >= GOAL_RESEND_S:
+                # the first sample can be lost while the planner's reader is still matching
+                # this new writer; the planner acknowledges a repeat without restarting
+                pub.publish(msg)
+                sent = time.monotonic()
             if progress.outcome == 'rejected':
                 print(f'flexarm goal: rejected by the planner: {progress.reason}',
                       file=sys.stderr)

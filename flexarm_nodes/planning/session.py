@@ -9,7 +9,9 @@ Goal messages (``goal`` topic, sensor_msgs/JointState):
 - **an empty position list cancels** the active goal: the planner decelerates to rest;
 - a new valid goal preempts the active one (the warm start is kept);
 - an invalid goal is rejected with a one-line reason and changes nothing (an active goal
-  keeps running; at rest the arm stays at rest).
+  keeps running; at rest the arm stays at rest);
+- the active goal again under its own goal id (header.frame_id; a sender resending until it
+  hears the acceptance) is acknowledged again and changes nothing.
 
 Solves whose wall time exceeds ``deadline`` (0 = never; the node uses Δt in realtime mode)
 and failed solves are replaced by the planner's safe command and counted.
@@ -84,11 +86,17 @@ class PlannerSession:
             if self.planner.goal is None:
                 self.state = 'rejected'
             return GoalEvent('rejected', gid, str(err))
+        goal = tuple(float(v) for v in x)
+        if goal_id and gid == self.goal_id and self.planner.goal is not None and \
+                goal == tuple(float(v) for v in self.planner.goal):
+            # a sender's resend of the active goal (it had not heard the acceptance yet):
+            # acknowledged again, nothing restarts
+            return GoalEvent('accepted', gid, 'repeat of the active goal', goal)
         self.planner.set_goal(x)
         self.goal_id = gid
         self.state = 'moving'
         self.counts['accepted'] += 1
-        return GoalEvent('accepted', gid, '', tuple(float(v) for v in x))
+        return GoalEvent('accepted', gid, '', goal)
 
     # ------------------------------------------------------------------ periods
     def tick(self, q) -> Tick:

@@ -72,6 +72,21 @@ def test_overrun_gives_safe_command_and_is_counted(session):
     assert np.all(np.abs(tick.u0) <= 0.05 + 1e-12)
 
 
+def test_a_resent_goal_is_acknowledged_without_restarting(session):
+    """A sender resends its goal until it hears the acceptance (flexarm goal does, since
+    a first DDS sample can be lost while matching): the repeat changes nothing."""
+    assert session.on_goal((), [0.0, 0.0, 0.005], 'a').kind == 'accepted'
+    assert session.tick([0.0, 0.0, 0.0]).state == 'reached'
+    again = session.on_goal((), [0.0, 0.0, 0.005], 'a')
+    assert again.kind == 'accepted' and 'repeat' in again.reason
+    assert session.state == 'reached' and session.counts['accepted'] == 1
+    other = session.on_goal((), [0.0, 0.0, 0.005], 'b')     # same target, new id: a new goal
+    assert other.kind == 'accepted' and other.reason == '' and session.counts['accepted'] == 2
+    moved = session.on_goal((), [0.1, 0.0, 0.005], 'b')     # same id, new target: new goal
+    assert moved.reason == '' and session.state == 'moving'
+    np.testing.assert_allclose(session.planner.goal, [0.1, 0.0, 0.005])
+
+
 def test_reached_state(session):
     session.on_goal((), [0.0, 0.0, 0.005], 'a')
     assert session.tick([0.0, 0.0, 0.0]).state == 'reached'
