@@ -1,7 +1,9 @@
 """`flexarm goal Q1 Q2 Q3`: send a goal configuration to the mpc_planner (and follow it).
 
 Validates locally (3 finite values inside the planner's box limits, seed 002 Table 1), waits
-for the planner to listen on ``<ns>/goal``, publishes, and waits for its accept/reject. With
+for the planner to listen on ``<ns>/goal``, publishes (again every 0.5 s until the planner
+answers: a first sample can be lost while it matches this new writer; it acknowledges a
+repeat of the same goal id without restarting), and waits for its accept/reject. With
 ``--wait`` it prints progress (distance, controllability f11, residual strain) until the goal
 is reached, rejected or the timeout passes. ``--cancel`` publishes the empty goal (the
 planner's cancel convention) and, with ``--wait``, waits until the command is at rest.
