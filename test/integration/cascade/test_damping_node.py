@@ -46,7 +46,16 @@ def test_gain_changes_validated_and_nan_strain_ignored(procs, probe, extra):
     strain = extra.publisher('strain')
     names = ('gauge1', 'gauge2')
     assert probe.spin_until(lambda: strain.get_subscription_count() > 0, 30)
-    for k in range(40):
+
+    def answered(stamp):
+        return any(cv.stamp_to_ns(m.header.stamp) == stamp for m in probe.msgs['damping_velocity'])
+    # sample 0 (re)sent until the node answers it: its reader has matched this new writer
+    # (a first burst could otherwise be lost while it matches)
+    for _ in range(30):
+        strain.publish(cv.make_joint_state(names, 0, position=[10.0, 1.0]))
+        if probe.spin_until(lambda: answered(0), 1.0):
+            break
+    for k in range(1, 40):
         value = [math.nan, 1.0] if k % 2 else [10.0 + k, 1.0]
         strain.publish(cv.make_joint_state(names, k * 2_000_000, position=value))
     assert probe.spin_until(lambda: len(probe.msgs['damping_velocity']) >= 20, 30)
@@ -59,7 +68,7 @@ def test_gain_changes_validated_and_nan_strain_ignored(procs, probe, extra):
         return {}
     assert probe.spin_until(lambda: int(st().get('strain_ignored_nonfinite', 0)) == 20, 30)
     out = probe.msgs['damping_velocity']
-    assert sorted(cv.stamp_to_ns(m.header.stamp) for m in out) == \
+    assert sorted({cv.stamp_to_ns(m.header.stamp) for m in out}) == \
         [k * 2_000_000 for k in range(0, 40, 2)]
     assert all(math.isfinite(v) for m in out for v in m.velocity)
     assert any(m.velocity[0] != 0.0 for m in out)

@@ -71,28 +71,35 @@ def test_stale_reference_brings_every_joint_to_rest(procs, probe, extra):
 
 
 def test_bad_commands_are_ignored_counted_and_nothing_moves(procs, probe, extra):
-    start(procs, probe, 3.0)
+    """Paced by the test (the controller waits for its damping_velocity(t_k)), so the bad
+    commands go out from the first steps on, whenever DDS matching completes."""
+    start(procs, probe, 3.0, wait_for_damping=True)
     cmd = extra.publisher('velocity_commands')
     ref = extra.publisher('velocity_reference')
     traj = extra.publisher('trajectory_command')
+    damp = extra.publisher('damping_velocity')
     sent = {'n': 0}
 
     def garbage(msg):
         ns = cv.stamp_to_ns(msg.header.stamp)
-        matched = cmd.get_subscription_count() > 0 and ref.get_subscription_count() > 0
-        if matched and sent['n'] < 40:      # only once the controller can hear them
+        if sent['n'] < 40:
             sent['n'] += 1
             cmd.publish(cv.make_float64_array([math.nan, 0.1, 0.1]))
             cmd.publish(cv.make_float64_array([0.1, 0.1]))
             ref.publish(cv.make_joint_state(['joint1', 'elbow', 'joint3'], ns,
                                             velocity=[0.1, 0.1, 0.1]))
             ref.publish(cv.joint_state_bytes(NAMES, ns, velocity=[0.1, 0.1, 0.1])[:-9])
+        damp.publish(cv.make_joint_state(NAMES, ns, velocity=[0.0, 0.0, 0.0]))
 
+    assert probe.spin_until(lambda: all(p.get_subscription_count() > 0
+                                        for p in (cmd, ref, traj, damp)), 30)
     probe.on('joint_states', garbage)
     run_until(probe, 0.3)
-    assert probe.spin_until(lambda: traj.get_subscription_count() > 0, 30)
     bad = Trajectory(NAMES, np.array([0.0, 0.5]), np.array([[0.0, -0.5, 0.5], [3.0, -0.5, 0.5]]))
-    traj.publish(cv.make_joint_trajectory(bad))
+    for _ in range(10):         # (re)sent until the controller has heard it
+        traj.publish(cv.make_joint_trajectory(bad))
+        if probe.spin_until(lambda: int(vc_status(probe).get('trajectories_rejected', 0)), 1.0):
+            break
     run_until(probe, 3.0)
     assert sent['n'] == 40
     assert probe.spin_until(lambda: int(vc_status(probe).get(
@@ -103,7 +110,7 @@ def test_bad_commands_are_ignored_counted_and_nothing_moves(procs, probe, extra)
     assert int(st['velocity_reference_ignored_malformed']) >= 10   # truncated CDR bytes
     why = st['velocity_reference_last_rejection']
     assert 'unknown name' in why or 'truncated' in why, why
-    assert int(st['trajectories_rejected']) == 1
+    assert int(st['trajectories_rejected']) >= 1
     assert 'exceeds the limit' in st['trajectory_command_last_rejection']
     q = np.stack([series(probe.msgs['joint_states'], 'position', j)[1] for j in range(3)], 1)
     # nothing moved: only the few mrad a velocity loop sags under gravity at the start
