@@ -26,7 +26,7 @@
    running) and a baseline graph of plant_sim + velocity_controller only. Every graph runs
    with flexarm's Fast DDS profile (config/fastdds/writer_timing.xml: reliable writers
    heartbeat every 50 ms); for the split layout each 500 Hz run is followed by one with Fast
-   DDS's own writer timing (heartbeat every 3 s), the A/B of that profile (unless
+   DDS's own writer timing (a profile with its default 3 s heartbeat), the A/B (unless
    --no-dds-baseline).
 3. The same graph in lockstep (plant waits for motor_effort and pzt_voltage of every step;
    velocity_controller waits for damping_velocity): simulated steps per wall second.
@@ -363,8 +363,13 @@ def print_summary(s: dict, rate: float, layout: str, tag: str = '') -> None:
           f'PZT late {fig("plant_late_pzt", " %")}', flush=True)
 
 
-EMPTY_FASTDDS_PROFILE = ('<?xml version="1.0" encoding="UTF-8" ?>\n<profiles xmlns='
-                         '"http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"/>\n')
+# Fast DDS's own writer timing, spelled out (an empty profile file would log an XML error)
+DEFAULT_FASTDDS_PROFILE = (
+    '<?xml version="1.0" encoding="UTF-8" ?>\n'
+    '<profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">\n'
+    '  <data_writer profile_name="fastdds_default_writer" is_default_profile="true">\n'
+    '    <times><heartbeatPeriod><sec>3</sec><nanosec>0</nanosec></heartbeatPeriod></times>\n'
+    '  </data_writer>\n</profiles>\n')
 DDS_DEFAULT_TAG = ", Fast DDS's default writer timing (heartbeat every 3 s)"
 
 
@@ -444,7 +449,7 @@ def main() -> int:
         rates = (500.0,) if args.no_1khz else (500.0, 1000.0)
         sps = {}
         dds_default = Path(log_dir) / 'fastdds_defaults.xml'
-        dds_default.write_text(EMPTY_FASTDDS_PROFILE)
+        dds_default.write_text(DEFAULT_FASTDDS_PROFILE)
         for layout in args.layout:
             for rate in rates:
                 runs, plain = [], []
