@@ -21,10 +21,11 @@ def _node(ctx, overrides=()):
                              parameter_overrides=[Parameter(k, value=v) for k, v in overrides])
 
 
-def test_startup_value_out_of_range_is_a_config_error(ros_context):
-    node = _node(ros_context, [('rate', 0.1)])
+@pytest.mark.parametrize('value, shown', [(0.1, '0.1'), (0, '0.0')])  # 0: an integer override
+def test_startup_value_out_of_range_is_a_config_error(ros_context, value, shown):
+    node = _node(ros_context, [('rate', value)])
     try:
-        with pytest.raises(ConfigError, match=r'rate = 0.1 out of range \[1, 5000\] Hz'):
+        with pytest.raises(ConfigError, match=rf'rate = {shown} out of range \[1, 5000\] Hz'):
             declare_all(node, _specs())
     finally:
         node.destroy_node()
@@ -72,11 +73,3 @@ def test_integers_for_float_parameters_are_taken_as_floats(ros_context):
     finally:
         node.destroy_node()
 
-
-def test_an_integer_override_out_of_range_names_the_float_range(ros_context):
-    node = _node(ros_context, [('rate', 0)])
-    try:
-        with pytest.raises(ConfigError, match=r'rate = 0.0 out of range \[1, 5000\] Hz'):
-            declare_all(node, _specs())
-    finally:
-        node.destroy_node()
