@@ -12,8 +12,8 @@ from flexarm_msgs_py.topics import topic
 def subscribe_stream(node, key: str, callback: Callable, on_bad: Callable[[str, Exception], None],
                      wanted: Callable[[], bool] | None = None):
     """Subscribe to contract topic `key`. JointState and Imu samples are taken serialized and
-    decoded by flexarm_msgs_py.cdr into views the converters read like messages, a third
-    cheaper per sample than rclpy's message objects (bench/rclpy_message_cost.py); other
+    decoded by flexarm_msgs_py.cdr into views the converters read like messages, less than
+    half rclpy's per-sample cost with message objects (bench/rclpy_message_cost.py); other
     types arrive as message objects. A sample that does not decode goes to
     `on_bad(key, error)`; while `wanted()` is false samples are dropped before decoding (a
     law that does not read this topic right now)."""
