@@ -1,6 +1,9 @@
 """Per-joint PI velocity loop with torque limit and anti-windup (seed 002 §2, Malzahn 2014).
 
-    e = v_ref − v,   τ_u = k_p e + I,   τ = clip(τ_u, ±τ_max)
+    e = v_ref − v,   τ_u = k_p e + I + τ_ff,   τ = clip(τ_u, ±τ_max)
+
+τ_ff is an optional feed-forward (e.g. the gravity holding torque g(q)), so the integrator
+only carries what the feed-forward misses and the loop holds the arm from its first cycle.
 
 Integrator (backward Euler, so a constant error gives τ_k = k_p e + k_i e (k+1) dt):
 
@@ -70,19 +73,21 @@ class PIVelocityLoop:
         if ki is not None:
             self.ki = np.broadcast_to(np.asarray(ki, dtype=float), (self.n,)).copy()
 
-    def update(self, v_ref, v, dt: float) -> np.ndarray:
-        """Torque [N·m] for reference and measured joint velocities over a step of dt [s]."""
+    def update(self, v_ref, v, dt: float, feedforward=None) -> np.ndarray:
+        """Torque [N·m] for reference and measured joint velocities over a step of dt [s];
+        `feedforward` [N·m] (optional) is added inside the torque limit."""
         e = np.asarray(v_ref, dtype=float) - np.asarray(v, dtype=float)
         lim = self.torque_limit
+        ff = 0.0 if feedforward is None else feedforward
         if self.anti_windup == 'clamping':
             trial = self.integral + dt * self.ki * e
-            tau_u = self.kp * e + trial
+            tau_u = self.kp * e + trial + ff
             pushing_out = (np.abs(tau_u) > lim) & (np.sign(e) == np.sign(tau_u))
             self.integral = np.where(pushing_out, self.integral, trial)
-            tau_u = self.kp * e + self.integral
+            tau_u = self.kp * e + self.integral + ff
             tau = np.clip(tau_u, -lim, lim)
         else:
-            tau_u = self.kp * e + self.integral + dt * self.ki * e
+            tau_u = self.kp * e + self.integral + dt * self.ki * e + ff
             tau = np.clip(tau_u, -lim, lim)
             self.integral = self.integral + dt * (self.ki * e + self.k_aw * (tau - tau_u))
         self.saturated = np.abs(tau_u) > lim

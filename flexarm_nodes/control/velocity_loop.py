@@ -6,7 +6,9 @@ Per step (triggered by joint_states at t_k):
    final position held afterwards until a new μ arrives); else the latest μ if fresh; else 0.
 2. ξ: the latest damping velocity if fresh, else dropped (0).
 3. v_cmd = shaper(μ target, ξ, q): μ rate-limited at a_max, velocity and position envelope.
-4. τ = PI(v_cmd − q̇), torque-limited with anti-windup. A non-finite τ is never returned.
+4. τ = PI(v_cmd − q̇) + g(q), torque-limited with anti-windup, where g is the optional gravity
+   feed-forward (control/gravity.py): the arm is held from the first cycle, bumplessly. A
+   non-finite τ is never returned.
 
 A stale μ (older than reference_timeout, 0 = never stale) therefore ramps to zero within
 |μ| / a_max after the timeout.
@@ -39,7 +41,8 @@ class VelocityController:
 
     def __init__(self, joint_names, pi: PIVelocityLoop, limits: JointLimits, *,
                  reference_timeout: float = 0.5, damping_timeout: float = 0.05,
-                 k_pos: float = 5.0, start_tolerance: float = 0.05) -> None:
+                 k_pos: float = 5.0, start_tolerance: float = 0.05,
+                 gravity=None) -> None:
         self.joint_names = tuple(joint_names)
         self.pi = pi
         self.limits = limits
@@ -53,6 +56,7 @@ class VelocityController:
         self.xi = np.zeros(n)
         self._hold = False
         self.nonfinite_outputs = 0
+        self.gravity = gravity          # callable q -> holding torque [N·m], or None
 
     @property
     def n(self) -> int:
@@ -101,9 +105,11 @@ class VelocityController:
         damping = self.damp_watchdog.fresh(t)
         xi = self.xi if damping else np.zeros(self.n)
         v_cmd = self.shaper.shape(mu_t, xi, q, dt)
-        tau = self.pi.update(v_cmd, v, dt)
+        ff = self.gravity(q) if self.gravity is not None else None
+        tau = self.pi.update(v_cmd, v, dt, ff)
         if not np.all(np.isfinite(tau)):
             self.nonfinite_outputs += 1
             self.pi.reset()
-            tau = np.zeros(self.n)
+            tau = np.zeros(self.n) if ff is None else np.clip(ff, -self.pi.torque_limit,
+                                                               self.pi.torque_limit)
         return LoopOutput(tau, v_cmd, source, damping)

@@ -33,6 +33,7 @@ class RobotInfo:
     torque_limits: np.ndarray
     position_limits: np.ndarray      # (n, 2), ±inf if the robot gives none
     velocity_limits: np.ndarray      # inf if none
+    gravity: object = None           # q -> holding torque [N·m] (None: no gravity)
 
 
 def load_robot(name: str, q0=None) -> RobotInfo:
@@ -48,9 +49,10 @@ def load_robot(name: str, q0=None) -> RobotInfo:
     pos = np.tile([-np.inf, np.inf], (n, 1)) if pos is None else np.asarray(pos, float)
     vel = getattr(plant, 'velocity_limits', None)
     vel = np.full(n, np.inf) if vel is None else np.asarray(vel, float)
+    gravity = getattr(plant, 'gravity_torque', None)
     return RobotInfo(plant, lm, tuple(plant.joint_names), tuple(plant.gauge_names),
                      tuple(plant.pzt_names), joint_inertia(plant), torque_limits(plant),
-                     pos, vel)
+                     pos, vel, gravity if callable(gravity) else None)
 
 
 class StatusPublisher:

@@ -36,6 +36,7 @@ from flexarm_nodes.models.registry import build_plant
 from flexarm_nodes.nodes.params import ParamSpec, declare_all, thread_priority_param
 from flexarm_nodes.nodes.streams import subscribe_stream
 from flexarm_nodes.runtime.node_main import run_node
+from flexarm_nodes.sim.command_gate import CommandGate
 from flexarm_nodes.sim.config import STALE_BEHAVIORS, SimConfig
 from flexarm_nodes.sim.deadlines import CommandDeadlines
 from flexarm_nodes.sim.errors import SimError
@@ -96,6 +97,13 @@ def plant_sim_params() -> tuple[ParamSpec, ...]:
                   'up (0 = as fast as possible)', '', 0.0, 1e4, read_only=True),
         ParamSpec('max_catchup', 20, 'realtime: most sensor periods simulated per timer tick; '
                   'a larger backlog is skipped and counted as an overrun', 'samples', 1, 10000,
+                  read_only=True),
+        ParamSpec('gate_commands', True, 'realtime: integrate only while motor_effort keeps up '
+                  '(hold sim time for a late answer instead of integrating stale commands; a '
+                  'stream silent for command_timeout runs on at wall pace with the brake)',
+                  read_only=True),
+        ParamSpec('max_command_lag', 1, 'realtime, gate_commands: integrate [t_k, t_k+1) only '
+                  'once a motor_effort stamped t_k-L or later has arrived', 'samples', 0, 100,
                   read_only=True),
         ParamSpec('seed', 0, 'seed of the sensor noise generators', '', 0, 2**31 - 1,
                   read_only=True),
@@ -177,6 +185,9 @@ class PlantSim(Node):
                                      2**62) if p['max_rtf'] > 0 else None
         self.gate = LockstepGate(p['lockstep_inputs'], p['lockstep_resend'],
                                  p['lockstep_timeout'])
+        self.cmd_gate = CommandGate(config.period_ns, p['max_command_lag'],
+                                    max(p['command_timeout'], config.period)) \
+            if self.mode == 'realtime' and p['gate_commands'] else None
         self.create_timer(1.0 / p['status_rate'], self._quiet(self._status_tick))
         self._publish_sample(self.loop.sample())
         if self.mode == 'realtime':
@@ -264,6 +275,9 @@ class PlantSim(Node):
             self._event(f'{key} dropped: {self._last_drop(key)}')
         elif self.mode == 'realtime':
             self.deadlines.answered(key, stamp, time.monotonic())
+            if key == 'motor_effort' and self.cmd_gate is not None:
+                self.cmd_gate.answered(stamp - self.stamp_base_ns)
+                self._realtime_catch_up()
         if self.mode == 'lockstep' and self.gate.arrive(key, stamp) and self.gate.ready():
             self._lockstep_step()
 
@@ -344,11 +358,27 @@ class PlantSim(Node):
         if self.pacer.overruns != before:
             self._event(f'realtime overrun at t = {self.loop.t:.3f} s: {self.pacer.skipped} '
                         'samples skipped so far (sim time lags wall time)')
-        for _ in range(n):
-            if not self._running:
-                return
+        done = self._realtime_steps(n)
+        if done < n and self.cmd_gate is not None and self.cmd_gate.waiting:
+            # held for a late motor_effort: these periods are not simulated later (sim time
+            # slows) — never integrated in a burst on a command computed from an old state
+            self.pacer.hold(n - done - 1)
+
+    def _realtime_steps(self, n: int) -> int:
+        """Simulate up to n due periods while the command gate allows; returns how many."""
+        gate, done = self.cmd_gate, 0
+        while done < n and self._running:
+            if gate is not None and not gate.may_step(self.loop.t_ns, time.monotonic()):
+                break
             self._advance(self.loop.t)
-        self.pacer.advanced(n)
+            self.pacer.advanced(1)
+            done += 1
+        return done
+
+    def _realtime_catch_up(self) -> None:
+        """An answer arrived: simulate the periods that are due and that it releases."""
+        if self._started and self._running:
+            self._realtime_steps(self.pacer.due(time.monotonic()))
 
     def _freerun_tick(self) -> None:
         if self._waiting_for_subscribers():
@@ -440,7 +470,12 @@ class PlantSim(Node):
             values.update(lockstep_misses=self.gate.misses, lockstep_resends=self.gate.resends,
                           lockstep_waiting_for=','.join(self.gate.missing()))
         if self.mode == 'realtime':
-            values.update(overruns=self.pacer.overruns, skipped_samples=self.pacer.skipped)
+            values.update(overruns=self.pacer.overruns, skipped_samples=self.pacer.skipped,
+                          sim_lag_s=f'{self.pacer.lag():.3f}')
+            if self.cmd_gate is not None:
+                g = self.cmd_gate
+                values.update(command_waits=g.waits, command_wait_s=f'{g.waited_s:.3f}',
+                              commands_absent=str(g.absent).lower())
             values.update(self.deadlines.values())
         waiting = [] if self._started or self.mode == 'lockstep' else self._start_blockers()
         if waiting:

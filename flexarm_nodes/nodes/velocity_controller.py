@@ -30,6 +30,7 @@ from flexarm_msgs_py.topics import topic
 from flexarm_msgs_py.values import Level
 from flexarm_nodes.control.cascade import LimitSettings, PiSettings, build_limits, build_pi
 from flexarm_nodes.control.errors import ControlConfigError, TrajectoryRejected
+from flexarm_nodes.control.gravity import GravityFeedForward
 from flexarm_nodes.control.inputs import InputCounters, StampGate
 from flexarm_nodes.control.pi import ANTI_WINDUP
 from flexarm_nodes.control.velocity_loop import VelocityController
@@ -82,6 +83,9 @@ def velocity_controller_params() -> tuple[ParamSpec, ...]:
                   'acceleration limit (0 = never stale)', 's', 0.0, 3600.0),
         ParamSpec('damping_timeout', 0.05, 'ξ older than this is dropped (0 = never stale)',
                   's', 0.0, 3600.0),
+        ParamSpec('gravity_feedforward', True, 'add the model\'s gravity holding torque g(q) '
+                  'to the PI torque, so the arm is held from the first cycle (robots with '
+                  'gravity)', read_only=True),
         ParamSpec('k_pos', 5.0, 'trajectory position-correction gain', '1/s', 0.0, 1000.0),
         ParamSpec('start_tolerance', 0.05, 'a trajectory whose first point (at t = 0) is '
                   'farther than this from the joints is rejected', 'rad', 0.0, 10.0),
@@ -114,7 +118,8 @@ class VelocityControllerNode(Node):
                                       reference_timeout=self.p['reference_timeout'],
                                       damping_timeout=self.p['damping_timeout'],
                                       k_pos=self.p['k_pos'],
-                                      start_tolerance=self.p['start_tolerance'])
+                                      start_tolerance=self.p['start_tolerance'],
+                                      gravity=self._gravity(self.p))
         self.counters = InputCounters()
         self.gate = StampGate()
         self.now_ns = 0
@@ -157,6 +162,11 @@ class VelocityControllerNode(Node):
                           pick(p['position_max'], r.position_limits[:, 1]),
                           pick(p['velocity_max'], vel), tuple(p['acceleration_max']))
         return build_limits(self.n, s)
+
+    def _gravity(self, p):
+        g = self.robot.gravity
+        return GravityFeedForward(g, self.n) if g is not None and p['gravity_feedforward'] \
+            else None
 
     def _on_change(self, changed: dict) -> None:
         p = {**self.p, **changed}

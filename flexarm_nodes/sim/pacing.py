@@ -2,7 +2,8 @@
 
 - RealtimePacer: in `realtime` mode, how many sensor periods are due at wall time `now`
   (catch up by steps; a backlog beyond `max_catchup` periods is skipped and counted as an
-  overrun, so a stalled process does not fast-forward the arm).
+  overrun, so a stalled process does not fast-forward the arm; periods held on purpose — the
+  plant waiting for a late command — are dropped from the schedule, so sim time slows).
 - RateGate: true at most once per period (markers, status).
 - RtfMeter: real-time factor Δt_sim / Δt_wall over a sliding window.
 """
@@ -22,6 +23,7 @@ class RealtimePacer:
         self.done = 0
         self.overruns = 0
         self.skipped = 0
+        self.held = 0
 
     def due(self, now: float) -> int:
         """Number of periods to simulate now (caller then calls `advanced(n)`)."""
@@ -37,6 +39,17 @@ class RealtimePacer:
 
     def advanced(self, n: int) -> None:
         self.done += int(n)
+
+    def hold(self, n: int) -> None:
+        """`n` due periods were not simulated on purpose (the plant held sim time, e.g. for a
+        late command): sim time lags wall time by n more periods, without a catch-up later."""
+        if n > 0:
+            self.start += int(n) * self.period
+            self.held += int(n)
+
+    def lag(self) -> float:
+        """How far sim time lags wall time [s] because of holds and skips."""
+        return (self.held + self.skipped) * self.period
 
 
 class RateGate:
