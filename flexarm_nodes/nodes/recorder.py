@@ -182,7 +182,8 @@ class Recorder(Node):
 
 
 def main(argv: list[str] | None = None, parameter_overrides=None) -> int:
-    return run_node(lambda: Recorder(parameter_overrides), 'recorder', argv)
+    return run_node(lambda: Recorder(parameter_overrides), 'recorder', argv,
+                    stop_deadline_s=30.0)
 
 
 if __name__ == '__main__':

@@ -19,19 +19,23 @@ from flexarm_nodes.runtime.env import apply_ros_defaults
 SPIN_TIMEOUT_S = 0.1
 
 
-def run_node(factory: Callable[[], object], prog: str, argv: list[str] | None = None) -> int:
+def run_node(factory: Callable[[], object], prog: str, argv: list[str] | None = None,
+             stop_deadline_s: float = 3.0) -> int:
     """Create the node with `factory()` and spin it until shutdown. Returns an exit code."""
-    return run_nodes([factory], prog, argv)
+    return run_nodes([factory], prog, argv, stop_deadline_s)
 
 
 def run_nodes(factories: Sequence[Callable[[], object]], prog: str,
-              argv: list[str] | None = None) -> int:
+              argv: list[str] | None = None, stop_deadline_s: float = 3.0) -> int:
     """Create every node (in order) and spin them in one executor until shutdown or until one
     of them sets `exit_code`. Returns an exit code.
 
     SIGINT/SIGTERM only set a flag that the spin loop checks between finite spins: no
     KeyboardInterrupt is ever raised inside a callback (which, under the EventsExecutor, would
-    abort the interpreter), and the node's `close()` always runs (bags are finalised).
+    abort the interpreter), and the node's `close()` always runs (bags are finalised). The
+    stop guard (runtime/stop_guard.py) steps a SCHED_FIFO process down on the first signal
+    and ends a process that has not finished `stop_deadline_s` after it; it also drops FIFO
+    scheduling when the process overloads a core.
     """
     apply_ros_defaults()
     import rclpy
@@ -39,12 +43,20 @@ def run_nodes(factories: Sequence[Callable[[], object]], prog: str,
     from rclpy.experimental import EventsExecutor
     from rclpy.signals import SignalHandlerOptions
 
+    from flexarm_nodes.runtime.stop_guard import StopGuard
+
     stop: list[int] = []
     previous = {sig: signal.signal(sig, lambda signum, _frame: stop.append(signum))
                 for sig in (signal.SIGINT, signal.SIGTERM)}
+    nodes: list = []
+
+    def step_down(reason: str) -> None:
+        if nodes:
+            nodes[0].get_logger().warning(reason)
+
+    guard = StopGuard(stop.append, step_down, deadline_s=stop_deadline_s).start()
     rclpy.init(args=sys.argv if argv is None else argv,
                signal_handler_options=SignalHandlerOptions.NO)
-    nodes: list = []
     code = 0
     try:
         try:
@@ -58,6 +70,7 @@ def run_nodes(factories: Sequence[Callable[[], object]], prog: str,
         gc.collect()
         gc.freeze()
         _apply_thread_priority(nodes)
+        guard.raise_priority()
         executor = EventsExecutor()
         for node in nodes:
             executor.add_node(node)
@@ -82,6 +95,7 @@ def run_nodes(factories: Sequence[Callable[[], object]], prog: str,
         finally:
             if rclpy.ok():
                 rclpy.shutdown()
+            guard.close()
             for sig, handler in previous.items():
                 signal.signal(sig, handler)
     return code

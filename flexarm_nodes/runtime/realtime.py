@@ -46,3 +46,26 @@ def set_fifo_priority(priority: int, pid: int | str = 'self') -> str | None:
             return ('not permitted to use SCHED_FIFO (needs CAP_SYS_NICE or an rtprio limit '
                     f'>= {priority}); running with normal scheduling')
     return None
+
+
+def set_normal_scheduling(pid: int | str = 'self') -> None:
+    """SCHED_OTHER for every thread of `pid` (the step-down from SCHED_FIFO); never raises."""
+    if not hasattr(os, 'sched_setscheduler'):
+        return
+    try:
+        tids = thread_ids(pid)
+    except OSError:
+        return
+    for tid in tids:
+        try:
+            os.sched_setscheduler(tid, os.SCHED_OTHER, os.sched_param(0))
+        except OSError:
+            continue
+
+
+def is_fifo(pid: int | str = 'self') -> bool:
+    """True if the main thread of `pid` runs SCHED_FIFO."""
+    try:
+        return os.sched_getscheduler(0 if pid == 'self' else int(pid)) == os.SCHED_FIFO
+    except (OSError, AttributeError):
+        return False
