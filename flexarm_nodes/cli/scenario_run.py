@@ -68,7 +68,10 @@ def run_scenario(sc: Scenario, out: Path, duration: float, *, record: bool = Fal
     sender = _Sender(sc, say) if events or until_reached else None
     limit = (timeout or duration) if until_reached else duration
     stop = {'now': False}
-    previous = signal.signal(signal.SIGTERM, lambda *_: stop.update(now=True))
+    # Ctrl-C and SIGTERM only set a flag: a KeyboardInterrupt raised inside the executor's
+    # spin_once surfaces as a pybind RuntimeError and skipped the orderly stop
+    previous = {sig: signal.signal(sig, lambda *_: stop.update(now=True))
+                for sig in (signal.SIGINT, signal.SIGTERM)}
     result = RunResult(0, out, out / bag_name if record else None,
                        False if until_reached else None)
     t0 = time.monotonic()
@@ -126,7 +129,8 @@ def run_scenario(sc: Scenario, out: Path, duration: float, *, record: bool = Fal
         result.exit_codes = group.stop()
         if sender is not None:
             sender.close()
-        signal.signal(signal.SIGTERM, previous)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
         result.wall_s = time.monotonic() - t0
     if until_reached and result.interrupted and not result.code:
         result.code = 1 if not result.reached else 0
