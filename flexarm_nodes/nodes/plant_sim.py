@@ -51,7 +51,8 @@ FREERUN_BATCH_S = 0.005  # wall time simulated per freerun timer tick before yie
 POLL_S = 0.01            # lockstep resend/timeout poll period [s]
 EVENT_MIN_S = 0.1        # at most 10 event status messages per second
 STOP_LINGER_S = 0.5      # after stop_after: keep the process up so reliable messages arrive
-DEADLINE_WARMUP_NS = 1_000_000_000  # realtime deadlines count from t = 1 s (start-up before)
+DEADLINE_WARMUP_NS = 1_000_000_000
+GATE_WAIT_S = 0.1        # command gate's wait for an answer when the watchdog is off  # realtime deadlines count from t = 1 s (start-up before)
 
 
 def _lockstep_inputs_reason(value) -> str | None:
@@ -186,7 +187,7 @@ class PlantSim(Node):
         self.gate = LockstepGate(p['lockstep_inputs'], p['lockstep_resend'],
                                  p['lockstep_timeout'])
         self.cmd_gate = CommandGate(config.period_ns, p['max_command_lag'],
-                                    max(p['command_timeout'], config.period)) \
+                                    p['command_timeout'] or GATE_WAIT_S) \
             if self.mode == 'realtime' and p['gate_commands'] else None
         self.create_timer(1.0 / p['status_rate'], self._quiet(self._status_tick))
         self._publish_sample(self.loop.sample())

@@ -1,0 +1,161 @@
+"""Safety tests as a user runs flexarm: tudora3 in `realtime`, every node its own process
+started in any order, an independent observer (the test process) watching joint_states.
+
+`arm` gives an :class:`Arm`: start/kill/restart nodes by name, send goals the way `flexarm
+goal` does (resent until the planner's status acknowledges the goal id), and measure what the
+arm did between two marks: peak joint speed, displacement, time to come to rest.
+"""
+from __future__ import annotations
+
+import os
+import signal
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+
+from flexarm_msgs_py import convert as cv
+from flexarm_msgs_py.qos import topic_qos
+from flexarm_msgs_py.topics import topic
+from flexarm_nodes.runtime.launcher import node_argv
+
+Q0 = [-1.5708, -0.7854, 1.5708]          # [EAMPC] experiment 2's start
+PLANNER_SPEED = 0.5                       # rad/s, tudora3's planner limit
+PHYSICAL_SPEED = 2.0                      # rad/s, tudora3's joint velocity limit
+SPEED_MARGIN = 0.5                        # rad/s above the planner's limit (damping ξ, ringing)
+REST_SPEED = 0.02                         # rad/s: "at rest"
+GAINS = [0.0022, 0.0, 0.0, 0.0, 0.0, -0.0075]   # [EAMPC] Table 1 strain-feedback gains
+
+
+def node_params(q0=Q0) -> dict[str, dict]:
+    return {
+        'plant_sim': dict(robot='tudora3', clock_mode='realtime', initial_q=list(q0),
+                          marker_rate=0.0),
+        'velocity_controller': dict(robot='tudora3'),
+        'vibration_damping': dict(robot='tudora3', law='strain_feedback', strain_gains=GAINS),
+        'mpc_planner': dict(robot='tudora3'),
+    }
+
+
+@dataclass
+class Window:
+    """What the arm did between two marks (wall times of the observer)."""
+
+    t: np.ndarray          # sim time [s]
+    q: np.ndarray          # (n, 3) [rad]
+    v: np.ndarray          # (n, 3) [rad/s]
+
+    @property
+    def peak_speed(self) -> float:
+        return float(np.max(np.abs(self.v))) if self.v.size else 0.0
+
+    @property
+    def displacement(self) -> float:
+        return float(np.max(np.abs(self.q - self.q[0]))) if self.q.size else 0.0
+
+    def time_to_rest(self, hold_s: float = 0.3) -> float:
+        """Sim seconds from the window's start until |v| < REST_SPEED for `hold_s` (inf if
+        never)."""
+        still = np.max(np.abs(self.v), axis=1) < REST_SPEED
+        for i in range(len(self.t)):
+            if still[i]:
+                j = np.searchsorted(self.t, self.t[i] + hold_s)
+                if j < len(self.t) and still[i:j + 1].all():
+                    return float(self.t[i] - self.t[0])
+        return float('inf')
+
+
+class Arm:
+    """A realtime tudora3 graph and its observer (module docstring)."""
+
+    def __init__(self, procs, probe, params: dict[str, dict]) -> None:
+        self.procs, self.probe, self.params = procs, probe, params
+        self.samples: list[tuple[float, float, np.ndarray, np.ndarray]] = []
+        probe.on('joint_states', self._on_joint_states)
+        self.goal_pub = probe.node.create_publisher(topic('goal').msg_class(),
+                                                    topic('goal').name, topic_qos('goal'))
+        self.children: dict[str, object] = {}
+        self._serial = 0
+
+    def _on_joint_states(self, msg) -> None:
+        self.samples.append((time.monotonic(), cv.stamp_to_ns(msg.header.stamp) * 1e-9,
+                             np.array(msg.position), np.array(msg.velocity)))
+
+    # ------------------------------------------------------------ nodes
+    def start(self, *names: str, **overrides) -> None:
+        for name in names:
+            params = {**self.params[name], **overrides.get(name, {})}
+            tag = f'{name}-{sum(1 for c in self.procs.children if c.name.startswith(name))}'
+            self.children[name] = self.procs.start(tag, node_argv(name, params))
+
+    def kill(self, name: str, sig: int = signal.SIGKILL) -> None:
+        child = self.children.pop(name)
+        os.kill(child.proc.pid, sig)
+        child.proc.wait(timeout=10)
+
+    def alive(self, name: str) -> bool:
+        c = self.children.get(name)
+        return c is not None and c.proc.poll() is None
+
+    # ------------------------------------------------------------ observing
+    def mark(self) -> float:
+        return time.monotonic()
+
+    def window(self, start: float, end: float | None = None) -> Window:
+        rows = [s for s in self.samples if s[0] >= start and (end is None or s[0] <= end)]
+        if not rows:
+            return Window(np.zeros(0), np.zeros((0, 3)), np.zeros((0, 3)))
+        return Window(np.array([r[1] for r in rows]), np.array([r[2] for r in rows]),
+                      np.array([r[3] for r in rows]))
+
+    def q(self) -> np.ndarray:
+        return self.samples[-1][2]
+
+    def wait(self, cond, timeout: float) -> bool:
+        return self.probe.spin_until(cond, timeout)
+
+    def watch(self, seconds: float) -> None:
+        self.probe.spin_for(seconds)
+
+    def wait_samples(self, n: int = 100, timeout: float = 60.0) -> None:
+        k = len(self.samples)
+        assert self.wait(lambda: len(self.samples) >= k + n, timeout), 'no joint_states'
+
+    def wait_rest(self, timeout: float = 20.0) -> bool:
+        def resting():
+            recent = [s for s in self.samples if s[0] >= time.monotonic() - 0.3]
+            return len(recent) > 20 and max(np.max(np.abs(s[3])) for s in recent) < REST_SPEED
+        return self.wait(resting, timeout)
+
+    # ------------------------------------------------------------ goals
+    def planner_status(self) -> list[dict]:
+        out = []
+        for msg in self.probe.msgs['status']:
+            for e in cv.read_status(msg):
+                if e.name == 'mpc_planner':
+                    out.append(e.values)
+        return out
+
+    def send_goal(self, q, timeout: float = 60.0) -> str:
+        """Publish a goal until the planner acknowledges its id (as `flexarm goal` does)."""
+        self._serial += 1
+        gid = f'safety-{os.getpid()}-{self._serial}'
+        msg = cv.make_joint_state([], 0, position=list(q))
+        msg.header.frame_id = gid
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            self.goal_pub.publish(msg)
+            if self.wait(lambda: any(v.get('goal_id') == gid for v in self.planner_status()),
+                         0.5):
+                return gid
+        raise AssertionError(f'planner never acknowledged goal {list(q)}')
+
+    def wait_reached(self, q, tol: float = 0.02, timeout: float = 60.0) -> bool:
+        return self.wait(lambda: bool(self.samples) and
+                         float(np.max(np.abs(self.q() - np.asarray(q)))) <= tol, timeout)
+
+
+@pytest.fixture
+def arm(procs, probe):
+    return Arm(procs, probe, node_params())
