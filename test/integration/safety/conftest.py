@@ -59,9 +59,9 @@ class Window:
         never)."""
         still = np.max(np.abs(self.v), axis=1) < REST_SPEED
         for i in range(len(self.t)):
-            if still[i]:
+            if still[i] and self.t[-1] - self.t[i] >= hold_s:
                 j = np.searchsorted(self.t, self.t[i] + hold_s)
-                if j < len(self.t) and still[i:j + 1].all():
+                if still[i:j + 1].all():
                     return float(self.t[i] - self.t[0])
         return float('inf')
 
@@ -69,18 +69,39 @@ class Window:
 class Arm:
     """A realtime tudora3 graph and its observer (module docstring)."""
 
-    def __init__(self, procs, probe, params: dict[str, dict]) -> None:
-        self.procs, self.probe, self.params = procs, probe, params
+    def __init__(self, procs, ctx, params: dict[str, dict]) -> None:
+        import rclpy
+        from rclpy.experimental import EventsExecutor
+
+        self.procs, self.params = procs, params
+        # a lean observer: joint_states, motor_effort stamps and status only, so the test
+        # process keeps up with 500 Hz on a loaded machine (a lagging observer would
+        # misplace its marks)
+        self.node = rclpy.create_node('safety_observer', namespace='/flexarm', context=ctx)
         self.samples: list[tuple[float, float, np.ndarray, np.ndarray]] = []
-        probe.on('joint_states', self._on_joint_states)
-        self.goal_pub = probe.node.create_publisher(topic('goal').msg_class(),
-                                                    topic('goal').name, topic_qos('goal'))
+        self.effort_stamps: list[float] = []
+        self.status: list = []
+        for key, cb in (('joint_states', self._on_joint_states),
+                        ('motor_effort', self._on_effort), ('status', self.status.append)):
+            spec = topic(key)
+            self.node.create_subscription(spec.msg_class(), spec.name, cb, topic_qos(key))
+        self.goal_pub = self.node.create_publisher(topic('goal').msg_class(),
+                                                   topic('goal').name, topic_qos('goal'))
+        self.executor = EventsExecutor(context=ctx)
+        self.executor.add_node(self.node)
         self.children: dict[str, object] = {}
         self._serial = 0
 
     def _on_joint_states(self, msg) -> None:
         self.samples.append((time.monotonic(), cv.stamp_to_ns(msg.header.stamp) * 1e-9,
                              np.array(msg.position), np.array(msg.velocity)))
+
+    def _on_effort(self, msg) -> None:
+        self.effort_stamps.append(cv.stamp_to_ns(msg.header.stamp) * 1e-9)
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        self.node.destroy_node()
 
     # ------------------------------------------------------------ nodes
     def start(self, *names: str, **overrides) -> None:
@@ -113,25 +134,33 @@ class Arm:
         return self.samples[-1][2]
 
     def wait(self, cond, timeout: float) -> bool:
-        return self.probe.spin_until(cond, timeout)
+        """Spin (finite timeouts) until cond() or the deadline; returns cond()."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if cond():
+                return True
+            self.executor.spin_once(timeout_sec=0.02)
+        return cond()
 
     def watch(self, seconds: float) -> None:
-        self.probe.spin_for(seconds)
+        self.wait(lambda: False, seconds)
 
     def wait_samples(self, n: int = 100, timeout: float = 60.0) -> None:
         k = len(self.samples)
         assert self.wait(lambda: len(self.samples) >= k + n, timeout), 'no joint_states'
 
     def wait_rest(self, timeout: float = 20.0) -> bool:
-        def resting():
-            recent = [s for s in self.samples if s[0] >= time.monotonic() - 0.3]
+        def resting():             # still for the last 0.4 s of sim time
+            if not self.samples:
+                return False
+            recent = [s for s in self.samples[-1000:] if s[1] >= self.samples[-1][1] - 0.4]
             return len(recent) > 20 and max(np.max(np.abs(s[3])) for s in recent) < REST_SPEED
         return self.wait(resting, timeout)
 
     # ------------------------------------------------------------ goals
     def planner_status(self) -> list[dict]:
         out = []
-        for msg in self.probe.msgs['status']:
+        for msg in self.status:
             for e in cv.read_status(msg):
                 if e.name == 'mpc_planner':
                     out.append(e.values)
@@ -157,5 +186,10 @@ class Arm:
 
 
 @pytest.fixture
-def arm(procs, probe):
-    return Arm(procs, probe, node_params())
+def arm(procs, ros_context):
+    a = Arm(procs, ros_context, node_params())
+    try:
+        yield a
+    finally:
+        procs.stop()          # node processes first, then the observer's participant
+        a.close()

@@ -1,0 +1,80 @@
+"""Each node SIGKILLed mid-move (realtime tudora3, separate processes): the arm never exceeds
+its limits and comes to rest within its deceleration limit; the other nodes keep running;
+a restarted node resumes."""
+import numpy as np
+import pytest
+
+from test.integration.safety.conftest import PHYSICAL_SPEED, PLANNER_SPEED, SPEED_MARGIN
+
+pytestmark = pytest.mark.ros
+
+GOAL = [0.0, -0.7854, 1.5708]          # joint 1 through π/2 at the planner's 0.5 rad/s
+ALL = ('plant_sim', 'velocity_controller', 'vibration_damping', 'mpc_planner')
+A_MAX = 1.0                             # rad/s², the planner's acceleration limit
+
+
+def _moving(arm):
+    arm.start(*ALL)
+    arm.wait_samples(500)
+    arm.send_goal(GOAL)
+    assert arm.wait(lambda: abs(arm.samples[-1][3][0]) > 0.4, 30), 'the move did not start'
+
+
+def _others_alive(arm, killed):
+    return [n for n in ALL if n != killed and not arm.alive(n)]
+
+
+def test_velocity_controller_killed_mid_move_the_plant_brakes_the_arm_to_rest(arm):
+    _moving(arm)
+    t0 = arm.mark()
+    arm.kill('velocity_controller')
+    assert arm.wait_rest(10), 'the arm did not come to rest'
+    w = arm.window(t0)
+    assert w.peak_speed <= PLANNER_SPEED + SPEED_MARGIN
+    assert w.time_to_rest() < 2.0
+    arm.watch(1.0)
+    assert arm.window(arm.mark() - 1.0).displacement < 1e-3       # held, no drift
+    assert not _others_alive(arm, 'velocity_controller')
+
+
+def test_vibration_damping_killed_mid_move_the_move_finishes(arm):
+    _moving(arm)
+    t0 = arm.mark()
+    arm.kill('vibration_damping')
+    assert arm.wait_reached(GOAL, 0.02, 30)
+    w = arm.window(t0)
+    k = int(np.argmax(np.max(np.abs(w.v), axis=1)))
+    assert w.peak_speed <= PLANNER_SPEED + SPEED_MARGIN, \
+        f'peak {np.round(w.v[k], 3)} rad/s at {w.t[k] - w.t[0]:.3f} s after the kill'
+    assert not _others_alive(arm, 'vibration_damping')
+
+
+def test_planner_killed_mid_move_decelerates_and_a_restarted_planner_reaches_the_goal(arm):
+    _moving(arm)
+    t0 = arm.mark()
+    arm.kill('mpc_planner')
+    assert arm.wait_rest(10)
+    w = arm.window(t0)
+    assert w.peak_speed <= PLANNER_SPEED + SPEED_MARGIN
+    # μ goes stale after reference_timeout, then ramps to zero at the controller's limit
+    assert w.time_to_rest() < 2.0
+    arm.start('mpc_planner')
+    arm.send_goal(GOAL)
+    assert arm.wait_reached(GOAL, 0.02, 60), 'the restarted planner did not reach the goal'
+    assert arm.window(t0).peak_speed <= PLANNER_SPEED + SPEED_MARGIN
+    assert not _others_alive(arm, 'mpc_planner')
+
+
+def test_plant_killed_the_controllers_go_quiet_and_keep_running(arm):
+    _moving(arm)
+    arm.kill('plant_sim')
+    arm.watch(1.5)
+    last_sample = arm.samples[-1][1]
+    # event-driven on joint_states: no plant, no commands (nothing spams the wire); every
+    # command answers a sample the plant sent
+    assert max(arm.effort_stamps) <= last_sample + 1e-9
+    assert not _others_alive(arm, 'plant_sim')
+    arm.start('plant_sim')                      # a restarted plant starts at rest, held
+    arm.wait_samples(1000)
+    w = arm.window(arm.mark() - 1.0)
+    assert w.peak_speed < PHYSICAL_SPEED and np.isfinite(w.q).all()
