@@ -32,7 +32,8 @@ setup(
     name=PACKAGE,
     version='0.1.0',
     packages=find_packages(include=['flexarm_msgs_py', 'flexarm_msgs_py.*',
-                                    'flexarm_nodes', 'flexarm_nodes.*']),
+                                    'flexarm_nodes', 'flexarm_nodes.*',
+                                    'flexarm_studies', 'flexarm_studies.*']),
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),

@@ -17,11 +17,11 @@ import sys
 from pathlib import Path
 
 from flexarm_nodes.models.registry import build_plant
-from flexarm_nodes.planning import vibration_study as vs
 from flexarm_nodes.planning.model_metric import ModelMetric
 from flexarm_nodes.planning.mpc import MpcPlanner
 from flexarm_nodes.planning.reference import experiment, planner_chain
 from flexarm_nodes.planning.settings import MpcSettings
+from flexarm_studies import vibration_study as vs
 
 HIT = {3: 0.0, 4: 2.5}
 

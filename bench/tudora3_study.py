@@ -18,13 +18,13 @@ import numpy as np
 
 from flexarm_nodes.models import beam
 from flexarm_nodes.models.finite_segment_plant import build
-from flexarm_nodes.models.finite_segment_study import (
+from flexarm_nodes.models.registry import build_plant
+from flexarm_nodes.models.spec import Fields, load_robot_fields
+from flexarm_studies.finite_segment_study import (
     cantilever_robot,
     joint_velocity_step,
     strain_per_joint_acceleration,
 )
-from flexarm_nodes.models.registry import build_plant
-from flexarm_nodes.models.spec import Fields, load_robot_fields
 
 CONFIGS = (('straight, horizontal', (0.0, 0.0, 0.0)),
            ('straight, q2 = -π/4', (0.0, -math.pi / 4, 0.0)),

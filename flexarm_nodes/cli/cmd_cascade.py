@@ -28,7 +28,7 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from flexarm_nodes.control import paper_runs as pr
+    from flexarm_studies import paper_runs as pr
 
     only = set(args.only or ('piezo', 'fem', 'tudora'))
     if not (np.isfinite(args.lqr_q0) and args.lqr_q0 > 0):

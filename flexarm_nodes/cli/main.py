@@ -1,8 +1,8 @@
 """`flexarm` entry point: one command, many subcommands.
 
 Each subcommand lives in its own module here exposing ``register(subparsers)``, which adds a
-parser whose ``func(args) -> int`` does the work. Exit codes (DESIGN §7): 0 success, 1 the job
-ran but failed its goal, 2 bad input (one-line reason on stderr).
+parser whose ``func(args) -> int`` does the work. Exit codes (docs/architecture.md, Layers):
+0 success, 1 the job ran but failed its goal, 2 bad input (one-line reason on stderr).
 """
 from __future__ import annotations
 
@@ -13,11 +13,15 @@ import sys
 from flexarm_nodes.errors import ConfigError
 from flexarm_nodes.runtime.env import apply_ros_defaults
 
-# subcommand modules, in help order; a module that is not there yet is skipped
+# subcommand modules (flexarm_nodes.cli.cmd_<name>), in help order; every one must exist
 SUBCOMMANDS = (
     'demo', 'robots', 'bringup', 'goal', 'record', 'play', 'bag', 'report', 'identify',
-    'plan', 'execute', 'tune', 'cascade',
+    'tune', 'cascade',
 )
+
+
+class MissingSubcommandError(ImportError):
+    """A module named in SUBCOMMANDS is not installed (a broken install, never skipped)."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -29,11 +33,13 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog='flexarm', description='flexible-arm motion without ringing')
     sub = parser.add_subparsers(dest='command', metavar='COMMAND', parser_class=_Parser)
     for name in SUBCOMMANDS:
+        target = f'flexarm_nodes.cli.cmd_{name}'
         try:
-            module = importlib.import_module(f'flexarm_nodes.cli.cmd_{name}')
+            module = importlib.import_module(target)
         except ModuleNotFoundError as err:
-            if err.name == f'flexarm_nodes.cli.cmd_{name}':
-                continue
+            if err.name == target:
+                raise MissingSubcommandError(
+                    f'subcommand {name!r}: module {target} is not installed') from err
             raise
         module.register(sub)
     return parser
@@ -41,7 +47,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     apply_ros_defaults()
-    parser = build_parser()
+    try:
+        parser = build_parser()
+    except MissingSubcommandError as err:  # one line, not a traceback
+        print(f'flexarm: broken install: {err}', file=sys.stderr)
+        return 1
     args = parser.parse_args(sys.argv[1:] if argv is None else argv)
     if not getattr(args, 'func', None):
         parser.print_help()

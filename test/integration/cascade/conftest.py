@@ -95,8 +95,8 @@ def start_excited_fem_plant(procs, probe, sim_s: float, estimator: bool = True) 
         name = probe.node.resolve_topic_name(topic('tip_accel').name)
         assert probe.spin_until(lambda: probe.node.count_subscribers(name) >= 2, 60), \
             'the estimator did not subscribe to tip_accel within 60 s'    # probe + estimator
-    from flexarm_nodes.control.paper_runs import fem_excitation
     from flexarm_nodes.models.registry import build_plant
+    from flexarm_studies.paper_runs import fem_excitation
 
     plant = build_plant('fem_link')
     exc, _ = fem_excitation(plant)

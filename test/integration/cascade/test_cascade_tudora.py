@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from flexarm_nodes.control.closed_loop import decay_rate
-from flexarm_nodes.control.paper_runs import tudora_initial_deflection
 from flexarm_nodes.models.registry import build_plant
+from flexarm_studies.paper_runs import tudora_initial_deflection
 
 from .conftest import reset, run_until, series, wait_for_plant
 

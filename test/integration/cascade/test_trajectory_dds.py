@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from flexarm_msgs_py import convert as cv
-from flexarm_nodes.control.paper_runs import quintic
 from flexarm_nodes.models.registry import build_plant
+from flexarm_studies.paper_runs import quintic
 
 from .conftest import Extra, run_until, series
 

@@ -48,7 +48,7 @@ def test_pzt_velocity_settles_the_quintic_residual_faster_than_off():
 def test_feedforward_study_separates_estimate_from_geometry():
     """seed 001's K_f on fem_link: one PZT cannot reach most of the hub torque's modal input,
     so even the true torque fed forward helps only a little; the estimated one lags."""
-    from flexarm_nodes.control.paper_runs import fem_feedforward_study
+    from flexarm_studies.paper_runs import fem_feedforward_study
 
     s = fem_feedforward_study(duration=2.0, q0=1e10)
     assert 0.9 < s.residual < 1.0
@@ -68,7 +68,7 @@ def test_delay_effect_is_the_weighting_of_the_delay_free_state():
     damping at h = 3 (ΔT = 2 ms) or gains a lot (ΔT = 5 ms); the same weight on the
     predicted x(k+h) keeps the h = 0 figure at both, and with the estimate (2 ms) the
     delayed loop then does better than the undelayed one."""
-    from flexarm_nodes.control.paper_runs import fem_delay_weighting
+    from flexarm_studies.paper_runs import fem_delay_weighting
 
     r = fem_delay_weighting(delays=(0, 3), duration=2.0, q0=1e10, hybrid=False).ratios
     assert r[('delay_free', True, 3)] > 2.5 * r[('delay_free', True, 0)]

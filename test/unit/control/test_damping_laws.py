@@ -6,8 +6,9 @@ from flexarm_nodes.control.damping import DampingInput, OffLaw
 from flexarm_nodes.control.errors import ControlConfigError
 from flexarm_nodes.control.filters import FilteredDifferentiator, HighPass
 from flexarm_nodes.control.pzt_velocity import PztVelocityFeedback, collocated_sign
-from flexarm_nodes.control.reference_plant import LinearModelPlant, hub_beam_model
 from flexarm_nodes.control.strain_feedback import StrainFeedback
+
+from ...support.reference_plant import LinearModelPlant, hub_beam_model
 
 
 def test_highpass_removes_offset_and_passes_vibration():

@@ -7,9 +7,10 @@ from flexarm_nodes.control.damping import DampingInput
 from flexarm_nodes.control.errors import ControlConfigError, DesignError
 from flexarm_nodes.control.lqr import delay_design, dlqr, feedforward_gain, feedforward_residual
 from flexarm_nodes.control.lqr_hybrid import LqrHybrid
-from flexarm_nodes.control.reference_plant import hub_beam_model
 from flexarm_nodes.estimation.delay_free import DelayFreeTransform
 from flexarm_nodes.estimation.modal import discretize, modal_model
+
+from ...support.reference_plant import hub_beam_model
 
 
 def test_gain_equals_riccati_solution():

@@ -2,9 +2,10 @@
 import numpy as np
 import pytest
 
-from flexarm_nodes.control.reference_plant import hub_beam_model
 from flexarm_nodes.estimation.delay_free import DelayFreeTransform, InputHistory
 from flexarm_nodes.estimation.modal import discretize, modal_model
+
+from ...support.reference_plant import hub_beam_model
 
 
 @pytest.mark.parametrize('h', [0, 1, 3, 6])

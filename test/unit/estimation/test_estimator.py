@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 
 from flexarm_nodes.control.closed_loop import RunSpec, run_closed_loop
-from flexarm_nodes.control.paper_runs import fem_estimator_settings, fem_excitation
 from flexarm_nodes.estimation.errors import EstimatorConfigError
 from flexarm_nodes.estimation.estimator import EstimatorSettings, ModalEstimator
 from flexarm_nodes.models.registry import build_plant
+from flexarm_studies.paper_runs import fem_estimator_settings, fem_excitation
 
 
 def test_tudora3_relinearisation_keeps_the_modal_state_aligned():

@@ -5,10 +5,11 @@ import pytest
 import scipy.linalg
 
 from flexarm_msgs_py.values import Wrench
-from flexarm_nodes.control.reference_plant import LinearModelPlant, hub_beam_model
 from flexarm_nodes.estimation.errors import EstimatorConfigError
 from flexarm_nodes.estimation.kalman import DisturbanceKalman, KalmanSettings
 from flexarm_nodes.estimation.modal import discretize, modal_model
+
+from ...support.reference_plant import LinearModelPlant, hub_beam_model
 
 DT = 0.002
 

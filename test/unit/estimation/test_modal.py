@@ -3,9 +3,10 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from flexarm_nodes.control.reference_plant import LinearModelPlant, hub_beam_model
 from flexarm_nodes.estimation.errors import EstimationError, EstimatorConfigError
 from flexarm_nodes.estimation.modal import discretize, modal_model
+
+from ...support.reference_plant import LinearModelPlant, hub_beam_model
 
 
 def test_clamped_frequencies_are_the_model_frequencies():

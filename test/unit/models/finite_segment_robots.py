@@ -6,9 +6,9 @@ import copy
 import yaml
 
 from flexarm_nodes.models.finite_segment_plant import FiniteSegmentPlant, build
-from flexarm_nodes.models.finite_segment_study import cantilever_robot
 from flexarm_nodes.models.spec import Fields
 from flexarm_nodes.paths import robot_file
+from flexarm_studies.finite_segment_study import cantilever_robot
 
 # aluminium strip 500 × 40 × 3 mm
 LENGTH, WIDTH, THICK, E, RHO = 0.5, 0.04, 0.003, 7.0e10, 2700.0

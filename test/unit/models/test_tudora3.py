@@ -7,10 +7,10 @@ import pytest
 
 from flexarm_msgs_py.values import Wrench
 from flexarm_nodes.errors import PlantInputError
-from flexarm_nodes.models.finite_segment_study import joint_velocity_step
 from flexarm_nodes.models.kinematics import geometric_controllability
 from flexarm_nodes.models.registry import build_plant
 from flexarm_nodes.sim.free_decay import dominant_frequency
+from flexarm_studies.finite_segment_study import joint_velocity_step
 
 from .finite_segment_robots import tudora3_dict
 

@@ -4,11 +4,11 @@ import pytest
 
 from flexarm_nodes.models.registry import build_plant
 from flexarm_nodes.planning import closed_loop
-from flexarm_nodes.planning import vibration_study as vs
 from flexarm_nodes.planning.model_metric import ModelMetric
 from flexarm_nodes.planning.mpc import MpcPlanner
 from flexarm_nodes.planning.reference import experiment, planner_chain
 from flexarm_nodes.planning.settings import MpcSettings
+from flexarm_studies import vibration_study as vs
 
 
 @pytest.fixture(scope='module')

@@ -1,6 +1,6 @@
 """A closed-form hub + beam reference model and a Plant that integrates a LinearModel
-exactly (zero-order hold). Used by the unit tests (closed forms) and by batch runs that need
-no robot file; real robots come from :func:`flexarm_nodes.models.registry.build_plant`.
+exactly (zero-order hold). Test support only (closed-form unit tests under test/unit/control
+and test/unit/estimation); real robots come from :func:`flexarm_nodes.models.registry.build_plant`.
 
 hub_beam_model: one joint (hub inertia J_h) carrying a beam with m assumed modes of unit
 modal mass, frequencies f_i, damping ζ, rigid-elastic coupling m_i, a PZT with modal

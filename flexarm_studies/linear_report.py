@@ -1,6 +1,6 @@
 """Print the measured figures of the linear single-link robots (piezo_link, fem_link).
 
-    python -m flexarm_nodes.models.linear_report [--robot piezo_link|fem_link] [--no-speed]
+    python -m flexarm_studies.linear_report [--robot piezo_link|fem_link] [--no-speed]
 
 - natural frequencies measured by flexarm (hub clamped, and hub free) next to the
   Euler–Bernoulli closed form of the same (stepped) cantilever with its tip body;
@@ -124,7 +124,7 @@ def report_fem(out) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog='python -m flexarm_nodes.models.linear_report',
+    ap = argparse.ArgumentParser(prog='python -m flexarm_studies.linear_report',
                                  description=__doc__.splitlines()[0])
     ap.add_argument('--robot', choices=('piezo_link', 'fem_link'), action='append')
     ap.add_argument('--no-speed', action='store_true', help='skip the timing loop')
