@@ -1,4 +1,4 @@
-"""Geometric vs model-based controllability metric in closed loop (seed 002 experiments 3, 4).
+"""Geometric vs model-based controllability metric in closed loop ([EAMPC] experiments 3, 4).
 
 Planner (Table 1, β = 1.5) with the ideal-tracking-plus-lag inner loop, the tudora3 plant's
 linearised elastic dynamics (2 lowest modes, re-linearised every 50 ms) and the paper's

@@ -1,4 +1,4 @@
-"""Plots of seed 002 experiments 3 and 4: q(t) and f11 = |cos q2|(t), conventional vs aware.
+"""Plots of [EAMPC] experiments 3 and 4: q(t) and f11 = |cos q2|(t), conventional vs aware.
 
 Closed loop with the ideal inner loop (q ← q + Δt u_0), Table 1 settings; β = 0 (dashed) vs
 β = 1.5 (solid), as the paper's Figs. 3, 4, 6 and 7. Writes ``mpc_exp3.png`` and
@@ -42,7 +42,7 @@ def plot(number: int, result: dict, out: Path) -> Path:
                       label=f'q{j + 1} {label}' if j == 0 or beta else f'q{j + 1}')
         ax_f.plot(run.t, np.abs(np.cos(run.q[:, 1])), style, color='k', label=label)
     ax_q.set_ylabel('q [rad]')
-    ax_q.set_title(f'seed 002 experiment {number}: joint angles (solid aware, dashed '
+    ax_q.set_title(f'[EAMPC] experiment {number}: joint angles (solid aware, dashed '
                    'conventional)')
     ax_q.grid(True, alpha=0.3)
     ax_q.legend(fontsize=7, ncol=2)

@@ -1,4 +1,4 @@
-"""Seed 002 MPC: paper-faithful IPOPT vs flexarm's planner, closed loop, same run.
+"""[EAMPC] MPC: paper-faithful IPOPT vs flexarm's planner, closed loop, same run.
 
 Both solve the same NLP (Table 1 settings, β = 1.5, exact L1 terminal):
 - ``ipopt``: the paper's setup — IPOPT, tol 1e-3, ≤ 25 iterations, MUMPS (MA27 is not in the

@@ -126,7 +126,7 @@ def _estimate_fields(mode_names, dist_names, modal_position, modal_velocity, dis
 
 def make_estimate(stamp_ns: int, mode_names: Sequence[str], dist_names: Sequence[str],
                   modal_position, modal_velocity, disturbance):
-    """`estimate` JointState: modes then disturbances (DESIGN §2)."""
+    """`estimate` JointState: modes then disturbances (docs/architecture.md, Wire contract)."""
     names, pos, vel, eff = _estimate_fields(mode_names, dist_names, modal_position,
                                             modal_velocity, disturbance)
     return make_joint_state(names, stamp_ns, pos, vel, eff)

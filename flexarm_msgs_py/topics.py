@@ -1,4 +1,5 @@
-"""Topic names, message types and QoS classes of the flexarm graph (DESIGN §2).
+"""Topic names, message types and QoS classes of the flexarm graph (docs/architecture.md,
+Wire contract).
 
 Names are relative: nodes run in a namespace (``/flexarm`` by default), so a second arm is a
 second namespace. Use :func:`topic` to look a topic up by key; nothing else in flexarm spells a
@@ -10,7 +11,7 @@ QoS classes (see :mod:`flexarm_msgs_py.qos`):
     control-loop streams (sensors, commands, estimates): RELIABLE, KEEP_LAST 1000, VOLATILE.
     Reliable so that lockstep simulation never loses a step; depth 1000 (2 s at 500 Hz) so
     bursts at 2 kHz, or a subscriber starved for a moment on a loaded machine (the recorder),
-    lose nothing (DESIGN §8: depth 10 loses bursts).
+    lose nothing (depth 10 loses bursts at 2 kHz).
 ``event``
     operator commands (goal, trajectory, disturbance): RELIABLE, KEEP_LAST 10, VOLATILE.
 ``latched``

@@ -1,5 +1,5 @@
 """Measurements on a plant by time integration: the strain response to a joint-velocity step
-(the controllability experiment of seed 002 §4 / issue 2) and a segment-count study.
+(the controllability experiment of [EAMPC] §4 / issue 2) and a segment-count study.
 
 Joint-velocity step: the plant starts at rest at q0 (elastic links at static equilibrium);
 joint j follows a velocity ramp 0 → v_step with acceleration a_ramp through a PI velocity
@@ -10,7 +10,7 @@ from its static value, max_t |ε_g(t) − ε_g(0)| [µε].
 Model-based counterpart (linearised dynamics, joints velocity-controlled): the quasi-static
 strain per unit joint acceleration S = C_ε K_ee⁻¹ G with G = −M_eq (LinearModel.
 joint_accel_form), which captures the downstream-inertia coupling the geometric metric
-|z_j · n_i| of seed 002 eq. (17) ignores.
+|z_j · n_i| of [EAMPC] eq. (17) ignores.
 """
 from __future__ import annotations
 

@@ -4,9 +4,9 @@
 
 - natural frequencies measured by flexarm (hub clamped, and hub free) next to the
   Euler–Bernoulli closed form of the same (stepped) cantilever with its tip body;
-- fem_link: seed-001-Table-3-style comparison, full 40-DOF vs IIRS 4-DOF (hub clamped) and
+- fem_link: [DelayKF] Table-3-style comparison, full 40-DOF vs IIRS 4-DOF (hub clamped) and
   41 vs 5 DOF (hub free): eigenvalues ω² [rad²/s²], frequencies [Hz], error [%];
-- piezo_link: the quintic design point (seed 000 experiment 1);
+- piezo_link: the quintic design point ([OptPZT] experiment 1);
 - in-process speed: real-time factor of step_n(dt = 0.5 ms, 4) per 500 Hz sensor period
   (2 kHz internal steps) plus a sensor read (strain, joints, tip accelerometer, torque),
   after a warm-up run (median of 3).

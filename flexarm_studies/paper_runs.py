@@ -1,14 +1,14 @@
-"""The seed papers' closed-loop studies as in-process batch runs (no ROS), with the figures
+"""The papers' closed-loop studies as in-process batch runs (no ROS), with the figures
 the papers report beside them. Used by `flexarm cascade` and the docs.
 
-- seed 000 (piezo_link): quintic 0 → π/2 rad in 0.5 s; settling time of the root strain to
+- [OptPZT] (piezo_link): quintic 0 → π/2 rad in 0.5 s; settling time of the root strain to
   1 µε (the paper's 0.1 V through a 0.1 V/µε amplifier) with `off` and `pzt_velocity`.
-- seed 001 (fem_link): torque-driven hub under a two-tone torque at the first two free
+- [DelayKF] (fem_link): torque-driven hub under a two-tone torque at the first two free
   resonances (unknown to the estimator); RMS ratio of the tip acceleration with
   `lqr_hybrid` vs `off`, over input delays h, with and without the feed-forward; the same
   with the LQR weight on the predicted state x̂_{k+h} instead of z (`lqr_cost`), each also
   with the true modal state given to the law.
-- seed 002 (tudora3): link-1 free-decay rate with `strain_feedback` at q2 = 0, −π/4, −π/2.
+- [EAMPC] (tudora3): link-1 free-decay rate with `strain_feedback` at q2 = 0, −π/4, −π/2.
 """
 from __future__ import annotations
 
@@ -29,8 +29,8 @@ from flexarm_nodes.control.lqr import feedforward_residual
 from flexarm_nodes.estimation.estimator import EstimatorSettings
 from flexarm_nodes.models.registry import build_plant
 
-SEED000 = {'quintic': 9.5, 'optimal': 4.3, 'optimal+pzt': 2.3}
-SEED001 = {'delay_0': 0.10, 'delay_3': 0.04, 'hybrid': 0.038}
+OPTPZT_FIGURES = {'quintic': 9.5, 'optimal': 4.3, 'optimal+pzt': 2.3}
+DELAYKF_FIGURES = {'delay_0': 0.10, 'delay_3': 0.04, 'hybrid': 0.038}
 
 
 def quintic(joint: str, qf: float = np.pi / 2, T: float = 0.5, n: int = 26) -> Trajectory:
@@ -78,7 +78,7 @@ def fem_estimator_settings() -> EstimatorSettings:
 
 
 def fem_excitation(plant, amplitude: float = 0.01):
-    """Two-tone hub torque at the first two free resonances (seed 001 §5.4)."""
+    """Two-tone hub torque at the first two free resonances ([DelayKF] §5.4)."""
     from flexarm_nodes.estimation.modal import modal_model
 
     f = modal_model(plant.linearize()).freqs_hz[:2]
@@ -158,7 +158,7 @@ def fem_delay_weighting(delays=(0, 1, 2, 3, 4, 6), duration: float = 4.0, q0: fl
                         r: float = 1.0, settle: float = 0.5, sensor_rate: float = 500.0,
                         hybrid: bool = True) -> DelayWeightingStudy:
     """Where the delay dependence of `fem_rms_ratios` comes from: the RMS ratio over h with
-    Q0·I on z = Φ^{−h} x̂_{k+h} (lqr_cost delay_free, seed 001 eq. 35 on the transform of
+    Q0·I on z = Φ^{−h} x̂_{k+h} (lqr_cost delay_free, [DelayKF] eq. 35 on the transform of
     §2.4) and on x̂_{k+h} itself (predicted), each with the estimate and with the true modal
     state (RunSpec.state_oracle), at the sample time 1/sensor_rate; `hybrid`: also the
     predicted cost with K_f (else `.hybrid` is empty)."""

@@ -1,6 +1,6 @@
 """Closed loop with a modal model of the elastic links: does the planner help damping?
 
-Seed 002 Fig. 5: a plane-1 disturbance decays faster when the planner raises the
+[EAMPC] Fig. 5: a plane-1 disturbance decays faster when the planner raises the
 controllability. This reproduces it in-process with the plant's linearisation:
 
 - elastic dynamics, re-linearised at the measured q every planner period and reduced to the
@@ -11,7 +11,7 @@ controllability. This reproduces it in-process with the plant's linearisation:
   start configuration turned to q2 = 0 (best controllability) for an added damping ratio
   `zeta_add` of the plane-1 mode, then fixed (as the paper's gains);
 - disturbance at `disturb_at`: the plane-1 mode (largest gauge-1 strain) deflected so that
-  gauge 1 reads `strain0` µε more (seed 002 §4.2 disturbs at the start).
+  gauge 1 reads `strain0` µε more ([EAMPC] §4.2 disturbs at the start).
 
 Time is an argument: `inner_dt` integration step, the planner every settings.dt.
 """

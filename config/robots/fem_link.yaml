@@ -1,5 +1,5 @@
-# fem_link — single flexible link with variable section, FEM + IIRS (seed 001; DESIGN §3.3).
-# Seed 001's parameter tables were lost in extraction: the values below are plausible
+# fem_link — single flexible link with variable section, FEM + IIRS ([DelayKF]; docs/architecture.md, Robots).
+# [DelayKF]'s parameter tables were lost in extraction: the values below are plausible
 # choices for a laboratory aluminium link of that layout. Schema: docs/linear.md. SI units.
 name: fem_link
 model: fem

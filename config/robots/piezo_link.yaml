@@ -1,5 +1,5 @@
 # piezo_link — one flexible aluminium strip on a servo hub with a collocated PZT pair and a
-# root strain gauge (seed 000; DESIGN §3.2). Schema: docs/linear.md. Units SI unless noted.
+# root strain gauge ([OptPZT]; docs/architecture.md, Robots). Schema: docs/linear.md. Units SI unless noted.
 name: piezo_link
 model: assumed_modes
 description: >-
@@ -38,7 +38,7 @@ pzt:
     d31: -1.71e-10        # m/V
     voltage_limit: 150    # V
     # Patch mass and stiffness left out: with them the first mode moves from 3.89 Hz to
-    # 4.40 Hz, away from the 3.9 Hz the seed identified on the real strip (DESIGN §3.2).
+    # 4.40 Hz, away from the 3.9 Hz [OptPZT] identified on the real strip.
     structure: false
 gauges:
   - name: root_gauge

@@ -1,5 +1,5 @@
-# tudora3: 3-DOF arm with two elastic links whose vibration planes are orthogonal (seed 002,
-# DESIGN §3.1). Finite-segment model: each elastic link is a chain of rigid segments joined by
+# tudora3: 3-DOF arm with two elastic links whose vibration planes are orthogonal ([EAMPC];
+# docs/architecture.md, Robots). Finite-segment model: each elastic link is a chain of rigid segments joined by
 # passive spring-damper joints (field reference and measured frequencies: docs/tudora.md).
 name: tudora3
 model: finite_segment
@@ -17,7 +17,7 @@ joints:
     xyz: [0.0, 0.0, 0.10]
     axis: [0.0, 0.0, 1.0]
     limits: {position: [-3.0, 3.0], velocity: 2.0}            # rad, rad/s (physical)
-    planner_limits: {velocity: 0.5, acceleration: 1.0}       # seed 002 Table 1
+    planner_limits: {velocity: 0.5, acceleration: 1.0}       # [EAMPC] Table 1
     actuator: {gear: 100.0, rotor_inertia: 3.0e-5, torque_limit: 60.0, viscous_friction: 0.0}
     link:
       name: turret                  # rigid column carrying the shoulder motor
@@ -66,7 +66,7 @@ joints:
 sensors:
   strain_gauges:
     - {name: gauge1, link: upper_arm, noise_std: 0.5, saturation: 2000.0}   # µε
-    # gauge2 on the face compressed by positive bending (sign -1), so seed 002 Table 1's
+    # gauge2 on the face compressed by positive bending (sign -1), so [EAMPC] Table 1's
     # strain-feedback gains k_11 = 0.0022, k_32 = -0.0075 rad/s/µε damp both planes as given
     - {name: gauge2, link: forearm, sign: -1, noise_std: 0.5, saturation: 2000.0}
   accelerometer:

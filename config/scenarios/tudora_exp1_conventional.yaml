@@ -1,11 +1,11 @@
-# seed 002 Table 2 experiment 1, conventional MPC (beta = 0): tudora3 in lockstep with the full
+# [EAMPC] Table 2 experiment 1, conventional MPC (beta = 0): tudora3 in lockstep with the full
 # cascade (plant_sim, velocity_controller, vibration_damping strain_feedback with Table 1's
 # gains k_11 = 0.0022, k_32 = -0.0075 rad/s/µε, mpc_planner). Schema:
 # flexarm_nodes/scenarios/schema.py (docs/plantnode.md). Run:
 #   flexarm bringup tudora_exp1_conventional --record --until-reached
 # The beta of any scenario can be overridden: --param mpc_planner.beta=0
 name: tudora_exp1_conventional
-description: "seed 002 experiment 1 (conventional MPC (beta = 0)); joint 1 from -pi/2 to pi/2 with the shoulder level (q2 = 0: plane 1 fully controllable)"
+description: "[EAMPC] experiment 1 (conventional MPC (beta = 0)); joint 1 from -pi/2 to pi/2 with the shoulder level (q2 = 0: plane 1 fully controllable)"
 robot: tudora3
 duration: 600.0
 start:

@@ -1,11 +1,11 @@
-# seed 002 Table 2 experiment 3, conventional MPC (beta = 0): tudora3 in lockstep with the full
+# [EAMPC] Table 2 experiment 3, conventional MPC (beta = 0): tudora3 in lockstep with the full
 # cascade (plant_sim, velocity_controller, vibration_damping strain_feedback with Table 1's
 # gains k_11 = 0.0022, k_32 = -0.0075 rad/s/µε, mpc_planner). Schema:
 # flexarm_nodes/scenarios/schema.py (docs/plantnode.md). Run:
 #   flexarm bringup tudora_exp3_conventional --record --until-reached
 # The beta of any scenario can be overridden: --param mpc_planner.beta=0
 name: tudora_exp3_conventional
-description: "seed 002 experiment 3 (conventional MPC (beta = 0)); joint 1 from -pi/2 to pi/2 starting at q2 = -pi/2 (plane 1 uncontrollable), plane 1 hit by an initial 50 µε deflection"
+description: "[EAMPC] experiment 3 (conventional MPC (beta = 0)); joint 1 from -pi/2 to pi/2 starting at q2 = -pi/2 (plane 1 uncontrollable), plane 1 hit by an initial 50 µε deflection"
 robot: tudora3
 duration: 600.0
 start:

@@ -1,4 +1,4 @@
-"""rosbag2 v9 MCAP bag writer (plain ``mcap`` Writer, DESIGN §5).
+"""rosbag2 v9 MCAP bag writer (plain ``mcap`` Writer; format in docs/bags.md).
 
 Per file ``<name>_<i>.mcap``: header profile ``ros2``; zstd chunks with CRCs; per message type
 one schema (name ``pkg/msg/Type``, encoding ``ros2msg``, full nested definition text); per topic

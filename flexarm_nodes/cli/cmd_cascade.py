@@ -1,4 +1,4 @@
-"""`flexarm cascade`: the inner-cascade studies of seeds 000/001/002 as in-process batch
+"""`flexarm cascade`: the inner-cascade studies of [OptPZT]/[DelayKF]/[EAMPC] as in-process batch
 runs, printed next to the papers' figures (settling times, RMS ratios, decay rates)."""
 from __future__ import annotations
 
@@ -8,14 +8,14 @@ import numpy as np
 
 
 def register(sub) -> None:
-    p = sub.add_parser('cascade', help="damping laws vs the seed papers' figures",
+    p = sub.add_parser('cascade', help="damping laws vs the papers' figures",
                        description='Run the vibration-damping studies in-process (no ROS): '
-                       'piezo_link quintic settling with pzt_velocity vs off (seed 000), '
+                       'piezo_link quintic settling with pzt_velocity vs off ([OptPZT]), '
                        'fem_link tip-acceleration RMS ratio with lqr_hybrid over input delays, '
                        'with and without feed-forward, with the LQR weight on z or on the '
-                       'predicted state, estimated or true state, at 2 and 5 ms (seed 001), '
+                       'predicted state, estimated or true state, at 2 and 5 ms ([DelayKF]), '
                        'tudora3 strain_feedback '
-                       'decay over q2 (seed 002); prints each beside the paper figure.')
+                       'decay over q2 ([EAMPC]); prints each beside the paper figure.')
     p.add_argument('--only', choices=('piezo', 'fem', 'tudora'), action='append',
                    help='run only these studies (repeatable)')
     p.add_argument('--lqr-q0', type=float, default=1e10,
@@ -35,27 +35,28 @@ def run(args: argparse.Namespace) -> int:
         print('flexarm cascade: --lqr-q0 must be > 0')
         return 2
     if 'piezo' in only:
-        print('seed 000 / piezo_link: quintic 0 -> pi/2 rad in 0.5 s, settling of the root '
+        print('[OptPZT] / piezo_link: quintic 0 -> pi/2 rad in 0.5 s, settling of the root '
               'strain to 1 µε (0.1 V)')
         for bw in (10.0, 20.0):
             s = pr.piezo_settling(bandwidth_hz=bw)
-            print(f'  PI {bw:g} Hz  off: {s.settle_off:.2f} s (seed 000 quintic: '
-                  f'{pr.SEED000["quintic"]} s)   pzt_velocity k={s.pzt_gain:g} V·s/µε: '
-                  f'{s.settle_pzt:.2f} s (seed 000 optimal+PZT: {pr.SEED000["optimal+pzt"]} s,'
-                  f' optimal alone {pr.SEED000["optimal"]} s)   residual at 1.5 s: '
+            print(f'  PI {bw:g} Hz  off: {s.settle_off:.2f} s ([OptPZT] quintic: '
+                  f'{pr.OPTPZT_FIGURES["quintic"]} s)   pzt_velocity k={s.pzt_gain:g} V·s/µε: '
+                  f'{s.settle_pzt:.2f} s ([OptPZT] optimal+PZT: '
+                  f'{pr.OPTPZT_FIGURES["optimal+pzt"]} s,'
+                  f' optimal alone {pr.OPTPZT_FIGURES["optimal"]} s)   residual at 1.5 s: '
                   f'{s.residual_off:.0f} -> {s.residual_pzt:.0f} µε, peak {s.peak_voltage:.0f} V')
     if 'fem' in only:
         s = pr.fem_rms_ratios(q0=args.lqr_q0)
-        print(f'seed 001 / fem_link: two-tone hub torque at {s.frequencies[0]:.2f} and '
+        print(f'[DelayKF] / fem_link: two-tone hub torque at {s.frequencies[0]:.2f} and '
               f'{s.frequencies[1]:.2f} Hz, RMS(tip accel) lqr_hybrid / off, Q0 = {s.q0:g}, '
               f'R = {s.r:g}')
         for h in sorted({h for h, _ in s.ratios}):
             print(f'  delay {h} dT: without feed-forward {100 * s.ratios[(h, False)]:.1f} %, '
                   f'hybrid (with K_f) {100 * s.ratios[(h, True)]:.1f} %   '
                   f'peak {s.peak_voltage[(h, True)]:.0f} V')
-        print(f'  seed 001: {100 * pr.SEED001["delay_0"]:.0f} % at 0 dT -> '
-              f'{100 * pr.SEED001["delay_3"]:.0f} % at 3 dT; hybrid '
-              f'{100 * pr.SEED001["hybrid"]:.1f} %')
+        print(f'  [DelayKF]: {100 * pr.DELAYKF_FIGURES["delay_0"]:.0f} % at 0 dT -> '
+              f'{100 * pr.DELAYKF_FIGURES["delay_3"]:.0f} % at 3 dT; hybrid '
+              f'{100 * pr.DELAYKF_FIGURES["hybrid"]:.1f} %')
         ff = pr.fem_feedforward_study(q0=args.lqr_q0)
         print(f'  feed-forward at 0 dT: {100 * ff.residual:.0f} % of the hub torque\'s modal '
               f'input (‖Γ_f − Γ̄ K_f‖ / ‖Γ_f‖) is out of the PZT\'s reach; RMS ratio with the '
@@ -74,13 +75,13 @@ def run(args: argparse.Namespace) -> int:
               f'{series(dw, "delay_free", True)} %, on x(k+h) {series(dw, "predicted", True)} %')
         d5 = pr.fem_delay_weighting(delays=tuple(range(7)), q0=args.lqr_q0, sensor_rate=200.0,
                                     hybrid=False)
-        print(f'  dT = {1e3 * d5.sample_time:g} ms (seed 001\'s dT is lost), delay '
+        print(f'  dT = {1e3 * d5.sample_time:g} ms ([DelayKF]\'s dT is lost), delay '
               + '/'.join(str(h) for h in d5.delays) + ' dT: Q0·I on z '
               f'{series(d5, "delay_free", False)} % (true state '
               f'{series(d5, "delay_free", True)} %), on x(k+h) {series(d5, "predicted", False)} %')
     if 'tudora' in only:
         res = pr.tudora_decay(args.strain_gains)
-        print('seed 002 / tudora3: link-1 decay rate after an initial deflection, arm '
+        print('[EAMPC] / tudora3: link-1 decay rate after an initial deflection, arm '
               'straight (q3 = 0), strain_gains ' + str(list(args.strain_gains)))
         for q2, (off, sf) in res.items():
             print(f'  q2 = {q2:+.3f} rad (|cos q2| = {abs(np.cos(q2)):.2f}): off {off:.2f} 1/s,'

@@ -4,7 +4,7 @@
    linearised, joints clamped) next to their closed-form/reference values, the in-process
    real-time factor of the simulation loop, and a short run of the plant_sim node over DDS
    (freerun, its own process). `--quick` stops here.
-2. Seed 002 experiment 3 (scenario `tudora_exp3`) over real DDS, twice: the conventional
+2. [EAMPC] experiment 3 (scenario `tudora_exp3`) over real DDS, twice: the conventional
    planner (β = 0) and the elasticity-aware one (β = 1.5). Each run starts plant_sim (lockstep),
    vibration_damping (strain feedback, Table 1 gains), velocity_controller, mpc_planner and a
    recorder as separate processes (cli/scenario_run.py, as `flexarm bringup --record
@@ -31,7 +31,7 @@ THRESHOLD_UE = 5.0
 
 
 def register(sub) -> None:
-    p = sub.add_parser('demo', help='shipped robots through plant_sim, then seed 002 '
+    p = sub.add_parser('demo', help='shipped robots through plant_sim, then [EAMPC] '
                        'experiment 3 conventional vs elasticity-aware over DDS',
                        description=__doc__.splitlines()[0])
     p.add_argument('--quick', action='store_true',
@@ -110,7 +110,7 @@ def experiment(out: Path, timeout: float, isolate: bool = False) -> int:
 
         os.environ['ROS_DOMAIN_ID'] = str(acquire_domain_id())
     base = load_scenario(EXPERIMENT)
-    print(f'\nseed 002 experiment 3 over DDS ({base.description})')
+    print(f'\n[EAMPC] experiment 3 over DDS ({base.description})')
     print(f'  processes: recorder, {", ".join(e.name for e in base.nodes)} (lockstep, '
           f'ROS_DOMAIN_ID={os.environ["ROS_DOMAIN_ID"]}); output in {out}')
     bags = {}

@@ -1,6 +1,6 @@
 """`flexarm tune ROBOT`: GA tuning of the strain-feedback gains by batch simulation.
 
-Seed 002 §2: the gains k_{j,i} of ξ_j = Σ k_{j,i} δ_i are tuned by a genetic algorithm during
+[EAMPC] §2: the gains k_{j,i} of ξ_j = Σ k_{j,i} δ_i are tuned by a genetic algorithm during
 movements around the configuration of highest controllability. Runs in one process (the
 in-process closed loop, no ROS), prints the configuration, the gains and the resulting decay
 rate of each tuned plane next to the untuned one, and can write a vibration_damping
@@ -17,7 +17,7 @@ import yaml
 
 def register(sub) -> None:
     p = sub.add_parser('tune', help='GA tuning of strain-feedback gains (batch simulation)',
-                       description='Tune the strain_feedback gains k_ji (seed 002 eq. 1) by a '
+                       description='Tune the strain_feedback gains k_ji ([EAMPC] eq. 1) by a '
                        'genetic algorithm over in-process closed-loop runs around the '
                        'configuration of highest geometric controllability; prints the gains '
                        'and the resulting decay rates.')
@@ -27,7 +27,7 @@ def register(sub) -> None:
                    help='tuning configuration (default: highest controllability)')
     p.add_argument('--k-max', type=float, default=0.003, metavar='RAD_S_PER_UE',
                    help='search range |k| <= K_MAX rad/s per µε (default 0.003, the order '
-                   'of seed 002 Table 1)')
+                   'of [EAMPC] Table 1)')
     p.add_argument('--population', type=int, default=10, help='GA population (default 10)')
     p.add_argument('--generations', type=int, default=6, help='GA generations (default 6)')
     p.add_argument('--seed', type=int, default=0, help='GA random seed (default 0)')
@@ -38,7 +38,7 @@ def register(sub) -> None:
     p.add_argument('--move-velocity', type=float, default=0.3, metavar='RAD_S',
                    help='peak joint velocity of the tuning move (default 0.3 rad/s)')
     p.add_argument('--accel-max', type=float, default=1.0, metavar='RAD_S2',
-                   help='joint acceleration limit of the move (default 1 rad/s², seed 002)')
+                   help='joint acceleration limit of the move (default 1 rad/s², [EAMPC])')
     p.add_argument('--out', metavar='FILE', default='',
                    help='write a vibration_damping parameter YAML with the gains')
     p.set_defaults(func=run)

@@ -1,7 +1,8 @@
 """In-process closed loop: a plant (through the sim core's SimLoop: held inputs, internal
 steps, seeded sensors) and the cascade cores, stepped at the sensor rate without ROS.
 
-Per sample k (the same order the event-driven nodes follow, DESIGN lockstep protocol):
+Per sample k (the same order the event-driven nodes follow; docs/architecture.md, Timing and
+lockstep protocol):
 estimator(y_k, inputs of the last interval) → damping law (strain_k or estimate_k) →
 velocity controller (joint_states_k, ξ_k, μ) → torque_k, V_k held over [t_k, t_{k+1}).
 Used by `flexarm tune`, the comparison command (`flexarm tune --compare`) and tests.
@@ -38,7 +39,7 @@ class RunSpec:
     trajectory: executed from t = 0; excitation(t) → extra joint torque [N·m] added to the
     motor command (unknown to the estimator when its torque_input is 'unknown');
     pulses: (start [s], Wrench) disturbance pulses; pi_enabled False: the motor torque is only
-    the excitation (seed 001's torque-driven hub); disturbance_oracle: the damping law is
+    the excitation ([DelayKF]'s torque-driven hub); disturbance_oracle: the damping law is
     given the true excitation(t) in place of the estimated disturbance (separates what the
     estimator costs a feed-forward from what the actuator geometry allows); state_oracle:
     the law is given the plant's true modal state (the full state projected on the model's
@@ -169,7 +170,7 @@ def _state_oracle(plant: Plant, lm, estimator: ModalEstimator | None
 def settling_time(t: np.ndarray, x: np.ndarray, threshold: float, t_from: float = 0.0
                   ) -> float:
     """Time after t_from at which |x| last exceeds threshold (0 if it never does; inf if it
-    still does at the end) — seed 000's settling time to 0.1 V."""
+    still does at the end) — [OptPZT]'s settling time to 0.1 V."""
     m = (t >= t_from) & (np.abs(x) > threshold)
     if not np.any(m):
         return 0.0
@@ -180,7 +181,7 @@ def settling_time(t: np.ndarray, x: np.ndarray, threshold: float, t_from: float 
 
 
 def rms_ratio(controlled: np.ndarray, uncontrolled: np.ndarray) -> float:
-    """RMS(controlled) / RMS(uncontrolled) (seed 001 §5)."""
+    """RMS(controlled) / RMS(uncontrolled) ([DelayKF] §5)."""
     return float(np.sqrt(np.mean(np.square(controlled))) /
                  np.sqrt(np.mean(np.square(uncontrolled))))
 

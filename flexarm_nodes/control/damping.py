@@ -1,4 +1,4 @@
-"""The vibration-damping law interface and the `off` law (DESIGN §4).
+"""The vibration-damping law interface and the `off` law (docs/architecture.md, Algorithms).
 
 A law maps the measurements of step k to the damping velocity ξ_k (added to μ in
 velocity_controller, one entry per joint) and/or PZT voltages V_k; `step` takes t and dt.

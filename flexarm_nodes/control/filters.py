@@ -1,9 +1,9 @@
 """Discrete first-order filters used by the damping laws (inputs sampled every dt).
 
-High-pass (removes the static strain offset, seed 002 eq. 1 uses zero-mean strain):
+High-pass (removes the static strain offset, [EAMPC] eq. 1 uses zero-mean strain):
     H(s) = τ s / (τ s + 1),  τ = 1 / (2π f_c);  y_k = a (y_{k−1} + x_k − x_{k−1}),
     a = τ / (τ + dt)  (backward Euler)
-Filtered differentiator (strain rate for the L-type law, seed 000 eq. 5):
+Filtered differentiator (strain rate for the L-type law, [OptPZT] eq. 5):
     D(s) = s / (τ_d s + 1);  y_k = (τ_d y_{k−1} + x_k − x_{k−1}) / (τ_d + dt)
 Both start from the first sample (initial output 0: no kick from a static offset).
 """

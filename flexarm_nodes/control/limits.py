@@ -8,7 +8,7 @@ velocity limit and to the braking envelope of the position limits:
 
 so a joint moving towards a limit can always stop before it (and never moves beyond it).
 The damping velocity ξ is not rate-limited: it is a high-bandwidth correction of small
-amplitude (seed 002 §2), bounded by the velocity limit and the position envelope.
+amplitude ([EAMPC] §2), bounded by the velocity limit and the position envelope.
 """
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Discrete LQR and the Moore–Penrose disturbance feed-forward (seed 001 §4).
+"""Discrete LQR and the Moore–Penrose disturbance feed-forward ([DelayKF] §4).
 
 LQR: minimise Σ z_kᵀ Q z_k + u_kᵀ R u_k for z_{k+1} = Φ z_k + Γ̄ u_k. With P the stabilising
 solution of the discrete algebraic Riccati equation
@@ -10,7 +10,7 @@ the gain is K = (R + Γ̄ᵀ P Γ̄)⁻¹ Γ̄ᵀ P Φ and u = −K z.
 Feed-forward: with u = −K z − K_f f the disturbance enters the closed loop as
 (Γ_f − Γ̄ K_f) f; the least-squares minimum-norm choice is K_f = Γ̄⁺ Γ_f (Moore–Penrose).
 
-Which state the weight Q acts on (`COSTS`, seed 001 §2.4/§4; the paper's transform eq. 16 is
+Which state the weight Q acts on (`COSTS`, [DelayKF] §2.4/§4; the paper's transform eq. 16 is
 lost in the text copy, and both standard readings of it are delay-free):
 
 - ``delay_free``: Q on z_k = x_k + Σ_j Φ^{−(j+1)} Γ u_{k−h+j} = Φ^{−h} x̂_{k+h|k}, with

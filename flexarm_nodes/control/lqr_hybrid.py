@@ -1,4 +1,4 @@
-"""Hybrid LQR + disturbance feed-forward on the delay-free model (seed 001 §4, eq. 32–38):
+"""Hybrid LQR + disturbance feed-forward on the delay-free model ([DelayKF] §4, eq. 32–38):
 
     u_k = −K ẑ_k − K_f f̂_k,   ẑ_k = x̂_k + S_k
 

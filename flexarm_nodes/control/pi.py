@@ -1,4 +1,4 @@
-"""Per-joint PI velocity loop with torque limit and anti-windup (seed 002 §2, Malzahn 2014).
+"""Per-joint PI velocity loop with torque limit and anti-windup ([EAMPC] §2, Malzahn 2014).
 
     e = v_ref − v,   τ_u = k_p e + I,   τ = clip(τ_u, ±τ_max)
 

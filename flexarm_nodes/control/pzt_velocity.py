@@ -1,4 +1,4 @@
-"""L-type PZT velocity feedback (seed 000 §2, eq. 5, after Sun et al.):
+"""L-type PZT velocity feedback ([OptPZT] §2, eq. 5, after Sun et al.):
 
     V = −k · ε̇,   |V| ≤ V_max
 

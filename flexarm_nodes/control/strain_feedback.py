@@ -1,4 +1,4 @@
-"""Strain feedback to the joint velocities (seed 002 §2, eq. 1):
+"""Strain feedback to the joint velocities ([EAMPC] §2, eq. 1):
 
     ξ_j(t) = Σ_{i ∈ I_j} k_{j,i} δ_i(t)
 

@@ -1,5 +1,6 @@
 """Trajectory executor: a timed JointTrajectory as velocity feed-forward plus position
-correction (DESIGN §4, for the offline trajectories of seeds 000/003).
+correction (docs/architecture.md, Algorithms; for offline trajectories such as
+[OptPZT]'s and [Liang2024]'s).
 
 The points are interpolated piecewise-polynomially through positions and, where given,
 velocities and accelerations (Bernstein form, scipy BPoly.from_derivatives: quintic with

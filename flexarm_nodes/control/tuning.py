@@ -1,10 +1,10 @@
-"""Batch-simulation tuning of the strain-feedback gains (seed 002 §2: k_{j,i} tuned by a
+"""Batch-simulation tuning of the strain-feedback gains ([EAMPC] §2: k_{j,i} tuned by a
 genetic algorithm during movements around the configuration of highest controllability).
 
 1. Configuration: the grid point (within the joint limits) maximising Σ_i max_j f_{j,i}(q),
-   the geometric controllability (seed 002 eq. 9), nearest to the start configuration.
+   the geometric controllability ([EAMPC] eq. 9), nearest to the start configuration.
 2. Pairs: for each vibration plane i (gauge i) the joint j with the largest f_{j,i} there
-   (ties: the joint nearest to the plane, as k_{3,2} in seed 002 Table 1).
+   (ties: the joint nearest to the plane, as k_{3,2} in [EAMPC] Table 1).
 3. Fitness of a gain vector: Σ_i E_i / E_i(0), the residual vibration energy
    E_i = ∫ δ_i² dt of each tuned plane after a short rest-to-rest move of every tuned joint
    (trapezoidal velocity, within the limits), relative to the same move without damping;

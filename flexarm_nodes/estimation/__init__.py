@@ -1,6 +1,6 @@
 """State and disturbance estimation for the inner cascade (ROS-free core).
 
-modal: discrete modal model of the elastic links from a LinearModel (seed 001 §2.3–2.4).
-delay_free: the delay-free transform of an h-sample input delay (seed 001 §2.4).
-kalman: random-walk disturbance augmentation and the Kalman filter (seed 001 §3), NIS.
+modal: discrete modal model of the elastic links from a LinearModel ([DelayKF] §2.3–2.4).
+delay_free: the delay-free transform of an h-sample input delay ([DelayKF] §2.4).
+kalman: random-walk disturbance augmentation and the Kalman filter ([DelayKF] §3), NIS.
 """

@@ -1,4 +1,4 @@
-"""Delay-free transform of a discrete system with an h-sample input delay (seed 001 §2.4).
+"""Delay-free transform of a discrete system with an h-sample input delay ([DelayKF] §2.4).
 
 Delayed system (the input computed at step k acts at step k + h):
 
@@ -13,7 +13,7 @@ the delay disappears from the state equation:
     z_{k+1} = Φ z_k + Γ̄ u_k + Γ_f f_k,   Γ̄ = Φ^{−h} Γ
 
 and the measurement becomes y_k = C z_k + D_f f_k + (D u_{k−h} − C S_k), the bracket being
-known from the input history. Controllers designed on (Φ, Γ̄) act on z (LQR, seed 001 §4).
+known from the input history. Controllers designed on (Φ, Γ̄) act on z (LQR, [DelayKF] §4).
 """
 from __future__ import annotations
 

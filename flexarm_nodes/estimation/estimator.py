@@ -8,7 +8,7 @@ strain offsets and gravity in the accelerometer; or the raw values, 'zero').
 
 Known inputs per step (those of the last interval): joint torques (free joints, when
 `torque_input='known'`) or joint accelerations (clamped joints), and PZT voltages. With
-`torque_input='unknown'` the joint torque itself is the disturbance to estimate (seed 001:
+`torque_input='unknown'` the joint torque itself is the disturbance to estimate ([DelayKF]:
 an external hub torque). For a configuration-dependent robot (tudora3), `relinearize` swaps in
 the model at a new configuration, keeping the state (modes sign-aligned by mass-weighted
 overlap with the previous shapes).

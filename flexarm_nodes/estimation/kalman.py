@@ -1,7 +1,7 @@
-"""Kalman filter for the modal state and an unknown disturbance torque (seed 001 §2.4–3).
+"""Kalman filter for the modal state and an unknown disturbance torque ([DelayKF] §2.4–3).
 
 The unknown disturbance f (joint torques) is a random walk, f_{k+1} = f_k + w_k with
-cov(w_k) = σ_f² dt I (seed 001 eq. 19), and augments the delay-free state (eq. 20):
+cov(w_k) = σ_f² dt I ([DelayKF] eq. 19), and augments the delay-free state (eq. 20):
 
     X = [z; f],   X_{k+1} = [[Φ, Γ_f], [0, I]] X_k + [Γ_n, Γ̄_d] [u^n_k; u^d_k] + w_k
     y_k − (D_n u^n_{k−1} + D_d u^d_{k−1−h} − C S_k) = [C, D_f] X_k + v_k
@@ -10,7 +10,7 @@ u^n are known inputs acting without delay (measured joint torques or acceleratio
 computed inputs that act h samples later (PZT voltages); Γ̄_d = Φ^{−h} Γ_d and S_k are those of
 :mod:`flexarm_nodes.estimation.delay_free`. The measurement at step k sees the inputs held over
 the last interval (zero-order hold, sampled at its end). filterpy's KalmanFilter runs the
-predict/update equations (seed 001 eqs. 24–31); the gain converges to the steady-state gain
+predict/update equations ([DelayKF] eqs. 24–31); the gain converges to the steady-state gain
 of the dual Riccati equation.
 
 Steady state: the model is time-invariant, so once the covariance stops changing (every

@@ -1,4 +1,4 @@
-"""Modal state-space model of the elastic links, built from a LinearModel (seed 001 §2.3).
+"""Modal state-space model of the elastic links, built from a LinearModel ([DelayKF] §2.3).
 
 The linearised plant M z̈ + D ż + K z = B w, z = [q; η], w = [τ; V] (joint torques, PZT
 voltages), plus an unknown disturbance torque f at the joints (B_f = the torque columns of B),
@@ -6,7 +6,7 @@ is written in the modes of (K, M): z = Φ p, Φᵀ M Φ = I, Φᵀ K Φ = Ω².
 
 Two treatments of the actuated joints:
 
-``free`` (seed 001: hub driven by a torque): the joints are free coordinates of the mode
+``free`` ([DelayKF]: hub driven by a torque): the joints are free coordinates of the mode
 problem; modes below `rigid_hz` are rigid-body modes. They are not states (their position is
 not observable from strain/acceleration and PZTs cannot move them), but their acceleration
 p̈_r = Φ_rᵀ B w is fed through to the accelerometer.

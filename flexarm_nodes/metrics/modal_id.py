@@ -1,6 +1,6 @@
 """Natural frequency and damping ratio of each strain channel from free-decay segments.
 
-Free decay of one lightly damped mode (seed 000 §4 / seed 001 identify modes this way):
+Free decay of one lightly damped mode ([OptPZT] §4 / [DelayKF] identify modes this way):
     δ(t) = c + A e^{−σ t} cos(ω_d t + φ),   σ = ζ ω_n,   ω_d = ω_n √(1 − ζ²),
 so  ω_n = √(ω_d² + σ²),  ζ = σ / ω_n.
 

@@ -2,11 +2,11 @@
 
 - motion end t_e: last time the velocity reference (else a joint speed) exceeds `v_eps`.
 - static offset δ̄: mean strain over the last 10 % of the record (gravity, gauge offset).
-- settling time to a threshold ε (seed 000 §5 uses 0.1 V = 1 µε):
+- settling time to a threshold ε ([OptPZT] §5 uses 0.1 V = 1 µε):
   T_s = (first t ≥ t_e after which |δ(t) − δ̄| < ε for good) − t_e; None if never.
 - residual peak: max_{t ≥ t_e} |δ(t) − δ̄|; RMS after the motion: √mean((δ − δ̄)²), t ≥ t_e;
   RMS ratio between two runs: RMS_B / RMS_A per channel.
-- controllability over time (seed 002 §2): f(t) = |cos q₂(t)| — the share of joint-1 torque
+- controllability over time ([EAMPC] §2): f(t) = |cos q₂(t)| — the share of joint-1 torque
   that reaches vibration plane 1 of a yaw-pitch arm (1 for one-joint robots).
 - solve-time statistics: every positive status value whose key contains 'solve' and 'time'
   (ms; 0 means no solve that tick).

@@ -1,4 +1,4 @@
-"""Assumed-mode model of a hub-driven flexible link with a collocated PZT pair (seed 000 §2).
+"""Assumed-mode model of a hub-driven flexible link with a collocated PZT pair ([OptPZT] §2).
 
 Deflection w(x, t) = Σ_i ψ_i(x) a_i(t) on a Rayleigh–Ritz basis built from the n_basis
 clamped-free modes φ_i of the uniform strip carrying the tip mass and tip rotary inertia
@@ -9,7 +9,7 @@ ends (the moment is continuous, EI is not), which smooth functions capture slowl
 is therefore stiffness-weighted: ψ_i'' = φ_i'' EI₀/EI(x) with ψ_i(0) = ψ_i'(0) = 0 (closed
 form in :class:`Basis`; ψ_i = φ_i without patch structure). A point at distance x from
 the clamp moves transversally by y = (r + x) θ + w (hub radius r, horizontal plane, no
-gravity in the plane). Hamilton's principle (seed 000 appendix, linear terms) gives
+gravity in the plane). Hamilton's principle ([OptPZT] appendix, linear terms) gives
 
     T = ½ J_eff θ̇² + ½ ∫₀ᴸ m(x) ((r+x) θ̇ + ẇ)² dx + ½ m_t ((r+L) θ̇ + ẇ_L)² + ½ J_t (θ̇ + ẇ'_L)²
     V = ½ ∫₀ᴸ EI(x) w''² dx,   δW = τ δθ + M_p (δw'(x₂) − δw'(x₁))

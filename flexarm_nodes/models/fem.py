@@ -1,4 +1,4 @@
-"""Euler–Bernoulli finite elements of a hub-driven link (ROS-free; seed 001 §2.1).
+"""Euler–Bernoulli finite elements of a hub-driven link (ROS-free; [DelayKF] §2.1).
 
 The link is clamped to a rigid hub of radius r that rotates by θ about the vertical axis. A
 point at distance x from the clamp moves transversally by y = (r + x) θ + w(x) (small

@@ -1,12 +1,12 @@
-"""Builder for `model: fem` robot files (e.g. config/robots/fem_link.yaml; seed 001 §2).
+"""Builder for `model: fem` robot files (e.g. config/robots/fem_link.yaml; [DelayKF] §2).
 
 The link is meshed from `link.sections` (Euler–Bernoulli elements, :mod:`fem`); the hub,
 the tip payload (accelerometer) and the PZT pair complete the full model over
 z = [θ; w_1, w'_1, …, w_ne, w'_ne]. The plant integrates the FULL model (the truth);
 :meth:`FemPlant.reduced_model` gives the IIRS model onto the masters (PZT nodes and tip),
-the model an estimator or controller designs with (seed 001 §5.1).
+the model an estimator or controller designs with ([DelayKF] §5.1).
 
-PZT pair between nodes p₁ < p₂ (seed 001 §2.2): moment M_p = E_p d31 b_p (t + t_p) V as a
+PZT pair between nodes p₁ < p₂ ([DelayKF] §2.2): moment M_p = E_p d31 b_p (t + t_p) V as a
 pair of end moments, generalised force +M_p on w'_{p₂}, −M_p on w'_{p₁} (nothing on θ: the
 pair is internal). Rayleigh damping on the elastic block, D_ee = α M_ee + β K_ee, with α, β
 giving damping ratios ζ₁, ζ₂ at the first two clamped modes: ζ_i = α/(2ω_i) + β ω_i / 2.
@@ -151,7 +151,7 @@ class FemPlant(LtiSingleLinkPlant):
 
     def reduced_model(self, clamped: bool = False) -> tuple[LinearModel, Reduction]:
         """IIRS model onto [θ; masters] (clamped=False, for estimation/control) or onto the
-        masters alone with the hub locked (clamped=True, the seed's 40 → 4 comparison).
+        masters alone with the hub locked (clamped=True, [DelayKF]'s 40 → 4 comparison).
         Returns (LinearModel over the reduced coordinates, the Reduction)."""
         sp = self.spec
         idx = [1 + dof_index(n, d) for n, d in sp.masters]

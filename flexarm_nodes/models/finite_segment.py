@@ -8,7 +8,7 @@ length Δ and a last piece of length Δ/2 carrying the tip (Wittbrodt, Adamiec-W
 layout the static tip deflection under a tip load P is PL³/3EI · (1 − 1/(4n²)) and the strain
 at a passive joint is ε = κ c = (k η / EI) c = η c / Δ.
 
-The geometric coupling between the joints and the vibration planes (seed 002, §2) is not
+The geometric coupling between the joints and the vibration planes ([EAMPC], §2) is not
 imposed anywhere: it follows from the joint and passive-joint axes in the kinematic tree.
 """
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Iterated improved reduced system (IIRS) model reduction (seed 001 §5.1; Friswell,
+"""Iterated improved reduced system (IIRS) model reduction ([DelayKF] §5.1; Friswell,
 Garvey & Penny 1995).
 
 Partition the coordinates into masters m and slaves s, z ≈ T z_m. Guyan (static) reduction

@@ -4,7 +4,7 @@ Serial chain from the base: each joint has a fixed origin transform relative to 
 joint's frame (xyz [m], rpy [rad], URDF convention) and a unit axis in its own frame. Actuated
 joints are the robot's joints; elastic joints stand for a vibration plane: their axis is the
 plane's normal n_i (the bending rotation axis), so the geometric controllability of joint j on
-plane i is f_ji = |z_j · n_i| (seed 002, eq. 17) evaluated with forward kinematics.
+plane i is f_ji = |z_j · n_i| ([EAMPC], eq. 17) evaluated with forward kinematics.
 """
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Elastic response of a linear plant to a prescribed joint motion (seed 000 §3, eq. 4).
+"""Elastic response of a linear plant to a prescribed joint motion ([OptPZT] §3, eq. 4).
 
 With the joints velocity-controlled (servo in speed mode tracking the reference), the
 elastic coordinates obey the joint-acceleration form of the linear model
@@ -50,7 +50,7 @@ def prescribed_response(lin: LinearModel, dt: float, qdd: np.ndarray) -> np.ndar
 
 @dataclass(frozen=True)
 class ResidualReport:
-    """Strain at gauge 0 after a quintic move (seed 000 experiment 1)."""
+    """Strain at gauge 0 after a quintic move ([OptPZT] experiment 1)."""
 
     peak_during: float       # max |ε| during the move [µε]
     residual_peak: float     # max |ε| after the stop [µε]

@@ -1,7 +1,8 @@
 """Reading robot YAML files: typed field access whose errors name the field and the range.
 
-A robot file is data (DESIGN §3, schema in the README). Model builders read their sections
-through :class:`Fields`, so a malformed file gives one line such as
+A robot file is data (docs/architecture.md, Robots; schemas in docs/tudora.md, docs/linear.md).
+Model builders read their sections through :class:`Fields`, so a malformed file gives one line
+such as
 ``tudora3.yaml: links[1].elastic.modulus = -7e10: must be > 0 [Pa]``.
 """
 from __future__ import annotations

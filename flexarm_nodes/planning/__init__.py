@@ -1,4 +1,4 @@
-"""Online motion planning (ROS-free): the elasticity-aware MPC of seed 002 §3.
+"""Online motion planning (ROS-free): the elasticity-aware MPC of [EAMPC] §3.
 
 - :mod:`.settings`: :class:`MpcSettings` (Table 1 defaults, one docstring per field)
 - :mod:`.controllability`: symbolic forward kinematics, geometric metric f_ji = |z_j·n_i|

@@ -1,4 +1,4 @@
-"""Closed-loop runs of the planner with an ideal inner loop (seed 002 §3.1 assumption).
+"""Closed-loop runs of the planner with an ideal inner loop ([EAMPC] §3.1 assumption).
 
 The inner cascade is assumed to track the commanded velocity exactly over each period:
 

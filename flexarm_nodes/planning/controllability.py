@@ -1,4 +1,4 @@
-"""Geometric controllability of vibrations by symbolic forward kinematics (seed 002 §3.2).
+"""Geometric controllability of vibrations by symbolic forward kinematics ([EAMPC] §3.2).
 
 For actuated joint j with world axis z_j(q) and vibration plane i with world normal n_i(q)
 (the elastic joint's axis in :class:`~flexarm_nodes.models.kinematics.Chain`):

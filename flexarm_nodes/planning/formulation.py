@@ -1,4 +1,4 @@
-"""The NLP of seed 002 §3 built in CasADi, in two layouts of the same problem.
+"""The NLP of [EAMPC] §3 built in CasADi, in two layouts of the same problem.
 
 Problem (eqs. 5, 6, 13, 14, 16, 17, 18), with p = (q, u_{−1}, x_f, β):
 

@@ -1,4 +1,4 @@
-"""Goal validation shared by the planner node and ``flexarm goal`` (seed 002 §3.3: x_f ∈ X).
+"""Goal validation shared by the planner node and ``flexarm goal`` ([EAMPC] §3.3: x_f ∈ X).
 
 Every rejection is a :class:`~flexarm_nodes.planning.errors.GoalRejected` with one line
 naming the bad value and the accepted range; nothing moves on a rejected goal.

@@ -1,4 +1,4 @@
-"""Model-based controllability of vibrations from the linearised plant (beyond seed 002).
+"""Model-based controllability of vibrations from the linearised plant (beyond [EAMPC]).
 
 The geometric metric f_ji = |z_j·n_i| ignores inertia downstream of a plane: with TUDORA's
 forearm bent, yaw accelerates the forearm sideways and loads link 1 in plane 1 even at

@@ -1,4 +1,4 @@
-"""Seed 002 reference data: Table 2 experiments and TUDORA's kinematic chain.
+"""[EAMPC] reference data: Table 2 experiments and TUDORA's kinematic chain.
 
 The chain here is the planner's stand-in for robots without a plant model on this machine:
 joint 1 about z (yaw), joint 2 about y (shoulder), vibration plane 1 at the root of link 1 with
@@ -28,7 +28,7 @@ EXPERIMENTS: dict[int, tuple[tuple[float, ...], tuple[float, ...]]] = {
 def experiment(number: int) -> tuple[np.ndarray, np.ndarray]:
     """(start, goal) of Table 2 experiment `number` (1..4)."""
     if number not in EXPERIMENTS:
-        raise ValueError(f'experiment {number!r}: expected one of 1, 2, 3, 4 (seed 002 Table 2)')
+        raise ValueError(f'experiment {number!r}: expected one of 1, 2, 3, 4 ([EAMPC] Table 2)')
     start, goal = EXPERIMENTS[number]
     return np.array(start), np.array(goal)
 

@@ -1,4 +1,4 @@
-"""MPC settings (seed 002 Table 1 defaults)."""
+"""MPC settings ([EAMPC] Table 1 defaults)."""
 from __future__ import annotations
 
 import math
@@ -13,7 +13,7 @@ METRICS = ('geometric', 'model')
 
 @dataclass(frozen=True)
 class MpcSettings:
-    """Settings of :class:`flexarm_nodes.planning.mpc.MpcPlanner`; defaults = seed 002 Table 1.
+    """Settings of :class:`flexarm_nodes.planning.mpc.MpcPlanner`; defaults = [EAMPC] Table 1.
 
     Vectors have one entry per actuated joint (length N = len(x_min)); a scalar, or a vector
     with all entries equal, in ``u_max``/``a_max``/``Q``/``R`` applies to every joint.

@@ -1,4 +1,4 @@
-"""Real-time SQP for the seed 002 NLP on a banded transcription (``solver='sqp'``).
+"""Real-time SQP for the [EAMPC] NLP on a banded transcription (``solver='sqp'``).
 
 Same NLP as :mod:`flexarm_nodes.planning.formulation` (decision variables x_0..x_K, u_0..u_{K−1},
 Euler dynamics, box/rate constraints, x_0 = q, cost Σ uᵀRu + c_Q(α + βc_C), L1 terminal or

@@ -51,7 +51,7 @@ def child_env(extra: dict[str, str] | None = None) -> dict[str, str]:
 
     Children must be started with ``sys.executable`` (the venv's python): the ROS wheels'
     bootstrap re-executes with LD_LIBRARY_PATH set, and a child that inherits the bootstrap
-    marker without that variable cannot import rclpy (DESIGN §8).
+    marker without that variable cannot import rclpy (docs/architecture.md, Layers: processes).
     """
     env = dict(os.environ)
     apply_ros_defaults(env)

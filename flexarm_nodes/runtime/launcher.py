@@ -1,10 +1,10 @@
 """Start and stop flexarm processes (the project's own process launcher).
 
 Children run with the venv's python and the parent's environment plus flexarm's ROS defaults
-(DESIGN §8). Each child gets its own session, so stopping it by PID also reaches anything it
-spawned; only processes started here are ever signalled. On Linux each child also asks the
-kernel for SIGTERM when its parent dies (PR_SET_PDEATHSIG), so a launcher or test process
-that is killed outright (SIGKILL, OOM) leaves no orphaned nodes behind.
+(docs/architecture.md, Layers: processes). Each child gets its own session, so stopping it by
+PID also reaches anything it spawned; only processes started here are ever signalled. On Linux
+each child also asks the kernel for SIGTERM when its parent dies (PR_SET_PDEATHSIG), so a
+launcher or test process that is killed outright (SIGKILL, OOM) leaves no orphaned nodes behind.
 """
 from __future__ import annotations
 

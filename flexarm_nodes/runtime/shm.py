@@ -1,8 +1,8 @@
 """Fast DDS shared-memory segments: remove the ones a run left behind.
 
-A killed process leaves /dev/shm/fastrtps_* (and sem.fastrtps_*) files (DESIGN §8). We only
-remove segments that appeared after `snapshot()` and that no live process still maps or holds
-open, so another run's live segments are never touched.
+A killed process leaves /dev/shm/fastrtps_* (and sem.fastrtps_*) files (docs/architecture.md,
+Layers: processes). We only remove segments that appeared after `snapshot()` and that no live
+process still maps or holds open, so another run's live segments are never touched.
 """
 from __future__ import annotations
 

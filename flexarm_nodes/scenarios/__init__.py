@@ -1,2 +1,3 @@
 """Scenario files (config/scenarios/*.yaml): which robot, which nodes with which parameters,
-the start configuration, timed goals and disturbances, the run length (DESIGN §6)."""
+the start configuration, timed goals and disturbances, the run length (schema: docs/plantnode.md,
+Scenario files)."""

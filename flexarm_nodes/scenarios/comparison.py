@@ -1,13 +1,13 @@
-"""Goal-run figures of a recorded seed 002 run and the aware-vs-conventional comparison.
+"""Goal-run figures of a recorded [EAMPC] run and the aware-vs-conventional comparison.
 
 From a bag decoded by `cli/bag_series.load_run` (log times = sim time in lockstep):
 - time to reach T_r = t(first mpc_planner status with state `reached` for the goal) −
   t(the goal's `accepted` event) [s];
-- f11 peak: max of the planner's f_11 = |z_1ᵀn_1| (seed 002 eq. 9) over the run;
+- f11 peak: max of the planner's f_11 = |z_1ᵀn_1| ([EAMPC] eq. 9) over the run;
 - plane-1 strain δ_1 (gauge `gauge`, µε) relative to its static offset δ̄_1 (mean of the
   last 10 %, `metrics.run_metrics.static_offset`): settling time to `threshold` measured from
   the first sample, t = 0, when the initial plane-1 disturbance acts
-  (`metrics.run_metrics.settling_time`; seed 002 Fig. 5 compares the decay of the plane-1
+  (`metrics.run_metrics.settling_time`; [EAMPC] Fig. 5 compares the decay of the plane-1
   disturbance) and RMS √mean((δ_1 − δ̄_1)²) over the record; the comparison gives
   RMS_aware / RMS_conventional. The goal is accepted when the planner is up (`goal_at_s`
   after t = 0, a few planner ticks; it depends on the machine's load).

@@ -1,7 +1,7 @@
 """Scenario-level parameter overrides: ``NODE.KEY=VALUE`` (e.g. ``mpc_planner.beta=0``).
 
 `flexarm bringup SCENARIO --param mpc_planner.beta=0` runs a shipped scenario with one node
-parameter changed (seed 002: β = 0 is the conventional planner) without copying the file.
+parameter changed ([EAMPC]: β = 0 is the conventional planner) without copying the file.
 VALUE is read as YAML (``0``, ``true``, ``[1, 2]``, ``abc``) and must be a value the schema
 accepts for node parameters; an integer replacing a float of the file becomes a float (ROS
 refuses an INTEGER for a DOUBLE parameter), otherwise write ``0.0`` for a double.

@@ -1,4 +1,5 @@
-"""The ROS-free plant simulation core behind the plant_sim node (DESIGN §4 plant_sim).
+"""The ROS-free plant simulation core behind the plant_sim node (docs/architecture.md, Timing
+and lockstep protocol).
 
 Every function takes the time it needs (sim time t, wall time `now`, step dt) as an argument;
 nothing here reads a clock. The node owns time and only converts messages and publishes.

@@ -1,4 +1,5 @@
-"""Lockstep bookkeeping (TEAM.md timing protocol): which inputs stamped t_k have arrived.
+"""Lockstep bookkeeping: which inputs stamped t_k have arrived (docs/architecture.md, Timing and
+lockstep protocol).
 
 plant_sim publishes the sensor set of sample k (stamp t_k) and may advance to t_{k+1} only
 when every topic in `inputs` has delivered a message stamped exactly t_k. While it waits

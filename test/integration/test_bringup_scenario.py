@@ -1,4 +1,4 @@
-"""`flexarm bringup SCENARIO --record --until-reached` end to end: the seed 002 stack
+"""`flexarm bringup SCENARIO --record --until-reached` end to end: the [EAMPC] stack
 (plant_sim lockstep, vibration_damping, velocity_controller, mpc_planner, recorder) as real
 processes over DDS, a short goal, then `flexarm report` on the recorded bag."""
 from __future__ import annotations

@@ -86,7 +86,7 @@ def drain(probe, wall: float = 0.3) -> None:
 
 
 def start_excited_fem_plant(procs, probe, sim_s: float, estimator: bool = True) -> None:
-    """fem_link in lockstep for `sim_s`, driven by seed 001's two-tone hub torque (§5.4) that
+    """fem_link in lockstep for `sim_s`, driven by [DelayKF]'s two-tone hub torque (§5.4) that
     the probe publishes as motor_effort for every joint_states(t_k); the PZT comes from the
     nodes under test, started before this. With `estimator`, the plant starts only once the
     estimator's tip_accel subscription is in the graph: the lockstep plant does not wait for

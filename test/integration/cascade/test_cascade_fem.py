@@ -1,4 +1,4 @@
-"""(c) fem_link over DDS in lockstep (seed 001 §5.4): a two-tone hub torque at the first two
+"""(c) fem_link over DDS in lockstep ([DelayKF] §5.4): a two-tone hub torque at the first two
 free resonances (published by the test as motor_effort, unknown to the estimator); estimator
 + vibration_damping lqr_hybrid in their own processes drive the PZT. The RMS ratio of the tip
 acceleration, lqr_hybrid vs off, with and without the Moore–Penrose feed-forward."""

@@ -1,6 +1,6 @@
 """(a) piezo_link over DDS in lockstep: plant_sim + velocity_controller + vibration_damping in
-separate processes. After an initial deflection the root strain settles to 1 µε (the seed's
-0.1 V threshold, DESIGN §3) faster with pzt_velocity than with off."""
+separate processes. After an initial deflection the root strain settles to 1 µε ([OptPZT]'s
+0.1 V threshold, docs/architecture.md, Robots) faster with pzt_velocity than with off."""
 from __future__ import annotations
 
 import numpy as np

@@ -1,6 +1,6 @@
 """(b) tudora3 over DDS in lockstep with strain_feedback, arm straight (q3 = 0): the link-1
 vibration decays faster at q2 = 0 than at q2 = −π/4, and at q2 = −π/2 joint 1 adds no
-damping (seed 002: f_11 = |cos q2|). k_11 = 0.0014 rad/s/µε is near the best free-decay gain
+damping ([EAMPC]: f_11 = |cos q2|). k_11 = 0.0014 rad/s/µε is near the best free-decay gain
 at q2 = 0 (`flexarm tune tudora3`, tuned on moves, gives 0.0018; above the optimum a smaller
 effective gain |cos q2|·k decays faster, so the comparison needs a gain at or below it);
 k_32 < 0 for tudora3's gauge-2 mounting face."""

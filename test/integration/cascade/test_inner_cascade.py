@@ -1,6 +1,6 @@
 """inner_cascade: the cascade nodes composed into one process change nothing but the layout.
 
-fem_link in lockstep with the seed 001 two-tone hub torque (published by the test), estimator
+fem_link in lockstep with the [DelayKF] two-tone hub torque (published by the test), estimator
 + vibration_damping (lqr_hybrid): once as two processes, once as one inner_cascade process
 with per-node parameters. Lockstep runs are deterministic, so the tip acceleration must be
 the same sample for sample."""

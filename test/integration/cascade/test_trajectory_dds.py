@@ -1,4 +1,4 @@
-"""Trajectory mode over DDS (seed 000's move): a quintic 0 → π/2 rad in 0.5 s sent on
+"""Trajectory mode over DDS ([OptPZT]'s move): a quintic 0 → π/2 rad in 0.5 s sent on
 trajectory_command is executed by velocity_controller (feed-forward + position correction)
 on piezo_link in lockstep; the hub ends at π/2."""
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """mpc_planner over real DDS: lockstep loop with an ideal velocity-tracking arm in the test.
 
-The test process plays the plant + inner cascade of seed 002's assumption (q ← q + Δt μ): it
+The test process plays the plant + inner cascade of [EAMPC]'s assumption (q ← q + Δt μ): it
 publishes joint_states stamped t_k = kΔt, waits for velocity_reference stamped t_k, integrates.
 """
 from __future__ import annotations

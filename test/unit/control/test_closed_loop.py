@@ -46,7 +46,7 @@ def test_pzt_velocity_settles_the_quintic_residual_faster_than_off():
 
 
 def test_feedforward_study_separates_estimate_from_geometry():
-    """seed 001's K_f on fem_link: one PZT cannot reach most of the hub torque's modal input,
+    """[DelayKF]'s K_f on fem_link: one PZT cannot reach most of the hub torque's modal input,
     so even the true torque fed forward helps only a little; the estimated one lags."""
     from flexarm_studies.paper_runs import fem_feedforward_study
 
@@ -64,7 +64,7 @@ def test_disturbance_oracle_without_excitation_is_refused():
 
 
 def test_delay_effect_is_the_weighting_of_the_delay_free_state():
-    """seed 001 on fem_link, true modal state: Q0·I on z = Φ^{-h} x(k+h) loses most of the
+    """[DelayKF] on fem_link, true modal state: Q0·I on z = Φ^{-h} x(k+h) loses most of the
     damping at h = 3 (ΔT = 2 ms) or gains a lot (ΔT = 5 ms); the same weight on the
     predicted x(k+h) keeps the h = 0 figure at both, and with the estimate (2 ms) the
     delayed loop then does better than the undelayed one."""

@@ -1,4 +1,4 @@
-"""Damping laws: strain feedback (seed 002 eq. 1), L-type PZT (seed 000), off; filters."""
+"""Damping laws: strain feedback ([EAMPC] eq. 1), L-type PZT ([OptPZT]), off; filters."""
 import numpy as np
 import pytest
 

@@ -1,4 +1,4 @@
-"""LQR gain equals the discrete Riccati solution; Moore–Penrose feed-forward (seed 001 §4)."""
+"""LQR gain equals the discrete Riccati solution; Moore–Penrose feed-forward ([DelayKF] §4)."""
 import numpy as np
 import pytest
 import scipy.linalg

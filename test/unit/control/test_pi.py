@@ -1,4 +1,4 @@
-"""PI velocity loop against closed forms (seed 002 §2)."""
+"""PI velocity loop against closed forms ([EAMPC] §2)."""
 import numpy as np
 import pytest
 from scipy import signal

@@ -19,7 +19,7 @@ def test_tudora3_tunes_at_q2_zero_with_seed_002_pairs():
     q = best_configuration(plant)
     assert abs(np.cos(q[1])) == pytest.approx(1.0)
     assert q == pytest.approx([0.0, 0.0, 0.0])
-    # k_{1,1} (joint 1 on plane 1) and k_{3,2} (joint 3 on plane 2), as in seed 002 Table 1
+    # k_{1,1} (joint 1 on plane 1) and k_{3,2} (joint 3 on plane 2), as in [EAMPC] Table 1
     assert tuning_pairs(plant, q) == ((0, 0), (2, 1))
 
 

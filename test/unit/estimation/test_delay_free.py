@@ -1,4 +1,4 @@
-"""The delay-free transform reproduces the delayed system exactly (seed 001 §2.4)."""
+"""The delay-free transform reproduces the delayed system exactly ([DelayKF] §2.4)."""
 import numpy as np
 import pytest
 

@@ -1,5 +1,5 @@
 """Kalman filter: steady-state gain = dual Riccati solution; a constant torque is estimated
-within 5 %; exact with an input delay; NIS consistent (seed 001 §3)."""
+within 5 %; exact with an input delay; NIS consistent ([DelayKF] §3)."""
 import numpy as np
 import pytest
 import scipy.linalg

@@ -1,4 +1,5 @@
-"""tudora3 (finite-segment, DESIGN §3.1): frequencies, damping, controllability, sensors."""
+"""tudora3 (finite-segment; docs/architecture.md, Robots): frequencies, damping,
+controllability, sensors."""
 from __future__ import annotations
 
 import numpy as np
@@ -247,7 +248,7 @@ def test_torque_change_updates_acceleration_consistently(plant):
 
 
 def test_table1_strain_feedback_gains_damp_both_planes():
-    """Seed 002 Table 1 gains (k_11 = 0.0022, k_32 = −0.0075 rad/s/µε) in the in-process
+    """[EAMPC] Table 1 gains (k_11 = 0.0022, k_32 = −0.0075 rad/s/µε) in the in-process
     cascade (PI velocity loop + strain feedback): residual vibration after a joint-1 move
     (plane 1) and a joint-3 move (plane 2) drops against the undamped cascade. Checks the
     gauge sign conventions of the robot file against the paper's gains."""

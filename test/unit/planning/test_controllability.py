@@ -1,4 +1,4 @@
-"""Geometric controllability by symbolic forward kinematics (seed 002 eqs. 9, 12, 19, 20)."""
+"""Geometric controllability by symbolic forward kinematics ([EAMPC] eqs. 9, 12, 19, 20)."""
 import casadi as ca
 import numpy as np
 import pytest

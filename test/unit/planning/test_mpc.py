@@ -1,4 +1,4 @@
-"""Seed 002 MPC: formulation, terminal treatment, closed-loop results of Table 2."""
+"""[EAMPC] MPC: formulation, terminal treatment, closed-loop results of Table 2."""
 import numpy as np
 import pytest
 

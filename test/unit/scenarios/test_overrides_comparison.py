@@ -1,4 +1,4 @@
-"""Scenario parameter overrides and the seed 002 goal-run figures (ROS-free)."""
+"""Scenario parameter overrides and the [EAMPC] goal-run figures (ROS-free)."""
 from __future__ import annotations
 
 import numpy as np
