@@ -1,5 +1,5 @@
 """Measurements on a plant by time integration: the strain response to a joint-velocity step
-(the controllability experiment of [EAMPC] §4 / issue 2) and a segment-count study.
+(the controllability experiment of [EAMPC] §4) and a segment-count study.
 
 Joint-velocity step: the plant starts at rest at q0 (elastic links at static equilibrium);
 joint j follows a velocity ramp 0 → v_step with acceleration a_ramp through a PI velocity
