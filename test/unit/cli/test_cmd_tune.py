@@ -20,8 +20,9 @@ def test_tune_prints_gains_and_decay(capsys, tmp_path):
     assert 'strain_gains' in out.read_text()
 
 
-def test_cascade_prints_the_seed_002_study(capsys):
+def test_cascade_prints_the_eampc_study_under_the_papers_short_name(capsys):
     assert main(['cascade', '--only', 'tudora']) == 0
     out = capsys.readouterr().out
+    assert out.startswith('[EAMPC] / tudora3:')  # docs/architecture.md, References
     assert 'q2 = -1.571 rad (|cos q2| = 0.00)' in out and 'strain_feedback' in out
     assert main(['cascade', '--lqr-q0', '-1']) == 2
