@@ -71,12 +71,12 @@ def test_install_space_holds_scripts_and_config(install_space):
 
 
 def test_installed_package_is_imported_and_finds_its_robots(install_space, tmp_path):
-    code = ('import flexarm_nodes, flexarm_nodes.paths as p; '
-            'print(flexarm_nodes.__file__); print(p.config_dir())')
+    code = ('import flexarm_nodes, flexarm_nodes.paths as p, flexarm_studies; '
+            'print(flexarm_nodes.__file__); print(p.config_dir()); print(flexarm_studies.__file__)')
     r = subprocess.run([sys.executable, '-c', code], env=installed_env(install_space),
                        cwd=tmp_path, capture_output=True, text=True, timeout=60)
-    module, config = r.stdout.split()
-    assert module.startswith(str(install_space))
+    module, config, studies = r.stdout.split()
+    assert module.startswith(str(install_space)) and studies.startswith(str(install_space))
     assert config == str(install_space / 'flexarm' / 'share' / 'flexarm' / 'config')
 
 
