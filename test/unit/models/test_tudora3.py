@@ -1,4 +1,5 @@
-"""tudora3 (finite-segment, DESIGN §3.1): frequencies, damping, controllability, sensors."""
+"""tudora3 (finite-segment; docs/architecture.md, Robots): frequencies, damping,
+controllability, sensors."""
 from __future__ import annotations
 
 import numpy as np
@@ -7,10 +8,10 @@ import pytest
 
 from flexarm_msgs_py.values import Wrench
 from flexarm_nodes.errors import PlantInputError
-from flexarm_nodes.models.finite_segment_study import joint_velocity_step
 from flexarm_nodes.models.kinematics import geometric_controllability
 from flexarm_nodes.models.registry import build_plant
 from flexarm_nodes.sim.free_decay import dominant_frequency
+from flexarm_studies.finite_segment_study import joint_velocity_step
 
 from .finite_segment_robots import tudora3_dict
 
@@ -247,7 +248,7 @@ def test_torque_change_updates_acceleration_consistently(plant):
 
 
 def test_table1_strain_feedback_gains_damp_both_planes():
-    """Seed 002 Table 1 gains (k_11 = 0.0022, k_32 = −0.0075 rad/s/µε) in the in-process
+    """[EAMPC] Table 1 gains (k_11 = 0.0022, k_32 = −0.0075 rad/s/µε) in the in-process
     cascade (PI velocity loop + strain feedback): residual vibration after a joint-1 move
     (plane 1) and a joint-3 move (plane 2) drops against the undamped cascade. Checks the
     gauge sign conventions of the robot file against the paper's gains."""
