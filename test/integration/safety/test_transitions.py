@@ -2,7 +2,7 @@
 (realtime tudora3, separate processes, any start order)."""
 import pytest
 
-from test.integration.safety.conftest import REST_SPEED, SPEED_MARGIN, PLANNER_SPEED
+from test.integration.safety.conftest import PLANNER_SPEED, REST_SPEED, SPEED_MARGIN
 
 pytestmark = pytest.mark.ros
 
