@@ -16,7 +16,7 @@ from flexarm_nodes.runtime.env import apply_ros_defaults
 # subcommand modules, in help order; a module that is not there yet is skipped
 SUBCOMMANDS = (
     'demo', 'robots', 'bringup', 'goal', 'record', 'play', 'bag', 'report', 'identify',
-    'plan', 'execute', 'tune', 'cascade',
+    'plan', 'execute', 'tune', 'cascade', 'peers',
 )
 
 

@@ -34,6 +34,7 @@ from dataclasses import dataclass
 import pytest
 
 from flexarm_nodes.runtime.launcher import node_argv
+from flexarm_nodes.runtime.peers import dds_ports, host_settings
 
 pytestmark = pytest.mark.ros
 
@@ -144,6 +145,7 @@ class VethCapture:
         self.ipv4: Counter[tuple[str, str, int]] = Counter()   # (src, dst, protocol)
         self.arp: Counter[tuple[str, str]] = Counter()
         self.other: Counter[int] = Counter()                     # other ethertypes
+        self.udp_ports: Counter[int] = Counter()    # destination ports (first fragments)
         self._stop = threading.Event()
         self._ready = threading.Event()
         self._error: BaseException | None = None
@@ -189,8 +191,12 @@ class VethCapture:
     def _tally(self, frame: bytes) -> None:
         ethertype = int.from_bytes(frame[12:14], 'big')
         if ethertype == ETH_P_IP:
+            proto = frame[23]
             self.ipv4[(socket.inet_ntoa(frame[26:30]), socket.inet_ntoa(frame[30:34]),
-                       frame[23])] += 1
+                       proto)] += 1
+            udp = 14 + (frame[14] & 0x0F) * 4
+            if proto == socket.IPPROTO_UDP and int.from_bytes(frame[20:22], 'big') & 0x1FFF == 0:
+                self.udp_ports[int.from_bytes(frame[udp + 2:udp + 4], 'big')] += 1
         elif ethertype == ETH_P_ARP:
             self.arp[(socket.inet_ntoa(frame[28:32]), socket.inet_ntoa(frame[38:42]))] += 1
         else:
@@ -201,8 +207,15 @@ class VethCapture:
 
 
 def peer_env(other: Host) -> dict[str, str]:
-    """The two variables a flexarm host needs to reach another (docs/multihost.md)."""
-    return {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST', 'ROS_STATIC_PEERS': other.addr}
+    """What `flexarm peers ADDR` tells a host to export to reach `other` (docs/multihost.md):
+    LOCALHOST discovery, the other host as static peer, this run's domain id."""
+    return host_settings(os.environ, [other.addr]).env()
+
+
+def firewall_allows(port: int) -> bool:
+    """True if `port` is one `flexarm peers` tells users to open for this run's domain."""
+    ports = dds_ports(int(os.environ['ROS_DOMAIN_ID']))
+    return any(lo <= port <= hi for lo, hi in (ports.flows, ports.span))
 
 
 def private_shm(argv: list[str]) -> list[str]:
@@ -250,5 +263,7 @@ def test_goal_is_reached_with_plant_and_cascade_on_two_hosts(hosts, procs):
     assert {(s, d) for s, d, _ in cap.ipv4} <= {(a.addr, b.addr), (b.addr, a.addr)}, cap.ipv4
     assert set(cap.arp) <= {(a.addr, b.addr), (b.addr, a.addr)}, cap.arp
     assert not cap.other, cap.other
+    # and only to the UDP ports docs/multihost.md (`flexarm peers`) says a firewall must pass
+    assert all(firewall_allows(p) for p in cap.udp_ports), sorted(cap.udp_ports)
     after = veth_packets(a)
     assert after[0] > before[0] and after[1] > before[1], (before, after)
