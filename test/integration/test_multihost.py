@@ -169,13 +169,13 @@ class VethCapture:
                 if libc.setns(ns.fileno(), CLONE_NEWNET) != 0:
                     raise OSError(ctypes.get_errno(), 'setns')
             sock = socket.socket(socket.AF_PACKET, socket.SOCK_RAW, socket.htons(ETH_P_ALL))
+            sock.bind((self.host.dev, 0))
+            sock.setblocking(False)
         except BaseException as err:  # noqa: BLE001 - reported by __enter__
             self._error = err
             self._ready.set()
             return
         with sock:
-            sock.bind((self.host.dev, 0))
-            sock.setblocking(False)
             self._ready.set()
             while True:
                 stopping = self._stop.is_set()
