@@ -1,7 +1,7 @@
 """ROS environment defaults applied by every flexarm entry point.
 
 - ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` unless the user set it: no DDS traffic leaves
-  loopback.
+  loopback, except to the hosts the user names in ``ROS_STATIC_PEERS`` (docs/multihost.md).
 - ``AMENT_PREFIX_PATH`` includes the interpreter prefix, so ament_index finds the message
   definitions of a pip-installed ROS (needed for bag schemas) and flexarm's own share folder.
 - ``FASTRTPS_DEFAULT_PROFILES_FILE`` (and Fast DDS 3's ``FASTDDS_DEFAULT_PROFILES_FILE``) =
