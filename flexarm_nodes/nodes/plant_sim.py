@@ -51,8 +51,8 @@ FREERUN_BATCH_S = 0.005  # wall time simulated per freerun timer tick before yie
 POLL_S = 0.01            # lockstep resend/timeout poll period [s]
 EVENT_MIN_S = 0.1        # at most 10 event status messages per second
 STOP_LINGER_S = 0.5      # after stop_after: keep the process up so reliable messages arrive
-DEADLINE_WARMUP_NS = 1_000_000_000
-GATE_WAIT_S = 0.1        # command gate's wait for an answer when the watchdog is off  # realtime deadlines count from t = 1 s (start-up before)
+DEADLINE_WARMUP_NS = 1_000_000_000  # realtime deadlines count from t = 1 s (start-up before)
+GATE_WAIT_S = 0.1        # command gate's wait for an answer when the watchdog is off [s]
 
 
 def _lockstep_inputs_reason(value) -> str | None:
