@@ -64,7 +64,7 @@ from flexarm_nodes.runtime.launcher import ProcessGroup, composed_argv, node_arg
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from timer_floor import describe, measure_floor  # noqa: E402  (bench/ sibling module)
-from timing import time_call  # noqa: E402
+from timing import arm_time_limit, time_call  # noqa: E402
 
 ROBOT = 'fem_link'
 MODEL = {'robot': ROBOT, 'n_modes': 6}
@@ -407,7 +407,10 @@ def main() -> int:
     ap.add_argument('--priority', type=int, default=50,
                     help='thread_priority (SCHED_FIFO) of the graph nodes; the probe runs at '
                     'priority - 10 (0: normal scheduling for all; default 50)')
+    ap.add_argument('--time-limit', type=float, default=1800.0, metavar='S',
+                    help='end the bench (and every node it started) after S s (0 = none)')
     args = ap.parse_args()
+    arm_time_limit(args.time_limit, Path(__file__).name)
     args.layout = args.layout or list(LAYOUTS)
 
     print('load average at start: ' + ' '.join(f'{v:.2f}' for v in os.getloadavg())

@@ -36,6 +36,9 @@ from flexarm_nodes.runtime.domain import acquire_domain_id, release_domain_id
 from flexarm_nodes.runtime.env import apply_ros_defaults
 from flexarm_nodes.runtime.launcher import ProcessGroup, node_argv
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from timing import arm_time_limit  # noqa: E402  (bench/ sibling module)
+
 STREAMS = ('joint_states', 'strain', 'tip_accel')
 CASCADE = ('velocity_controller', 'vibration_damping', 'estimator')
 
@@ -147,7 +150,10 @@ def main() -> int:
     ap.add_argument('--keep', default='', metavar='DIR',
                     help='keep bags and logs in DIR (default: a temporary directory)')
     ap.add_argument('--settle', type=float, default=2.0, help='discovery time before start [s]')
+    ap.add_argument('--time-limit', type=float, default=900.0, metavar='S',
+                    help='end the bench (and every node it started) after S s (0 = none)')
     args = ap.parse_args()
+    arm_time_limit(args.time_limit, Path(__file__).name)
     apply_ros_defaults()
     did = acquire_domain_id()
     os.environ['ROS_DOMAIN_ID'] = str(did)
