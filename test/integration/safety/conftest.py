@@ -130,6 +130,14 @@ class Arm:
         return Window(np.array([r[1] for r in rows]), np.array([r[2] for r in rows]),
                       np.array([r[3] for r in rows]))
 
+    def row(self, case: str, w: Window, recovered: str = 'yes') -> None:
+        """Print one row of the reliability table (docs/safety.md is built from these:
+        `pytest -s test/integration/safety | grep '^| '`)."""
+        rest = w.time_to_rest()
+        rest_text = f'{rest:.2f} s' if np.isfinite(rest) else 'moving on (not stopped)'
+        print(f'\n| {case} | {w.peak_speed:.2f} / {PHYSICAL_SPEED:g} rad/s '
+              f'(planner {PLANNER_SPEED:g}) | {rest_text} | {recovered} |')
+
     def q(self) -> np.ndarray:
         return self.samples[-1][2]
 

@@ -35,6 +35,11 @@ def test_velocity_controller_killed_mid_move_the_plant_brakes_the_arm_to_rest(ar
     arm.watch(1.0)
     assert arm.window(arm.mark() - 1.0).displacement < 1e-3       # held, no drift
     assert not _others_alive(arm, 'velocity_controller')
+    t1 = arm.mark()
+    arm.start('velocity_controller')                              # takes over bumplessly
+    arm.wait_samples(500)
+    assert arm.window(t1).displacement < 0.01
+    arm.row('velocity_controller SIGKILLed mid-move (plant brakes, restart takes over)', w)
 
 
 def test_vibration_damping_killed_mid_move_the_move_finishes(arm):
@@ -47,6 +52,7 @@ def test_vibration_damping_killed_mid_move_the_move_finishes(arm):
     assert w.peak_speed <= PLANNER_SPEED + SPEED_MARGIN, \
         f'peak {np.round(w.v[k], 3)} rad/s at {w.t[k] - w.t[0]:.3f} s after the kill'
     assert not _others_alive(arm, 'vibration_damping')
+    arm.row('vibration_damping SIGKILLed mid-move (move finishes)', w, 'goal reached')
 
 
 def test_planner_killed_mid_move_decelerates_and_a_restarted_planner_reaches_the_goal(arm):
@@ -63,6 +69,8 @@ def test_planner_killed_mid_move_decelerates_and_a_restarted_planner_reaches_the
     assert arm.wait_reached(GOAL, 0.02, 60), 'the restarted planner did not reach the goal'
     assert arm.window(t0).peak_speed <= PLANNER_SPEED + SPEED_MARGIN
     assert not _others_alive(arm, 'mpc_planner')
+    arm.row('mpc_planner SIGKILLed mid-move (μ stale → ramp to rest; restart replans)', w,
+            'goal reached after restart')
 
 
 def test_plant_killed_the_controllers_go_quiet_and_keep_running(arm):
@@ -78,3 +86,5 @@ def test_plant_killed_the_controllers_go_quiet_and_keep_running(arm):
     arm.wait_samples(1000)
     w = arm.window(arm.mark() - 1.0)
     assert w.peak_speed < PHYSICAL_SPEED and np.isfinite(w.q).all()
+    arm.row('plant_sim SIGKILLed mid-move (controllers fall silent; restarted plant)', w,
+            'controllers resume')

@@ -28,6 +28,7 @@ def test_starting_the_graph_in_any_order_leaves_the_arm_where_it_is(arm, order):
     w = arm.window(t0)
     assert w.displacement < STILL, f'{order}: the arm moved {w.displacement:.4f} rad'
     assert w.peak_speed < 10 * REST_SPEED, f'{order}: peak speed {w.peak_speed:.3f} rad/s'
+    arm.row(f'start order {order}: moved {w.displacement * 1e3:.1f} mrad', w, 'at rest')
 
 
 def test_damping_leaving_and_joining_and_a_controller_restart_do_not_move_the_arm(arm):
@@ -45,6 +46,8 @@ def test_damping_leaving_and_joining_and_a_controller_restart_do_not_move_the_ar
     w = arm.window(t0)
     assert w.displacement < STILL and w.peak_speed < 10 * REST_SPEED, \
         f'moved {w.displacement:.4f} rad, peak {w.peak_speed:.3f} rad/s'
+    arm.row(f'damping leaves/joins, controller restart at rest: moved '
+            f'{w.displacement * 1e3:.1f} mrad', w, 'at rest')
 
 
 def test_reference_to_stale_and_trajectory_to_hold_stay_within_the_limits(arm):
@@ -58,3 +61,4 @@ def test_reference_to_stale_and_trajectory_to_hold_stay_within_the_limits(arm):
     assert arm.wait_rest(10)
     w = arm.window(t0)
     assert w.peak_speed <= PLANNER_SPEED + SPEED_MARGIN, f'peak {w.peak_speed:.3f} rad/s'
+    arm.row('goal reached, then planner gone (reference → stale)', w, 'at rest')
