@@ -95,7 +95,7 @@ def build_limits(n: int, s: LimitSettings) -> JointLimits:
 
 def build_controller(joint_names, inertia, actuator_limits, pi: PiSettings,
                      limits: LimitSettings, *, reference_timeout: float = 0.5,
-                     damping_timeout: float = 0.05, k_pos: float = 5.0) -> VelocityController:
+                     damping_timeout: float = 0.02, k_pos: float = 5.0) -> VelocityController:
     n = len(joint_names)
     return VelocityController(joint_names, build_pi(np.asarray(inertia, float),
                                                     np.asarray(actuator_limits, float), pi),

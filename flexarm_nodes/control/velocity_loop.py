@@ -40,7 +40,7 @@ class VelocityController:
     """Reference handling plus PI velocity loop for n joints (module docstring)."""
 
     def __init__(self, joint_names, pi: PIVelocityLoop, limits: JointLimits, *,
-                 reference_timeout: float = 0.5, damping_timeout: float = 0.05,
+                 reference_timeout: float = 0.5, damping_timeout: float = 0.02,
                  k_pos: float = 5.0, start_tolerance: float = 0.05,
                  gravity=None) -> None:
         self.joint_names = tuple(joint_names)

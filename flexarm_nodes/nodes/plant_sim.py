@@ -369,8 +369,11 @@ class PlantSim(Node):
         """Simulate up to n due periods while the command gate allows; returns how many."""
         gate, done = self.cmd_gate, 0
         while done < n and self._running:
-            if gate is not None and not gate.may_step(self.loop.t_ns, time.monotonic()):
-                break
+            if gate is not None:
+                if not gate.may_step(self.loop.t_ns, time.monotonic()):
+                    break
+                # a silent stream is stale now: brake at once, never coast on its last torque
+                self.loop.commands_absent = gate.absent
             self._advance(self.loop.t)
             self.pacer.advanced(1)
             done += 1

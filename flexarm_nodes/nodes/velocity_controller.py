@@ -81,7 +81,8 @@ def velocity_controller_params() -> tuple[ParamSpec, ...]:
                   'or one per joint)', 'rad/s²', check=_pos_list),
         ParamSpec('reference_timeout', 0.5, 'μ older than this ramps to zero at the '
                   'acceleration limit (0 = never stale)', 's', 0.0, 3600.0),
-        ParamSpec('damping_timeout', 0.05, 'ξ older than this is dropped (0 = never stale)',
+        ParamSpec('damping_timeout', 0.02, 'ξ computed from a measurement older than this '
+                  '(against the sample being controlled) is dropped (0 = never stale)',
                   's', 0.0, 3600.0),
         ParamSpec('gravity_feedforward', True, 'add the model\'s gravity holding torque g(q) '
                   'to the PI torque, so the arm is held from the first cycle (robots with '
@@ -220,7 +221,9 @@ class VelocityControllerNode(Node):
             return
         self.counters.ok('damping_velocity')
         stamp = stamp_to_ns(msg.header.stamp)
-        self.ctl.set_damping(max(self.now_ns, stamp) / NS, xi)
+        # ξ is as old as the strain it was computed from: fed at its stamp, so a damping node
+        # that lags (a loaded machine) is dropped instead of adding phase lag to the modes
+        self.ctl.set_damping(stamp / NS, xi)
         self.gate.arrived('damping_velocity', stamp)
         self._try_step()
 

@@ -126,6 +126,9 @@ class SimLoop:
         gravity = getattr(plant, 'gravity_torque', None)
         self._gravity = gravity if callable(gravity) else None
         self._zero_v = np.zeros(len(plant.pzt_names)) if plant.pzt_names else None
+        #: set by the caller when the torque stream is known to be gone (the realtime command
+        #: gate found it silent): the safe behaviour applies at once, not after the timeout
+        self.commands_absent = False
 
     # ------------------------------------------------------------ time
     @property
@@ -180,7 +183,8 @@ class SimLoop:
     def _inputs(self, now: float) -> tuple[np.ndarray, np.ndarray | None]:
         timeout = self._timeout
         tc = self.torque_cmd
-        stale = timeout > 0 and (tc.received_at is None or now - tc.received_at > timeout)
+        stale = self.commands_absent or (
+            timeout > 0 and (tc.received_at is None or now - tc.received_at > timeout))
         if stale != self.stale:
             self.stale = stale
             self.brake.reset()

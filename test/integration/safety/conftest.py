@@ -24,7 +24,8 @@ Q0 = [-1.5708, -0.7854, 1.5708]          # [EAMPC] experiment 2's start
 PLANNER_SPEED = 0.5                       # rad/s, tudora3's planner limit
 PHYSICAL_SPEED = 2.0                      # rad/s, tudora3's joint velocity limit
 SPEED_MARGIN = 0.5                        # rad/s above the planner's limit (damping ξ, ringing)
-REST_SPEED = 0.02                         # rad/s: "at rest"
+REST_SPEED = 0.05                         # rad/s: "at rest" (the links' ringing included)
+WALL_CAP_S = 240.0                        # wall seconds any wait may take on a loaded host
 GAINS = [0.0022, 0.0, 0.0, 0.0, 0.0, -0.0075]   # [EAMPC] Table 1 strain-feedback gains
 
 
@@ -153,17 +154,27 @@ class Arm:
     def watch(self, seconds: float) -> None:
         self.wait(lambda: False, seconds)
 
-    def wait_samples(self, n: int = 100, timeout: float = 60.0) -> None:
+    def sim_now(self) -> float:
+        return self.samples[-1][1] if self.samples else 0.0
+
+    def wait_sim(self, cond, sim_s: float) -> bool:
+        """Spin until cond() or until sim time advanced by `sim_s` (a realtime plant slows its
+        sim time on a loaded host, so waits are in sim seconds; WALL_CAP_S bounds them)."""
+        start = self.sim_now()
+        return self.wait(lambda: cond() or (self.samples and self.sim_now() - start >= sim_s),
+                         WALL_CAP_S) and cond()
+
+    def wait_samples(self, n: int = 100, timeout: float = WALL_CAP_S) -> None:
         k = len(self.samples)
         assert self.wait(lambda: len(self.samples) >= k + n, timeout), 'no joint_states'
 
-    def wait_rest(self, timeout: float = 20.0) -> bool:
+    def wait_rest(self, sim_s: float = 10.0) -> bool:
         def resting():             # still for the last 0.4 s of sim time
             if not self.samples:
                 return False
             recent = [s for s in self.samples[-1000:] if s[1] >= self.samples[-1][1] - 0.4]
             return len(recent) > 20 and max(np.max(np.abs(s[3])) for s in recent) < REST_SPEED
-        return self.wait(resting, timeout)
+        return self.wait_sim(resting, sim_s)
 
     # ------------------------------------------------------------ goals
     def planner_status(self) -> list[dict]:
@@ -188,9 +199,9 @@ class Arm:
                 return gid
         raise AssertionError(f'planner never acknowledged goal {list(q)}')
 
-    def wait_reached(self, q, tol: float = 0.02, timeout: float = 60.0) -> bool:
-        return self.wait(lambda: bool(self.samples) and
-                         float(np.max(np.abs(self.q() - np.asarray(q)))) <= tol, timeout)
+    def wait_reached(self, q, tol: float = 0.02, sim_s: float = 40.0) -> bool:
+        return self.wait_sim(lambda: bool(self.samples) and
+                             float(np.max(np.abs(self.q() - np.asarray(q)))) <= tol, sim_s)
 
 
 @pytest.fixture

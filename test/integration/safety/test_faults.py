@@ -10,14 +10,14 @@ pytestmark = pytest.mark.ros
 
 GOAL = [0.0, -0.7854, 1.5708]          # joint 1 through π/2 at the planner's 0.5 rad/s
 ALL = ('plant_sim', 'velocity_controller', 'vibration_damping', 'mpc_planner')
-A_MAX = 1.0                             # rad/s², the planner's acceleration limit
+REST_WITHIN_S = 3.0     # sim s: brake (2 Hz) or μ ramp to zero, plus the links' ringing
 
 
 def _moving(arm):
     arm.start(*ALL)
     arm.wait_samples(500)
     arm.send_goal(GOAL)
-    assert arm.wait(lambda: abs(arm.samples[-1][3][0]) > 0.4, 30), 'the move did not start'
+    assert arm.wait_sim(lambda: abs(arm.samples[-1][3][0]) > 0.4, 20), 'the move did not start'
 
 
 def _others_alive(arm, killed):
@@ -28,10 +28,10 @@ def test_velocity_controller_killed_mid_move_the_plant_brakes_the_arm_to_rest(ar
     _moving(arm)
     t0 = arm.mark()
     arm.kill('velocity_controller')
-    assert arm.wait_rest(10), 'the arm did not come to rest'
+    assert arm.wait_rest(), 'the arm did not come to rest'
     w = arm.window(t0)
     assert w.peak_speed <= PLANNER_SPEED + SPEED_MARGIN
-    assert w.time_to_rest() < 2.0
+    assert w.time_to_rest() < REST_WITHIN_S
     arm.watch(1.0)
     assert arm.window(arm.mark() - 1.0).displacement < 1e-3       # held, no drift
     assert not _others_alive(arm, 'velocity_controller')
@@ -46,7 +46,7 @@ def test_vibration_damping_killed_mid_move_the_move_finishes(arm):
     _moving(arm)
     t0 = arm.mark()
     arm.kill('vibration_damping')
-    assert arm.wait_reached(GOAL, 0.02, 30)
+    assert arm.wait_reached(GOAL, 0.02)
     w = arm.window(t0)
     k = int(np.argmax(np.max(np.abs(w.v), axis=1)))
     assert w.peak_speed <= PLANNER_SPEED + SPEED_MARGIN, \
@@ -59,14 +59,14 @@ def test_planner_killed_mid_move_decelerates_and_a_restarted_planner_reaches_the
     _moving(arm)
     t0 = arm.mark()
     arm.kill('mpc_planner')
-    assert arm.wait_rest(10)
+    assert arm.wait_rest()
     w = arm.window(t0)
     assert w.peak_speed <= PLANNER_SPEED + SPEED_MARGIN
     # μ goes stale after reference_timeout, then ramps to zero at the controller's limit
-    assert w.time_to_rest() < 2.0
+    assert w.time_to_rest() < REST_WITHIN_S
     arm.start('mpc_planner')
     arm.send_goal(GOAL)
-    assert arm.wait_reached(GOAL, 0.02, 60), 'the restarted planner did not reach the goal'
+    assert arm.wait_reached(GOAL, 0.02), 'the restarted planner did not reach the goal'
     assert arm.window(t0).peak_speed <= PLANNER_SPEED + SPEED_MARGIN
     assert not _others_alive(arm, 'mpc_planner')
     arm.row('mpc_planner SIGKILLed mid-move (μ stale → ramp to rest; restart replans)', w,

@@ -56,9 +56,9 @@ def test_reference_to_stale_and_trajectory_to_hold_stay_within_the_limits(arm):
     q_goal = [-1.0, -0.7854, 1.5708]
     t0 = arm.mark()
     arm.send_goal(q_goal)
-    assert arm.wait_reached(q_goal, 0.02, 60), 'goal not reached'
+    assert arm.wait_reached(q_goal, 0.02), 'goal not reached'
     arm.kill('mpc_planner')                            # reference → stale at rest
-    assert arm.wait_rest(10)
+    assert arm.wait_rest()
     w = arm.window(t0)
     assert w.peak_speed <= PLANNER_SPEED + SPEED_MARGIN, f'peak {w.peak_speed:.3f} rad/s'
     arm.row('goal reached, then planner gone (reference → stale)', w, 'at rest')
