@@ -51,6 +51,14 @@ class Window:
     def peak_speed(self) -> float:
         return float(np.max(np.abs(self.v))) if self.v.size else 0.0
 
+    def peak_text(self) -> str:
+        """Where the peak speed happened (for assertion messages)."""
+        if not self.v.size:
+            return 'no samples'
+        k = int(np.argmax(np.max(np.abs(self.v), axis=1)))
+        return (f'peak {np.round(self.v[k], 3).tolist()} rad/s at sim '
+                f'+{self.t[k] - self.t[0]:.3f} s (q {np.round(self.q[k], 3).tolist()})')
+
     @property
     def displacement(self) -> float:
         return float(np.max(np.abs(self.q - self.q[0]))) if self.q.size else 0.0

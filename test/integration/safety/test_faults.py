@@ -30,7 +30,7 @@ def test_velocity_controller_killed_mid_move_the_plant_brakes_the_arm_to_rest(ar
     arm.kill('velocity_controller')
     assert arm.wait_rest(), 'the arm did not come to rest'
     w = arm.window(t0)
-    assert w.peak_speed <= PLANNER_SPEED + SPEED_MARGIN
+    assert w.peak_speed <= PLANNER_SPEED + SPEED_MARGIN, w.peak_text()
     assert w.time_to_rest() < REST_WITHIN_S
     arm.watch(1.0)
     assert arm.window(arm.mark() - 1.0).displacement < 1e-3       # held, no drift
@@ -61,13 +61,16 @@ def test_planner_killed_mid_move_decelerates_and_a_restarted_planner_reaches_the
     arm.kill('mpc_planner')
     assert arm.wait_rest()
     w = arm.window(t0)
-    assert w.peak_speed <= PLANNER_SPEED + SPEED_MARGIN
+    assert w.peak_speed <= PLANNER_SPEED + SPEED_MARGIN, w.peak_text()
     # μ goes stale after reference_timeout, then ramps to zero at the controller's limit
     assert w.time_to_rest() < REST_WITHIN_S
+    t1 = arm.mark()
     arm.start('mpc_planner')
     arm.send_goal(GOAL)
     assert arm.wait_reached(GOAL, 0.02), 'the restarted planner did not reach the goal'
-    assert arm.window(t0).peak_speed <= PLANNER_SPEED + SPEED_MARGIN
+    w2 = arm.window(t1)
+    assert w2.peak_speed <= PLANNER_SPEED + SPEED_MARGIN, 'after the restart: ' + w2.peak_text()
+    w = arm.window(t0)
     assert not _others_alive(arm, 'mpc_planner')
     arm.row('mpc_planner SIGKILLed mid-move (μ stale → ramp to rest; restart replans)', w,
             'goal reached after restart')

@@ -41,7 +41,7 @@ def test_two_cpu_hogs_during_a_move_keep_the_arm_within_its_limits(arm):
         _end(hogs)
     assert arm.wait_reached(GOAL, 0.02), 'goal not reached after the hogs'
     w = arm.window(t0)
-    assert w.peak_speed <= PLANNER_SPEED + SPEED_MARGIN, f'peak {w.peak_speed:.3f} rad/s'
+    assert w.peak_speed <= PLANNER_SPEED + SPEED_MARGIN, w.peak_text()
     arm.row('two CPU hogs for 4 s mid-move (sim time slows)', w, 'goal reached')
 
 

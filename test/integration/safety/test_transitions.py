@@ -60,5 +60,5 @@ def test_reference_to_stale_and_trajectory_to_hold_stay_within_the_limits(arm):
     arm.kill('mpc_planner')                            # reference → stale at rest
     assert arm.wait_rest()
     w = arm.window(t0)
-    assert w.peak_speed <= PLANNER_SPEED + SPEED_MARGIN, f'peak {w.peak_speed:.3f} rad/s'
+    assert w.peak_speed <= PLANNER_SPEED + SPEED_MARGIN, w.peak_text()
     arm.row('goal reached, then planner gone (reference → stale)', w, 'at rest')
