@@ -4,7 +4,9 @@ Per step (triggered by joint_states at t_k):
 
 1. μ target: the active trajectory's μ(t) = q̇_d + k_pos (q_d − q) while it runs (and its
    final position held afterwards until a new μ arrives); else the latest μ if fresh; else 0.
-2. ξ: the latest damping velocity if fresh, else dropped (0).
+2. ξ: the latest damping velocity if fresh, else dropped (0), bounded to ±xi_max (the
+   damping correction is small by design; the bound keeps a damping law that misbehaves —
+   a wrong gain, a lagging node — from adding more than xi_max to the planner's motion).
 3. v_cmd = shaper(μ target, ξ, q): μ rate-limited at a_max, velocity and position envelope.
 4. τ = PI(v_cmd − q̇) + g(q), torque-limited with anti-windup, where g is the optional gravity
    feed-forward (control/gravity.py): the arm is held from the first cycle, bumplessly. A
@@ -42,7 +44,7 @@ class VelocityController:
     def __init__(self, joint_names, pi: PIVelocityLoop, limits: JointLimits, *,
                  reference_timeout: float = 0.5, damping_timeout: float = 0.02,
                  k_pos: float = 5.0, start_tolerance: float = 0.05,
-                 gravity=None) -> None:
+                 gravity=None, xi_max: float = np.inf) -> None:
         self.joint_names = tuple(joint_names)
         self.pi = pi
         self.limits = limits
@@ -57,6 +59,7 @@ class VelocityController:
         self._hold = False
         self.nonfinite_outputs = 0
         self.gravity = gravity          # callable q -> holding torque [N·m], or None
+        self.xi_max = float(xi_max)     # bound of |ξ| [rad/s]
 
     @property
     def n(self) -> int:
@@ -103,7 +106,7 @@ class VelocityController:
             mu_t = np.zeros(self.n)
             source = 'stale' if self.ref_watchdog.last is not None else 'none'
         damping = self.damp_watchdog.fresh(t)
-        xi = self.xi if damping else np.zeros(self.n)
+        xi = np.clip(self.xi, -self.xi_max, self.xi_max) if damping else np.zeros(self.n)
         v_cmd = self.shaper.shape(mu_t, xi, q, dt)
         ff = self.gravity(q) if self.gravity is not None else None
         tau = self.pi.update(v_cmd, v, dt, ff)

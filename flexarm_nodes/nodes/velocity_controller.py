@@ -84,6 +84,9 @@ def velocity_controller_params() -> tuple[ParamSpec, ...]:
         ParamSpec('damping_timeout', 0.02, 'ξ computed from a measurement older than this '
                   '(against the sample being controlled) is dropped (0 = never stale)',
                   's', 0.0, 3600.0),
+        ParamSpec('damping_velocity_max', 0.5, 'bound of the damping velocity |ξ| added to μ '
+                  '(the damping correction is small; this is the stated margin over the '
+                  'planner\'s velocity limit)', 'rad/s', 0.0, 100.0),
         ParamSpec('gravity_feedforward', True, 'add the model\'s gravity holding torque g(q) '
                   'to the PI torque, so the arm is held from the first cycle (robots with '
                   'gravity)', read_only=True),
@@ -120,7 +123,8 @@ class VelocityControllerNode(Node):
                                       damping_timeout=self.p['damping_timeout'],
                                       k_pos=self.p['k_pos'],
                                       start_tolerance=self.p['start_tolerance'],
-                                      gravity=self._gravity(self.p))
+                                      gravity=self._gravity(self.p),
+                                      xi_max=self.p['damping_velocity_max'])
         self.counters = InputCounters()
         self.gate = StampGate()
         self.now_ns = 0
@@ -184,6 +188,7 @@ class VelocityControllerNode(Node):
         self.ctl.executor.limits = limits
         self.ctl.ref_watchdog.timeout = p['reference_timeout']
         self.ctl.damp_watchdog.timeout = p['damping_timeout']
+        self.ctl.xi_max = p['damping_velocity_max']
         self.ctl.executor.k_pos = p['k_pos']
         self.ctl.executor.start_tolerance = p['start_tolerance']
         self.events.append('parameters changed: ' + ', '.join(sorted(changed)))

@@ -52,3 +52,14 @@ def test_the_first_cycle_of_a_controller_with_feedforward_holds_the_arm():
     q = np.array([-1.57, -0.785, 1.57])
     out = ctl.step(0.0, 0.002, q, np.zeros(n))
     assert np.allclose(out.torque, g_model(q))
+
+
+def test_the_damping_velocity_is_bounded_by_xi_max():
+    n = 3
+    pi = PIVelocityLoop(np.full(n, 2.0), np.full(n, 50.0), np.full(n, 60.0))
+    ctl = VelocityController(('j1', 'j2', 'j3'), pi, JointLimits.build(n, velocity_max=2.0,
+                                                                       acceleration_max=80.0),
+                             xi_max=0.5)
+    ctl.set_damping(0.0, [0.0, 1.5, -3.0])
+    out = ctl.step(0.0, 0.002, np.zeros(n), np.zeros(n))
+    assert np.allclose(out.v_cmd, [0.0, 0.5, -0.5])
