@@ -14,6 +14,12 @@ Per step (triggered by joint_states at t_k):
 
 A stale μ (older than reference_timeout, 0 = never stale) therefore ramps to zero within
 |μ| / a_max after the timeout.
+
+Resume after a gap: a step whose dt exceeds `resume_gap` (the controller missed samples — a
+starved process, a plant that was braking the arm meanwhile, a restarted plant) restarts the
+loop bumplessly from the arm's measured state: the shaped command starts at the measured
+velocity, the integrator at zero (the gravity feed-forward carries the load), and the step
+uses `resume_dt` instead of the gap (integrating a long gap at once would kick the torque).
 """
 from __future__ import annotations
 
@@ -44,7 +50,8 @@ class VelocityController:
     def __init__(self, joint_names, pi: PIVelocityLoop, limits: JointLimits, *,
                  reference_timeout: float = 0.5, damping_timeout: float = 0.02,
                  k_pos: float = 5.0, start_tolerance: float = 0.05,
-                 gravity=None, xi_max: float = np.inf) -> None:
+                 gravity=None, xi_max: float = np.inf, resume_gap: float = 0.05,
+                 resume_dt: float = 0.002) -> None:
         self.joint_names = tuple(joint_names)
         self.pi = pi
         self.limits = limits
@@ -60,6 +67,9 @@ class VelocityController:
         self.nonfinite_outputs = 0
         self.gravity = gravity          # callable q -> holding torque [N·m], or None
         self.xi_max = float(xi_max)     # bound of |ξ| [rad/s]
+        self.resume_gap = float(resume_gap)
+        self.resume_dt = float(resume_dt)
+        self.resumes = 0
 
     @property
     def n(self) -> int:
@@ -97,6 +107,12 @@ class VelocityController:
     def step(self, t: float, dt: float, q, v) -> LoopOutput:
         q = np.asarray(q, dtype=float)
         v = np.asarray(v, dtype=float)
+        if dt > self.resume_gap > 0:
+            self.resumes += 1
+            L = self.limits
+            self.shaper.reset(np.clip(v, -L.velocity_max, L.velocity_max))
+            self.pi.reset()
+            dt = self.resume_dt
         if self.executor.active is not None and self._hold:
             mu_t = self.executor.reference(t, q)
             source = 'trajectory' if self.executor.running(t) else 'hold'

@@ -124,7 +124,8 @@ class VelocityControllerNode(Node):
                                       k_pos=self.p['k_pos'],
                                       start_tolerance=self.p['start_tolerance'],
                                       gravity=self._gravity(self.p),
-                                      xi_max=self.p['damping_velocity_max'])
+                                      xi_max=self.p['damping_velocity_max'],
+                                      resume_dt=self.p['nominal_dt'])
         self.counters = InputCounters()
         self.gate = StampGate()
         self.now_ns = 0
@@ -312,7 +313,8 @@ class VelocityControllerNode(Node):
                 'reference_stale_events': self.ctl.ref_watchdog.stale_events,
                 'damping_stale_events': self.ctl.damp_watchdog.stale_events,
                 'torque_saturated': int(np.any(self.ctl.pi.saturated)),
-                'nonfinite_outputs': self.ctl.nonfinite_outputs}
+                'nonfinite_outputs': self.ctl.nonfinite_outputs,
+                'resumes_after_gap': self.ctl.resumes}
         vals.update(self.counters.values())
         if self.events:
             vals['last_event'] = self.events[-1]

@@ -63,3 +63,19 @@ def test_the_damping_velocity_is_bounded_by_xi_max():
     ctl.set_damping(0.0, [0.0, 1.5, -3.0])
     out = ctl.step(0.0, 0.002, np.zeros(n), np.zeros(n))
     assert np.allclose(out.v_cmd, [0.0, 0.5, -0.5])
+
+
+def test_a_step_after_a_gap_resumes_from_the_measured_velocity_without_a_kick():
+    n = 3
+    pi = PIVelocityLoop(np.full(n, 2.0), np.full(n, 500.0), np.full(n, 60.0))
+    ctl = VelocityController(('j1', 'j2', 'j3'), pi, JointLimits.build(n, velocity_max=2.0,
+                                                                       acceleration_max=80.0),
+                             resume_gap=0.05, resume_dt=0.002)
+    ctl.set_reference(0.0, [0.4, 0.0, 0.0])
+    for k in range(50):                                   # running at 0.4 rad/s
+        ctl.step(k * 0.002, 0.002, np.zeros(n), np.array([0.4, 0.0, 0.0]))
+    ctl.set_reference(0.3, [0.4, 0.0, 0.0])
+    # 0.2 s later the arm was braked to rest meanwhile: no integrator jump over the gap
+    out = ctl.step(0.3, 0.2, np.zeros(n), np.zeros(n))
+    assert ctl.resumes == 1 and abs(out.v_cmd[0]) <= 80.0 * 0.002 + 1e-12
+    assert abs(out.torque[0]) < 1.0
