@@ -40,8 +40,8 @@ def write_sample_bag(path: str | Path, robot: str = 'piezo_link',
     from flexarm_nodes.bag.interfaces import QosProfile, TopicInfo
     from flexarm_nodes.bag.writer import BagWriter
     from flexarm_nodes.models.registry import build_plant
+    from flexarm_nodes.models.robot_facts import gauge_channels
     from flexarm_nodes.models.sensors import SensorBank
-    from flexarm_nodes.sim.loop import gauge_channels
 
     plant = build_plant(robot, seed)
     bank = SensorBank(gauge_channels(plant), np.random.default_rng(seed)) if sensors else None
@@ -52,8 +52,7 @@ def write_sample_bag(path: str | Path, robot: str = 'piezo_link',
     J = np.clip(np.diag(lin.M)[:n], 1e-9, None)
     w_h = 0.2 / dt
     kp, kd = J * w_h**2, 2 * 0.7 * J * w_h
-    gauges = tuple(getattr(plant, 'gauge_names', ()) or
-                   [f'gauge{i}' for i in range(plant.strain().size)])
+    gauges = tuple(plant.gauge_names)
     joints = tuple(f'joint{i + 1}' for i in range(n))
     names = {k: f'{DEFAULT_NAMESPACE}/{topic(k).name}' for k in
              ('joint_states', 'strain', 'velocity_reference', 'pzt_voltage')}

@@ -24,9 +24,10 @@ from flexarm_nodes.control.cascade import (
 from flexarm_nodes.control.damping import DampingInput
 from flexarm_nodes.estimation.estimator import ModalEstimator
 from flexarm_nodes.estimation.modal import modal_coordinates
-from flexarm_nodes.models.plant import Plant
+from flexarm_nodes.models.plant import Capability, Plant
+from flexarm_nodes.models.robot_facts import joint_inertia, torque_limits
 from flexarm_nodes.sim.config import SimConfig
-from flexarm_nodes.sim.loop import SimLoop, joint_inertia, torque_limits
+from flexarm_nodes.sim.loop import SimLoop
 
 
 @dataclass(frozen=True)
@@ -152,7 +153,7 @@ def _state_oracle(plant: Plant, lm, estimator: ModalEstimator | None
                   ) -> Callable[[], np.ndarray]:
     """x(t_k) of the estimator's modes from the plant's true state (RunSpec.state_oracle)."""
     n = lm.M.shape[0]
-    state = getattr(plant, 'state', None)
+    state = plant.state if Capability.LINEAR_STATE in plant.capabilities else None
     if estimator is None or state is None or np.size(state()) != 2 * n \
             or estimator.dm.model.joints != 'free':
         raise ValueError('state_oracle needs a law driven by the estimate (lqr_hybrid, joints '

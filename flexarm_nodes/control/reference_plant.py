@@ -20,6 +20,7 @@ import scipy.linalg
 from flexarm_msgs_py.values import Wrench
 from flexarm_nodes.models.linear import LinearModel
 from flexarm_nodes.models.plant import Plant
+from flexarm_nodes.models.sensors import ChannelSpec
 
 
 def hub_beam_model(*, J: float = 0.05, freqs_hz: Sequence[float] = (3.9, 24.0),
@@ -65,6 +66,15 @@ class LinearModelPlant(Plant):
         self.pzt_names = lm.pzt_names
         self.link_names = ('link1',)
         self.torque_limit, self.voltage_limit = float(torque_limit), float(voltage_limit)
+        nj = lm.n_joints
+        self.torque_limits = np.full(nj, self.torque_limit)
+        self.position_limits = np.tile([-np.inf, np.inf], (nj, 1))
+        self.velocity_limits = np.full(nj, np.inf)
+        self.gauge_channels = tuple(ChannelSpec(g) for g in lm.gauge_names)
+        self.accel_channels = tuple(ChannelSpec(f'{self.accel_frame}_{a}') for a in 'xyz')
+        self.internal_step = 5e-4
+        self.n_report = lm.n - nj
+        self._applied = np.zeros(nj)
         self._A, self._Bc = lm.state_space()
         self._cache: dict[float, tuple[np.ndarray, np.ndarray]] = {}
         self.reset()
@@ -121,7 +131,7 @@ class LinearModelPlant(Plant):
         return self.x[n:n + self.lm.n_joints].copy()
 
     def applied_torque(self):
-        return getattr(self, '_applied', np.zeros(self.lm.n_joints)).copy()
+        return self._applied.copy()
 
     def strain(self):
         return self.lm.C_strain @ self.x[:self.lm.n]

@@ -24,6 +24,7 @@ from flexarm_nodes.control.closed_loop import RunResult, RunSpec, decay_rate, ru
 from flexarm_nodes.control.errors import ControlConfigError
 from flexarm_nodes.models.kinematics import geometric_controllability
 from flexarm_nodes.models.plant import Plant
+from flexarm_nodes.models.robot_facts import gauge_noise_floor, position_limits
 
 
 @dataclass(frozen=True)
@@ -60,8 +61,8 @@ def best_configuration(plant: Plant, q_start=None, points: int = 9) -> np.ndarra
     chain = plant.kinematics()
     if chain is None:
         return q0
-    lim = getattr(plant, 'position_limits', None)
-    lim = np.tile([-np.pi, np.pi], (n, 1)) if lim is None else np.asarray(lim, dtype=float)
+    lim = position_limits(plant)      # a grid over the whole turn where a joint has none
+    lim = np.where(np.isfinite(lim), lim, np.array([-np.pi, np.pi]))
     axes = [np.union1d(np.linspace(lo, hi, points), [min(max(q0[j], lo), hi)])
             for j, (lo, hi) in enumerate(lim)]
     best, best_key = q0, None
@@ -186,8 +187,7 @@ def tune_strain_gains(plant: Plant, base: RunSpec, *, k_max: float = 0.01,
             progress(gen + 1, float(fit.min()))
     best = pop[int(np.argmin(fit))]
     r_best, r_zero = simulate(best), zero
-    floor = 3.0 * max(float(np.max([c.noise_std for c in getattr(plant, 'gauge_channels', ())]
-                                    or [0.5])), 0.05)
+    floor = 3.0 * max(gauge_noise_floor(plant, 0.5), 0.05)
 
     def decays(r: RunResult) -> np.ndarray:
         return np.array([decay_rate(r.t, r.strain[:, i], move_time, floor) for i in gauges])

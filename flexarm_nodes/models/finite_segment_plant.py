@@ -53,7 +53,7 @@ from flexarm_nodes.models.finite_segment_spec import ArmSpec, parse_arm
 from flexarm_nodes.models.finite_segment_urdf import arm_urdf
 from flexarm_nodes.models.kinematics import Chain
 from flexarm_nodes.models.linear import LinearModel
-from flexarm_nodes.models.plant import Plant
+from flexarm_nodes.models.plant import Capability, Plant
 from flexarm_nodes.models.spec import Fields
 
 #: internal steps between refreshes of the trapezoidal step's Newton matrix and M⁻¹
@@ -83,6 +83,9 @@ def _vector(name: str, value, n: int) -> np.ndarray:
 
 class FiniteSegmentPlant(Plant):
     """A serial arm with finite-segment elastic links (e.g. ``tudora3``, DESIGN §3.1)."""
+
+    capabilities = frozenset({Capability.GRAVITY_TORQUE, Capability.CLOSED_FORM_FREQUENCIES,
+                              Capability.ELASTIC_REST})
 
     def __init__(self, spec: ArmSpec, seed: int = 0) -> None:
         super().__init__()
@@ -511,6 +514,20 @@ class FiniteSegmentPlant(Plant):
         """Joint torques [N·m] holding the arm at rest at q (static η(q))."""
         x = self._full(q)
         return pin.computeGeneralizedGravity(self.model, self._odata, x)[self._act].copy()
+
+    def elastic_rest(self, q: Sequence[float] | None = None) -> np.ndarray:
+        """Passive-joint angles at static equilibrium at q (default: current joints)."""
+        return self.static_elastic(self.joint_positions() if q is None else q)
+
+    @property
+    def internal_step(self) -> float:
+        """The fixed integration step h of the robot file [s]."""
+        return float(self.h)
+
+    @property
+    def n_report(self) -> int:
+        """Elastic modes worth reporting: one per elastic link plane."""
+        return sum(1 for lk in self.spec.links if lk.elastic is not None)
 
 
 def build(fields: Fields, path: Path, seed: int = 0) -> FiniteSegmentPlant:

@@ -21,6 +21,7 @@ import numpy as np
 
 from flexarm_nodes.models.linear import LinearModel
 from flexarm_nodes.models.plant import Plant
+from flexarm_nodes.models.robot_facts import holding_torque
 
 
 @dataclass(frozen=True)
@@ -42,7 +43,7 @@ def joint_velocity_step(plant: Plant, q0: Sequence[float], joint: int = 0,
     """
     q0 = np.asarray(q0, dtype=float)
     plant.reset(q0, None, static=True)
-    grav = plant.gravity_torque(q0) if hasattr(plant, 'gravity_torque') else np.zeros(q0.size)
+    grav = holding_torque(plant, q0)
     eps0 = np.asarray(plant.strain(), dtype=float).copy()
     peak = np.zeros_like(eps0)
     integral, worst = 0.0, 0.0

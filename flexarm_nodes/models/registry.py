@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import importlib
 
-from flexarm_nodes.models.plant import Plant
+from flexarm_nodes.models.plant import Plant, check_plant
 from flexarm_nodes.models.spec import load_robot_fields
 
 # model key -> module providing `build(fields, path, seed) -> Plant`
@@ -20,8 +20,11 @@ def model_kinds() -> tuple[str, ...]:
 
 
 def build_plant(robot: str, seed: int = 0) -> Plant:
-    """Plant for a shipped robot name or a robot YAML path. Raises ConfigError."""
+    """Plant for a shipped robot name or a robot YAML path. Raises ConfigError (bad file)
+    or ModelError (a builder's plant without the robot facts of models/plant.py)."""
     fields, path = load_robot_fields(robot)
     kind = fields.text('model', choices=model_kinds())
     module = importlib.import_module(dict(_BUILDERS)[kind])
-    return module.build(fields, path, seed)
+    plant = module.build(fields, path, seed)
+    check_plant(plant)
+    return plant

@@ -15,7 +15,12 @@ from flexarm_nodes.errors import ConfigError
 from flexarm_nodes.models.linear import LinearModel
 from flexarm_nodes.models.plant import Plant
 from flexarm_nodes.models.registry import build_plant
-from flexarm_nodes.sim.loop import joint_inertia, torque_limits
+from flexarm_nodes.models.robot_facts import (
+    joint_inertia,
+    position_limits,
+    torque_limits,
+    velocity_limits,
+)
 
 WARN_THROTTLE_S = 1.0
 
@@ -44,13 +49,9 @@ def load_robot(name: str, q0=None) -> RobotInfo:
         raise ConfigError(f'initial_q: expected {n} values for {plant.name}, got {q.size}')
     plant.reset(q)
     lm = plant.linearize(q)
-    pos = getattr(plant, 'position_limits', None)
-    pos = np.tile([-np.inf, np.inf], (n, 1)) if pos is None else np.asarray(pos, float)
-    vel = getattr(plant, 'velocity_limits', None)
-    vel = np.full(n, np.inf) if vel is None else np.asarray(vel, float)
     return RobotInfo(plant, lm, tuple(plant.joint_names), tuple(plant.gauge_names),
                      tuple(plant.pzt_names), joint_inertia(plant), torque_limits(plant),
-                     pos, vel)
+                     position_limits(plant), velocity_limits(plant))
 
 
 class StatusPublisher:

@@ -33,6 +33,7 @@ from flexarm_msgs_py.topics import topic
 from flexarm_msgs_py.values import Level, StatusEntry
 from flexarm_nodes.errors import ConfigError, FlexarmError
 from flexarm_nodes.models.registry import build_plant
+from flexarm_nodes.models.robot_facts import accel_noise_variance
 from flexarm_nodes.nodes.params import ParamSpec, declare_all, thread_priority_param
 from flexarm_nodes.nodes.streams import subscribe_stream
 from flexarm_nodes.runtime.node_main import run_node
@@ -227,8 +228,7 @@ class PlantSim(Node):
 
     @staticmethod
     def _accel_variance(plant) -> float:
-        chans = getattr(plant, 'accel_channels', ()) or ()
-        return float(max((c.noise_std for c in chans), default=0.0)) ** 2
+        return accel_noise_variance(plant)
 
     def _quiet(self, fn):
         """Callback wrapper: Ctrl-C or the context shutting down mid-callback ends the node

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from flexarm_nodes.models.plant import Plant
+from flexarm_nodes.models.robot_facts import elastic_rest
 
 
 def dominant_frequency(signal: Sequence[float], dt: float, f_min: float = 0.0) -> float:
@@ -88,7 +89,4 @@ def measure_clamped_modes(plant: Plant, q: Sequence[float] | None = None, n_mode
 
 def lin_elastic_rest(plant: Plant, lin) -> np.ndarray:
     """The plant's elastic coordinates at rest (static equilibrium), if it exposes them."""
-    rest = getattr(plant, 'elastic_rest', None)
-    if callable(rest):
-        return np.asarray(rest(), dtype=float)
-    return np.zeros(lin.n - lin.n_joints)
+    return elastic_rest(plant, lin.n - lin.n_joints)

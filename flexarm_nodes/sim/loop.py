@@ -6,12 +6,12 @@ Per sensor period [t_k, t_{k+1}) (config: T, n_sub internal steps of dt = T / n_
    torque command stale (age > command_timeout at the caller's `now`), the safe behaviour
    replaces it: 'brake' → :class:`~flexarm_nodes.sim.safety.BrakeLaw` torque from the
    measured joint velocities (plus the plant's static holding torque ``gravity_torque(q)``
-   if it has one), 'zero_torque' → 0; a stale PZT voltage becomes 0 V.
+   if it has the GRAVITY_TORQUE capability), 'zero_torque' → 0; a stale PZT voltage becomes 0 V.
 2. integration: ``plant.step_n(dt, m, ...)`` per segment of constant inputs; segments break
    where a disturbance pulse starts or ends (quantised to internal steps).
 3. sample k+1: joint position/velocity/applied torque (exact), strain and tip acceleration
    through seeded SensorBanks built from the plant's ``gauge_channels`` / ``accel_channels``
-   (ChannelSpec tuples; perfect channels if the plant has none).
+   (:mod:`flexarm_nodes.models.robot_facts`; perfect channels if the plant has none).
 
 Time is integer nanoseconds on the sample grid (t_k = k·T), so stamps are exact.
 """
@@ -23,15 +23,21 @@ from collections.abc import Sequence
 import numpy as np
 
 from flexarm_msgs_py.values import Wrench
-from flexarm_nodes.models.plant import Plant
-from flexarm_nodes.models.sensors import ChannelSpec, SensorBank
+from flexarm_nodes.models.plant import Capability, Plant
+from flexarm_nodes.models.robot_facts import (  # noqa: F401 (re-exported until callers move)
+    ACCEL_AXES,
+    accel_channels,
+    gauge_channels,
+    joint_inertia,
+    torque_limits,
+)
+from flexarm_nodes.models.sensors import SensorBank
 from flexarm_nodes.sim.commands import HeldCommand
 from flexarm_nodes.sim.config import NS_PER_S, SimConfig
 from flexarm_nodes.sim.disturbances import PulseQueue
 from flexarm_nodes.sim.errors import SimError
 from flexarm_nodes.sim.safety import BrakeLaw
 
-ACCEL_AXES = ('x', 'y', 'z')
 FINITE_CHECK_EVERY = 25  # samples between divergence checks of the joint state
 
 
@@ -56,43 +62,6 @@ class SensorSample:
     @property
     def t(self) -> float:
         return self.stamp_ns / NS_PER_S
-
-
-def gauge_channels(plant: Plant) -> tuple[ChannelSpec, ...]:
-    """The plant's strain-gauge channels (perfect ones named after its gauges if absent)."""
-    chans = getattr(plant, 'gauge_channels', None)
-    if chans:
-        return tuple(chans)
-    return tuple(ChannelSpec(n) for n in plant.gauge_names)
-
-
-def accel_channels(plant: Plant) -> tuple[ChannelSpec, ...]:
-    """The accelerometer's three channels (x, y, z; perfect ones if the plant has none)."""
-    chans = getattr(plant, 'accel_channels', None)
-    if chans:
-        return tuple(chans)
-    return tuple(ChannelSpec(a) for a in ACCEL_AXES)
-
-
-def torque_limits(plant: Plant) -> np.ndarray:
-    """Actuator torque limits [N·m] (inf where the plant gives none)."""
-    lim = getattr(plant, 'torque_limits', None)
-    if lim is None:
-        lim = getattr(plant, 'torque_limit', None)
-    if lim is None:
-        return np.full(plant.n_joints, np.inf)
-    return np.broadcast_to(np.asarray(lim, dtype=float), (plant.n_joints,)).copy()
-
-
-def joint_inertia(plant: Plant) -> np.ndarray:
-    """Effective joint inertias [kg·m²]: diagonal of the linearised mass matrix (1 if the
-    plant cannot linearise)."""
-    try:
-        M = np.asarray(plant.linearize().M, dtype=float)
-        J = np.diag(M)[:plant.n_joints].copy()
-    except (NotImplementedError, ValueError, np.linalg.LinAlgError):
-        return np.ones(plant.n_joints)
-    return np.where(np.isfinite(J) & (J > 0), J, 1.0)
 
 
 class SimLoop:
@@ -122,9 +91,9 @@ class SimLoop:
         self._zero_acc = np.zeros(3)
         self._timeout = float(c.command_timeout)
         self._brake_on_stale = c.stale_behavior == 'brake'
-        self.has_accel = bool(getattr(plant, 'accel_frame', ''))
-        gravity = getattr(plant, 'gravity_torque', None)
-        self._gravity = gravity if callable(gravity) else None
+        self.has_accel = bool(plant.accel_frame)
+        self._gravity = (plant.gravity_torque
+                         if Capability.GRAVITY_TORQUE in plant.capabilities else None)
         self._zero_v = np.zeros(len(plant.pzt_names)) if plant.pzt_names else None
 
     # ------------------------------------------------------------ time

@@ -23,14 +23,8 @@ from flexarm_nodes.sim.reference import Reference, reference_frequencies
 
 
 def modes_to_report(plant: Plant) -> int:
-    """Elastic modes shown per robot: one per elastic link plane if the plant says how many
-    (`n_report`), else 3."""
-    n = getattr(plant, 'n_report', None)
-    if not n:
-        spec = getattr(plant, 'spec', None)
-        links = getattr(spec, 'links', None) if spec is not None else None
-        n = sum(1 for lk in links if lk.elastic is not None) if links else 3
-    return int(min(n, 3))
+    """Elastic modes shown per robot: the plant's `n_report`, at most 3."""
+    return int(min(plant.n_report, 3))
 
 
 @dataclass(frozen=True)
@@ -47,7 +41,7 @@ class RobotFacts:
 def free_decay_step(plant: Plant, f_max: float) -> float:
     """Integration step for the free-decay runs: the joint hold (0.2/dt rad/s) at least 5×
     the highest measured mode, and no coarser than the plant's own step or 0.5 ms."""
-    own = float(getattr(plant, 'h', 5e-4) or 5e-4)
+    own = float(plant.internal_step)
     return float(min(own, 5e-4, 0.2 / (2 * np.pi * 5 * max(f_max, 1e-3))))
 
 

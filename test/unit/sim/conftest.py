@@ -27,7 +27,13 @@ class ToyPlant(Plant):
         self.link_names = ('link',)
         self.accel_frame = ''
         self.gauge_channels = (ChannelSpec('g1', noise_std=gauge_noise),)
+        self.accel_channels = ()
         self.torque_limit = torque_limit
+        self.torque_limits = np.array([torque_limit], dtype=float)
+        self.position_limits = np.array([[-np.inf, np.inf]])
+        self.velocity_limits = np.array([np.inf])
+        self.internal_step = 5e-4
+        self.n_report = 1
         w = 2 * np.pi * fn
         self.M = np.array([[J, c], [c, 1.0]])
         self.D = np.diag([0.0, 2 * zeta * w])
