@@ -10,6 +10,12 @@ description: >-
 joint:
   name: hub
   damping: 0.0            # N·m·s/rad
+  stops:                  # hard end stops of the hub (null: none)
+    position: [-3.0, 3.0] # rad, [min, max] (±172°)
+    stiffness: 1500.0     # N·m/rad: contact at 50 Hz on the 0.015 kg·m² hub side (a
+                          # twentieth of the 1 kHz Nyquist rate of the 0.5 ms internal step);
+                          # 20 mrad penetration when pushed at the full 30 N·m
+    damping: 5.0          # N·m·s/rad: contact damping ratio ≈ 0.5 on the hub side
 hub:
   inertia: 5.0e-3         # kg·m², hub + coupling on the gear output
   radius: 0.02            # m, axis to the clamp of the mounting base
@@ -17,6 +23,8 @@ actuator:
   gear_ratio: 50
   rotor_inertia: 4.0e-6   # kg·m², motor side (reflected: 0.01 kg·m²)
   torque_limit: 30.0      # N·m at the joint
+  no_load_speed: 10.5     # rad/s at the joint: 5000 rpm motor maximum / 50 (torque falls
+                          # linearly from torque_limit at rest to 0 here)
 link:
   name: link
   sections:               # from the clamp outwards; each run of equal elements

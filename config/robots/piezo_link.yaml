@@ -8,6 +8,12 @@ description: >-
 joint:
   name: hub
   damping: 0.0            # N·m·s/rad, viscous joint friction (servo in speed mode hides it)
+  stops:                  # hard end stops of the hub (null: none)
+    position: [-3.0, 3.0] # rad, [min, max] (±172°)
+    stiffness: 1200.0     # N·m/rad: contact at 50 Hz on the 0.012 kg·m² hub side (a
+                          # twentieth of the 1 kHz Nyquist rate of the 0.5 ms internal step);
+                          # 28 mrad penetration when pushed at the full 34 N·m
+    damping: 4.0          # N·m·s/rad: contact damping ratio ≈ 0.5 on the hub side
 hub:
   inertia: 2.0e-3         # kg·m², coupling + clamp on the gear output
   radius: 0.0             # m, axis to clamp (link clamped at the shaft)
@@ -15,6 +21,8 @@ actuator:                 # Yaskawa SGMAH-01 (100 W) + Harmonic Drive CSF-17-50
   gear_ratio: 50
   rotor_inertia: 4.0e-6   # kg·m² motor side; reflected N² J = 0.01 kg·m²
   torque_limit: 34.0      # N·m at the joint (CSF-17-50 repeated peak torque)
+  no_load_speed: 10.5     # rad/s at the joint: 5000 rpm motor maximum / 50 (torque falls
+                          # linearly from torque_limit at rest to 0 here)
 link:
   name: link
   length: 0.65            # m

@@ -18,7 +18,8 @@ from flexarm_nodes.models.assumed_modes import (
     assemble,
     strain_rows,
 )
-from flexarm_nodes.models.lti_plant import LtiSingleLinkPlant
+from flexarm_nodes.models.lti_plant import LTI_INTERNAL_STEP, LtiSingleLinkPlant
+from flexarm_nodes.models.physical_limits import PhysicalLimits
 from flexarm_nodes.models.spec import Fields
 
 
@@ -69,8 +70,10 @@ def _flag(f: Fields, key: str, default: bool) -> bool:
 
 def plant_from_model(robot: str, link_name: str, model: ModalModel, hub: lf.HubSpec,
                      gauges: list[lf.GaugeSpec], accel: tuple[str, tuple], gravity: float,
-                     n_report: int, n_shape: int = 41) -> LtiSingleLinkPlant:
-    """Wrap an assembled modal model in the exactly discretised plant."""
+                     n_report: int, n_shape: int = 41,
+                     limits: PhysicalLimits | None = None) -> LtiSingleLinkPlant:
+    """Wrap an assembled modal model in the exactly discretised plant (limits: the hub's
+    stops and torque–speed line; default: the torque limit only)."""
     p = model.link
     n = model.M.shape[0]
     L, r = p.length, p.hub_radius
@@ -101,7 +104,7 @@ def plant_from_model(robot: str, link_name: str, model: ModalModel, hub: lf.HubS
         pzt_names=tuple(pz.name for pz in p.pzts),
         gauge_channels=tuple(g.channel for g in gauges), accel_channels=accel[1],
         n_report=n_report, joint_name=hub.joint_name, link_name=link_name,
-        accel_frame=accel[0])
+        accel_frame=accel[0], limits=limits)
 
 
 def build(fields: Fields, path: Path | None, seed: int) -> LtiSingleLinkPlant:
@@ -113,9 +116,12 @@ def build(fields: Fields, path: Path | None, seed: int) -> LtiSingleLinkPlant:
     gauges = lf.read_gauges(fields, link.length)
     accel = lf.read_accelerometer(fields)
     gravity = lf.read_gravity(fields)
+    limits = lf.read_limits(fields, hub.torque_limit)
     model = assemble(link)
+    lf.check_contact(fields, limits, model.M, LTI_INTERNAL_STEP)
     plant = plant_from_model(robot, link_name, model, hub, gauges, accel, gravity,
-                             n_report=link.n_modes)
+                             n_report=link.n_modes, limits=limits)
+    plant.closed_form_note = 'Euler-Bernoulli characteristic equation (uniform strip)'
     plant.seed = seed
     plant.source = str(path) if path is not None else ''
     plant.modal_model = model

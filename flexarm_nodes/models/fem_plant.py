@@ -23,7 +23,8 @@ from flexarm_nodes.models import fem
 from flexarm_nodes.models import lti_fields as lf
 from flexarm_nodes.models.iirs import Reduction, iirs
 from flexarm_nodes.models.linear import LinearModel
-from flexarm_nodes.models.lti_plant import LtiSingleLinkPlant
+from flexarm_nodes.models.lti_plant import LTI_INTERNAL_STEP, LtiSingleLinkPlant
+from flexarm_nodes.models.plant import Capability
 from flexarm_nodes.models.spec import Fields
 
 _DOFS = ('deflection', 'slope')
@@ -144,6 +145,8 @@ def rayleigh(M: np.ndarray, K: np.ndarray, zeta: tuple[float, float]) -> tuple[f
 class FemPlant(LtiSingleLinkPlant):
     """The full FEM link plant plus its IIRS reduction (see module docstring)."""
 
+    capabilities = LtiSingleLinkPlant.capabilities | {Capability.REDUCED_MODEL}
+
     spec: FemLinkSpec
     mesh: fem.BeamMesh
     alpha: float
@@ -204,6 +207,8 @@ def build(fields: Fields, path: Path | None, seed: int) -> FemPlant:
     D = np.zeros((n, n))
     D[e, e] = alpha * M[e, e] + beta * K[e, e]
     D[0, 0] = hub.joint_damping
+    limits = lf.read_limits(fields, hub.torque_limit)
+    lf.check_contact(fields, limits, M, LTI_INTERNAL_STEP)
     B = np.zeros((n, 1 + (p is not None)))
     B[0, 0] = 1.0
     if p is not None:
@@ -239,7 +244,7 @@ def build(fields: Fields, path: Path | None, seed: int) -> FemPlant:
         gauge_names=tuple(g.channel.name for g in gauges),
         pzt_names=(p.name,) if p else (), gauge_channels=tuple(g.channel for g in gauges),
         accel_channels=accel[1], n_report=sp.report_modes, joint_name=hub.joint_name,
-        link_name=sp.link_name, accel_frame=accel[0])
+        link_name=sp.link_name, accel_frame=accel[0], limits=limits)
     plant.spec, plant.mesh, plant.alpha, plant.beta = sp, m, alpha, beta
     plant.seed = seed
     plant.source = str(path) if path is not None else ''

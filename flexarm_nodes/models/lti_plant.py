@@ -23,6 +23,20 @@ Disturbance wrenches (world frame) act on a named link at its attachment point: 
 only the vertical torque counts; on the elastic link the force is applied at the tip and its
 component along the in-plane transverse direction e_t = (−sin θ, cos θ, 0) and the vertical
 torque do work (out-of-plane and axial components are not modelled).
+
+Physical limits (:mod:`flexarm_nodes.models.physical_limits`): the hub's hard stops and the
+motor's torque–speed line are nonlinear inputs added to the joint torque u[0]. They are
+evaluated once per internal step and held over it (the motor torque from the state at the
+start of the step; the stop torque as the mean of its values at the start and at the end
+predicted with the exact linear update, a predictor–corrector), while the linear part keeps
+its exact discretisation. Steps on which no limit acts (start and end inside the stops, the
+command below the torque–speed line) are composed exactly as before, so a run that never
+touches a limit is bit-for-bit the run without limits; the check is made lazily at the next
+read, over every pending step, from the cached powers Φ^i. A step of dt longer than
+`internal_step` that needs the limits is split into equal sub-steps no longer than
+`internal_step`, so the contact is resolved at the internal rate whatever dt the caller
+uses. The stop stiffness of the robot files keeps the contact frequency √(k/J_c)/2π well
+below the Nyquist rate of the internal step (lti_fields.check_contact).
 """
 from __future__ import annotations
 
@@ -36,22 +50,48 @@ from flexarm_msgs_py.values import Wrench
 from flexarm_nodes.errors import PlantInputError
 from flexarm_nodes.models.kinematics import Chain, ChainJoint
 from flexarm_nodes.models.linear import LinearModel
-from flexarm_nodes.models.plant import Plant
+from flexarm_nodes.models.physical_limits import (
+    PhysicalLimits,
+    motor_torque,
+    stop_energy,
+    stop_torque,
+)
+from flexarm_nodes.models.plant import Capability, Plant
 from flexarm_nodes.models.sensors import ChannelSpec
 
 _MAX_COMPOSE = 64
+#: the step [s] at which the limits are evaluated at most: the 2 kHz minimum internal rate
+#: of plant_sim (sim/config.py), for which the robot files' stop stiffness is chosen
+LTI_INTERNAL_STEP = 5e-4
 
 
 class _Disc:
     """Discrete matrices for one dt. full = [Φ, Γ_u, Γ_Q] acting on [x; u; Q];
     P[k] = [Φ^k, Σ_{i<k} Φ^i Γ_u] acting on [x; u] (k steps with the same u, no wrench)."""
 
-    __slots__ = ('full', 'P')
+    __slots__ = ('full', 'P', 'R')
 
     def __init__(self, full: np.ndarray, nu: int) -> None:
         self.full = full
         nx = full.shape[0]
         self.P: dict[int, np.ndarray] = {1: np.ascontiguousarray(full[:, :nx + nu])}
+        self.R: np.ndarray | None = None
+
+    def joint_rows(self, n: int) -> np.ndarray:
+        """R with rows (θ, θ̇) of P[i] for i = 0.._MAX_COMPOSE (P[0] = [I, 0]), interleaved:
+        R[2i] @ [x; u] = θ before step i, R[2i + 1] @ [x; u] = θ̇ before step i."""
+        if self.R is None:
+            P1 = self.P[1]
+            nx, w = P1.shape
+            R = np.zeros((2 * (_MAX_COMPOSE + 1), w))
+            R[0, 0] = 1.0
+            R[1, n] = 1.0
+            self.power(_MAX_COMPOSE)
+            for i in range(1, _MAX_COMPOSE + 1):
+                R[2 * i] = self.P[i][0]
+                R[2 * i + 1] = self.P[i][n]
+            self.R = R
+        return self.R
 
     def power(self, k: int) -> np.ndarray:
         """P[k] (k <= _MAX_COMPOSE), built incrementally: P[k] = Φ P[k−1] + [0, Γ_u]."""
@@ -79,8 +119,15 @@ class LtiSingleLinkPlant(Plant):
       shape_x: (N,) points along the link from the clamp [m]; shape: (N, n) deflection
       w(shape_x) per unit z (zero hub column); hub_radius, tip_radius (axis → tip) [m];
       torque_limit [N·m], voltage_limit [V]; gravity [m/s²]; n_report: modes reported by
-      natural_frequencies(); gauge_channels / accel_channels: sensor specs for SensorBank.
+      natural_frequencies(); gauge_channels / accel_channels: sensor specs for SensorBank;
+      limits: the hub's PhysicalLimits (default: torque_limit only; its torque_limit must
+      equal torque_limit); internal_step: the longest step [s] at which the limits are
+      evaluated (module docstring).
     """
+
+    capabilities = frozenset({Capability.CLOSED_FORM_FREQUENCIES, Capability.LINEAR_STATE,
+                              Capability.ELASTIC_REST})
+    closed_form_note = 'Euler-Bernoulli stepped cantilever (exact transfer matrices)'
 
     def __init__(self, *, name: str, M: np.ndarray, D: np.ndarray, K: np.ndarray,
                  B: np.ndarray, C_strain: np.ndarray, c_acc: np.ndarray,
@@ -91,7 +138,8 @@ class LtiSingleLinkPlant(Plant):
                  pzt_names: Sequence[str], gauge_channels: Sequence[ChannelSpec],
                  accel_channels: Sequence[ChannelSpec], n_report: int,
                  joint_name: str = 'hub', link_name: str = 'link',
-                 accel_frame: str = 'tip_accel') -> None:
+                 accel_frame: str = 'tip_accel', limits: PhysicalLimits | None = None,
+                 internal_step: float = LTI_INTERNAL_STEP) -> None:
         super().__init__()
         self.name = name
         self.joint_names = (joint_name,)
@@ -112,6 +160,22 @@ class LtiSingleLinkPlant(Plant):
         self.shape = np.asarray(shape, dtype=float)
         self.hub_radius, self.tip_radius = float(hub_radius), float(tip_radius)
         self.torque_limit, self.voltage_limit = float(torque_limit), float(voltage_limit)
+        if limits is None:
+            limits = PhysicalLimits.build(1, torque_limit=self.torque_limit)
+        if limits.n_joints != 1 or float(limits.torque_limit[0]) != self.torque_limit:
+            raise ValueError(f'{name}: limits for {limits.n_joints} joints with torque_limit '
+                             f'{limits.torque_limit.tolist()}: expected 1 joint with '
+                             f'torque_limit {self.torque_limit:g} N·m')
+        if not (internal_step > 0 and math.isfinite(internal_step)):
+            raise ValueError(f'{name}: internal_step = {internal_step!r}: expected a finite '
+                             f'value > 0 [s]')
+        self._limits = limits
+        self.internal_step = float(internal_step)
+        self.torque_limits = limits.torque_limit.copy()
+        self.position_limits = np.array([[limits.position_min[0], limits.position_max[0]]])
+        self.velocity_limits = limits.no_load_speed.copy()
+        self._limited = limits.has_stops or limits.has_speed_limit
+        self._applied = 0.0
         self.gravity = float(gravity)
         self.n_report = int(n_report)
         n = self.M.shape[0]
@@ -168,6 +232,10 @@ class LtiSingleLinkPlant(Plant):
     def _flush(self) -> None:
         k = self._pending_k
         if k:
+            self._pending_k = 0
+            if self._limited:
+                self._flush_limited(k)
+                return
             d = self._cur
             while k > _MAX_COMPOSE:
                 np.dot(d.power(_MAX_COMPOSE), self._xs, out=self._buf)
@@ -176,7 +244,71 @@ class LtiSingleLinkPlant(Plant):
             P = d.P.get(k)
             np.dot(d.power(k) if P is None else P, self._xs, out=self._buf)
             self._x[:] = self._buf
-            self._pending_k = 0
+
+    # ------------------------------------------------------------ physical limits
+    def _free(self, q: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """Per step i of the states (θ_i, θ̇_i), i = 0..c: True where no limit acts on the
+        step (its start and end inside the stops, the held command not cut by the
+        torque–speed line at its start)."""
+        lim = self._limits
+        inside = (q >= lim.position_min[0]) & (q <= lim.position_max[0])
+        motor = motor_torque(np.full(q.shape[0] - 1, self._tau), w[:-1], lim) == self._tau
+        return inside[:-1] & inside[1:] & motor
+
+    def _flush_limited(self, k: int) -> None:
+        """k pending steps with the held command: composed exactly while both ends of every
+        step are free, stepped with the limits from the first step that is not."""
+        d = self._cur
+        n = self.n
+        while k:
+            c = min(k, _MAX_COMPOSE)
+            self._u[0] = self._tau
+            qw = d.joint_rows(n)[:2 * (c + 1)] @ self._xs
+            free = self._free(qw[0::2], qw[1::2])
+            if free.all():
+                P = d.P.get(c)
+                np.dot(d.power(c) if P is None else P, self._xs, out=self._buf)
+                self._x[:] = self._buf
+                self._applied = self._tau
+                k -= c
+                continue
+            j = int(np.argmin(free))      # the first step a limit acts on
+            if j:
+                np.dot(d.power(j), self._xs, out=self._buf)
+                self._x[:] = self._buf
+            for _ in range(c - j):
+                self._limited_step(self._pending_dt)
+            k -= c
+
+    def _limited_step(self, dt: float) -> None:
+        """One step of dt (split into sub-steps <= internal_step) with the limits held over
+        each sub-step: the motor torque from the torque–speed line at its start, the stop
+        torque the mean of its start value and its value at the end predicted with the
+        exact update (predictor–corrector: the spring–damper contact then neither gains
+        nor loses energy to first order in the step, where a start-of-step value would add
+        energy every bounce). [x; u; Q] as set by the caller; u[0] is left at the total joint
+        torque of the last sub-step (tip_acceleration() sees it), composing resets it."""
+        m = max(1, math.ceil(dt / self.internal_step - 1e-9))
+        h = dt / m
+        d = self._disc.get(h) or self._discretise(h)
+        lim, n, x, u = self._limits, self.n, self._x, self._u
+        tau = np.array([self._tau])
+        for _ in range(m):
+            tm = float(motor_torque(tau, x[n:n + 1], lim)[0])
+            s0 = float(stop_torque(x[:1], x[n:n + 1], lim)[0])
+            u[0] = tm + s0
+            np.dot(d.full, self._xu, out=self._buf)
+            s1 = float(stop_torque(self._buf[:1], self._buf[n:n + 1], lim)[0])
+            if s0 != s1:
+                u[0] = tm + 0.5 * (s0 + s1)
+                np.dot(d.full, self._xu, out=self._buf)
+            x[:] = self._buf
+            self._applied = tm
+
+    @property
+    def physical_limits(self) -> PhysicalLimits:
+        """The hub's hard stops, torque–speed line and torque limit (robot file)."""
+        return self._limits
 
     # ------------------------------------------------------------ state
     def reset(self, q0: Sequence[float] | None = None, dq0: Sequence[float] | None = None,
@@ -184,6 +316,7 @@ class LtiSingleLinkPlant(Plant):
         self._pending_k = 0
         self._xu[:] = 0.0
         self._tau = self._v = 0.0
+        self._applied = 0.0
         self._q_active = False
         if q0 is not None:
             self._x[0] = self._scalar('q0', q0)
@@ -274,9 +407,14 @@ class LtiSingleLinkPlant(Plant):
         self._u[0] = tau
         if self.nu > 1:
             self._u[1] = v
+        self._applied = tau
         if Q is not None:      # wrench steps are applied at once with the full matrix
             self._Q[:] = Q
             self._q_active = True
+            if self._limited:
+                for _ in range(substeps):
+                    self._limited_step(dt)
+                return
             for _ in range(substeps):
                 np.dot(d.full, self._xu, out=self._buf)
                 self._x[:] = self._buf
@@ -316,7 +454,17 @@ class LtiSingleLinkPlant(Plant):
         return self._x[self.n:self.n + 1].copy()
 
     def applied_torque(self) -> np.ndarray:
+        """Motor torque of the last step after the torque limit and torque–speed line
+        [N·m] (the stop's contact torque is not a motor torque and is not included)."""
+        if self._limited:
+            self._flush()
+            return np.array([self._applied])
         return np.array([self._tau])
+
+    def stop_torque(self) -> np.ndarray:
+        """Contact torque of the hub's stops at the current state [N·m] (0 inside)."""
+        self._flush()
+        return stop_torque(self._x[:1], self._x[self.n:self.n + 1], self._limits)
 
     def applied_voltage(self) -> np.ndarray:
         """PZT voltages applied during the last step (after limits) [V]."""
@@ -338,7 +486,8 @@ class LtiSingleLinkPlant(Plant):
     def energy(self) -> float:
         self._flush()
         z, v = self._x[:self.n], self._x[self.n:]
-        return 0.5 * float(v @ self.M @ v) + 0.5 * float(z @ self.K @ z)
+        e = 0.5 * float(v @ self.M @ v) + 0.5 * float(z @ self.K @ z)
+        return e + stop_energy(z[:1], self._limits) if self._limited else e
 
     def arm_polylines(self, exaggeration: float = 1.0) -> list[np.ndarray]:
         self._flush()
@@ -375,6 +524,10 @@ class LtiSingleLinkPlant(Plant):
     @property
     def elastic_names(self) -> tuple[str, ...]:
         return self._elastic_names
+
+    def elastic_rest(self, q: Sequence[float] | None = None) -> np.ndarray:
+        """Zeros: gravity is normal to the bending plane, so the link rests undeformed."""
+        return np.zeros(self.n - 1)
 
     #: visual cross-section of the link for urdf() [m] (width, thickness); builders set it
     visual_section: tuple[float, float] = (0.03, 0.003)

@@ -26,6 +26,7 @@ def shipped():
 def uniform(tip_mass=0.0, tip_inertia=0.0, zeta=0.0, n_modes=3):
     d = shipped()
     d['pzt'] = []
+    d['joint']['stops'] = None         # a free hub: the closed forms know no end stops
     d['link'].update(tip_mass=tip_mass, tip_inertia=tip_inertia, damping_ratio=zeta,
                      n_modes=n_modes)
     return assumed_modes_plant.build(Fields(d, '', 'test.yaml'), None, 0)
