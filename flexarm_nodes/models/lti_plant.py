@@ -52,9 +52,10 @@ from flexarm_nodes.models.kinematics import Chain, ChainJoint
 from flexarm_nodes.models.linear import LinearModel
 from flexarm_nodes.models.physical_limits import (
     PhysicalLimits,
-    motor_torque,
+    motor_torque_scalar,
     stop_energy,
     stop_torque,
+    stop_torque_scalar,
 )
 from flexarm_nodes.models.plant import Capability, Plant
 from flexarm_nodes.models.sensors import ChannelSpec
@@ -170,6 +171,9 @@ class LtiSingleLinkPlant(Plant):
             raise ValueError(f'{name}: internal_step = {internal_step!r}: expected a finite '
                              f'value > 0 [s]')
         self._limits = limits
+        self._lim1 = tuple(float(a[0]) for a in (
+            limits.position_min, limits.position_max, limits.stop_stiffness,
+            limits.stop_damping, limits.no_load_speed, limits.torque_limit))
         self.internal_step = float(internal_step)
         self.torque_limits = limits.torque_limit.copy()
         self.position_limits = np.array([[limits.position_min[0], limits.position_max[0]]])
@@ -246,33 +250,42 @@ class LtiSingleLinkPlant(Plant):
             self._x[:] = self._buf
 
     # ------------------------------------------------------------ physical limits
-    def _free(self, q: np.ndarray, w: np.ndarray) -> np.ndarray:
-        """Per step i of the states (θ_i, θ̇_i), i = 0..c: True where no limit acts on the
-        step (its start and end inside the stops, the held command not cut by the
-        torque–speed line at its start)."""
-        lim = self._limits
-        inside = (q >= lim.position_min[0]) & (q <= lim.position_max[0])
-        motor = motor_torque(np.full(q.shape[0] - 1, self._tau), w[:-1], lim) == self._tau
-        return inside[:-1] & inside[1:] & motor
+    def _first_limited(self, qw: list[float]) -> int:
+        """Index of the first step on which a limit acts, -1 if none, from the interleaved
+        states qw = [θ_0, θ̇_0, …, θ_c, θ̇_c]: a limit acts on step i if θ_i or θ_{i+1} is
+        beyond a stop, or the held command is cut by the torque–speed line at θ̇_i
+        (sign(τ) θ̇_i > ω_0 (1 − |τ| / τ_max)). Plain floats: the arrays are tiny."""
+        lo, hi, _k, _d, w0, tmax = self._lim1
+        tau = self._tau
+        speed = tau != 0.0 and w0 != math.inf
+        thr = w0 * (1.0 - abs(tau) / tmax) if speed else 0.0
+        sgn = 1.0 if tau > 0.0 else -1.0
+        c = len(qw) // 2 - 1
+        for i in range(c):
+            if not lo <= qw[2 * i + 2] <= hi or not lo <= qw[2 * i] <= hi:
+                return i
+            if speed:
+                w = qw[2 * i + 1] * sgn
+                if w > thr and w != 0.0:
+                    return i
+        return -1
 
     def _flush_limited(self, k: int) -> None:
-        """k pending steps with the held command: composed exactly while both ends of every
-        step are free, stepped with the limits from the first step that is not."""
+        """k pending steps with the held command: composed exactly while no limit acts on
+        any of them, stepped with the limits from the first step one acts on."""
         d = self._cur
         n = self.n
         while k:
             c = min(k, _MAX_COMPOSE)
             self._u[0] = self._tau
-            qw = d.joint_rows(n)[:2 * (c + 1)] @ self._xs
-            free = self._free(qw[0::2], qw[1::2])
-            if free.all():
+            j = self._first_limited((d.joint_rows(n)[:2 * (c + 1)] @ self._xs).tolist())
+            if j < 0:
                 P = d.P.get(c)
                 np.dot(d.power(c) if P is None else P, self._xs, out=self._buf)
                 self._x[:] = self._buf
                 self._applied = self._tau
                 k -= c
                 continue
-            j = int(np.argmin(free))      # the first step a limit acts on
             if j:
                 np.dot(d.power(j), self._xs, out=self._buf)
                 self._x[:] = self._buf
@@ -291,18 +304,19 @@ class LtiSingleLinkPlant(Plant):
         m = max(1, math.ceil(dt / self.internal_step - 1e-9))
         h = dt / m
         d = self._disc.get(h) or self._discretise(h)
-        lim, n, x, u = self._limits, self.n, self._x, self._u
-        tau = np.array([self._tau])
+        lo, hi, k, dmp, w0, tmax = self._lim1
+        n, x, u, buf, full, xu = self.n, self._x, self._u, self._buf, d.full, self._xu
+        tau = self._tau
         for _ in range(m):
-            tm = float(motor_torque(tau, x[n:n + 1], lim)[0])
-            s0 = float(stop_torque(x[:1], x[n:n + 1], lim)[0])
+            tm = motor_torque_scalar(tau, float(x[n]), tmax, w0)
+            s0 = stop_torque_scalar(float(x[0]), float(x[n]), lo, hi, k, dmp)
             u[0] = tm + s0
-            np.dot(d.full, self._xu, out=self._buf)
-            s1 = float(stop_torque(self._buf[:1], self._buf[n:n + 1], lim)[0])
+            np.dot(full, xu, out=buf)
+            s1 = stop_torque_scalar(float(buf[0]), float(buf[n]), lo, hi, k, dmp)
             if s0 != s1:
                 u[0] = tm + 0.5 * (s0 + s1)
-                np.dot(d.full, self._xu, out=self._buf)
-            x[:] = self._buf
+                np.dot(full, xu, out=buf)
+            x[:] = buf
             self._applied = tm
 
     @property
@@ -412,8 +426,16 @@ class LtiSingleLinkPlant(Plant):
             self._Q[:] = Q
             self._q_active = True
             if self._limited:
+                n = self.n
                 for _ in range(substeps):
-                    self._limited_step(dt)
+                    self._u[0] = tau
+                    np.dot(d.full, self._xu, out=self._buf)
+                    x, b = self._x, self._buf
+                    if self._first_limited([x[0], x[n], b[0], b[n]]) < 0:
+                        x[:] = b
+                        self._applied = tau
+                    else:
+                        self._limited_step(dt)
                 return
             for _ in range(substeps):
                 np.dot(d.full, self._xu, out=self._buf)

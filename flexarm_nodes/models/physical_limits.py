@@ -180,6 +180,33 @@ def stop_torque(q, v, lim: PhysicalLimits) -> np.ndarray:
     return np.where(p_hi > 0.0, upper, np.where(p_lo > 0.0, lower, 0.0))
 
 
+def motor_torque_scalar(tau: float, omega: float, torque_limit: float,
+                        no_load_speed: float) -> float:
+    """:func:`motor_torque` for one joint, on floats (for per-step loops)."""
+    tau = torque_limit if tau > torque_limit else (-torque_limit if tau < -torque_limit
+                                                   else tau)
+    if tau * omega > 0.0:
+        frac = 1.0 - abs(omega) / no_load_speed
+        if frac <= 0.0:
+            return 0.0
+        bound = torque_limit * frac
+        if abs(tau) > bound:
+            return bound if tau > 0.0 else -bound
+    return tau
+
+
+def stop_torque_scalar(q: float, v: float, position_min: float, position_max: float,
+                       stiffness: float, damping: float) -> float:
+    """:func:`stop_torque` for one joint, on floats (for per-step loops)."""
+    if q > position_max:
+        t = -stiffness * (q - position_max) - damping * v
+        return t if t < 0.0 else 0.0
+    if q < position_min:
+        t = stiffness * (position_min - q) - damping * v
+        return t if t > 0.0 else 0.0
+    return 0.0
+
+
 def stop_energy(q, lim: PhysicalLimits) -> float:
     """Elastic energy stored in the stop contacts [J]: Σ ½ k p² over penetrating joints."""
     q = np.asarray(q, dtype=float)

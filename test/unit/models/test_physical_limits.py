@@ -8,10 +8,12 @@ from flexarm_nodes.errors import ConfigError
 from flexarm_nodes.models.physical_limits import (
     PhysicalLimits,
     motor_torque,
+    motor_torque_scalar,
     stiffness_for_contact_frequency,
     stop_contact_frequency,
     stop_energy,
     stop_torque,
+    stop_torque_scalar,
 )
 
 
@@ -153,3 +155,13 @@ def test_validation_errors_are_one_line_and_name_the_field(kw, match):
 def test_bad_joint_count(n):
     with pytest.raises(ConfigError, match='expected an integer >= 1'):
         PhysicalLimits.build(n)
+
+
+def test_scalar_versions_agree_with_the_array_functions():
+    lim = lim1()
+    rng = np.random.default_rng(3)
+    for tau, w, q, v in rng.uniform([-10, -15, -1.5, -5], [10, 15, 2.5, 5], size=(500, 4)):
+        assert motor_torque_scalar(tau, w, 4.0, 10.0) == pytest.approx(
+            motor_torque([tau], [w], lim)[0], abs=1e-12)
+        assert stop_torque_scalar(q, v, -1.0, 2.0, 100.0, 3.0) == pytest.approx(
+            stop_torque([q], [v], lim)[0], abs=1e-12)
