@@ -170,8 +170,18 @@ class Plant(abc.ABC):
 
     @property
     def physical_limits(self) -> PhysicalLimits:
-        """The limits the plant's integrator enforces (default: the torque limits only)."""
-        return PhysicalLimits.build(self.n_joints, torque_limit=self.torque_limits)
+        """The limits the plant's integrator enforces (default: the torque limits only, no
+        stops, no torque–speed line). A plant overrides the property or assigns it."""
+        lim = self.__dict__.get('_physical_limits')
+        if lim is None:
+            return PhysicalLimits.build(self.n_joints, torque_limit=self.torque_limits)
+        return lim
+
+    @physical_limits.setter
+    def physical_limits(self, limits: PhysicalLimits) -> None:
+        if not isinstance(limits, PhysicalLimits):
+            raise TypeError(f'physical_limits = {limits!r}: expected a PhysicalLimits')
+        self._physical_limits = limits
 
     # ------------------------------------------------------------ state
     @abc.abstractmethod

@@ -210,3 +210,16 @@ def test_check_plant_names_the_missing_or_bad_fact():
     with pytest.raises(ModelError, match='does not set a required robot fact'):
         check_plant(p)
     assert set(REQUIRED_FACTS) >= {'torque_limits', 'internal_step'}
+
+
+def test_physical_limits_default_to_the_torque_limits_and_may_be_assigned():
+    from flexarm_nodes.control.reference_plant import LinearModelPlant, hub_beam_model
+
+    p = LinearModelPlant(hub_beam_model(), torque_limit=5.0)
+    lim = p.physical_limits
+    assert lim.torque_limit.tolist() == p.torque_limits.tolist() and not lim.has_stops
+    new = PhysicalLimits.build(p.n_joints, torque_limit=p.torque_limits, no_load_speed=3.0)
+    p.physical_limits = new      # how a plant that stores its limits sets them
+    assert p.physical_limits is new
+    with pytest.raises(TypeError, match='expected a PhysicalLimits'):
+        p.physical_limits = 5.0
