@@ -47,7 +47,7 @@ import numpy as np
 import scipy.linalg
 
 from flexarm_msgs_py.values import Wrench
-from flexarm_nodes.errors import PlantInputError
+from flexarm_nodes.errors import ModelError, PlantInputError
 from flexarm_nodes.models.kinematics import Chain, ChainJoint
 from flexarm_nodes.models.linear import LinearModel
 from flexarm_nodes.models.physical_limits import (
@@ -164,11 +164,11 @@ class LtiSingleLinkPlant(Plant):
         if limits is None:
             limits = PhysicalLimits.build(1, torque_limit=self.torque_limit)
         if limits.n_joints != 1 or float(limits.torque_limit[0]) != self.torque_limit:
-            raise ValueError(f'{name}: limits for {limits.n_joints} joints with torque_limit '
+            raise ModelError(f'{name}: limits for {limits.n_joints} joints with torque_limit '
                              f'{limits.torque_limit.tolist()}: expected 1 joint with '
                              f'torque_limit {self.torque_limit:g} N·m')
         if not (internal_step > 0 and math.isfinite(internal_step)):
-            raise ValueError(f'{name}: internal_step = {internal_step!r}: expected a finite '
+            raise ModelError(f'{name}: internal_step = {internal_step!r}: expected a finite '
                              f'value > 0 [s]')
         self._limits = limits
         self._lim1 = tuple(float(a[0]) for a in (
@@ -266,7 +266,7 @@ class LtiSingleLinkPlant(Plant):
                 return i
             if speed:
                 w = qw[2 * i + 1] * sgn
-                if w > thr and w != 0.0:
+                if w > thr:
                     return i
         return -1
 
