@@ -70,13 +70,21 @@ class _Disc:
     """Discrete matrices for one dt. full = [Φ, Γ_u, Γ_Q] acting on [x; u; Q];
     P[k] = [Φ^k, Σ_{i<k} Φ^i Γ_u] acting on [x; u] (k steps with the same u, no wrench)."""
 
-    __slots__ = ('full', 'P', 'R')
+    __slots__ = ('full', 'P', 'R', '_rows')
 
     def __init__(self, full: np.ndarray, nu: int) -> None:
         self.full = full
         nx = full.shape[0]
         self.P: dict[int, np.ndarray] = {1: np.ascontiguousarray(full[:, :nx + nu])}
         self.R: np.ndarray | None = None
+        self._rows: dict[int, np.ndarray] = {}
+
+    def rows(self, n: int, c: int) -> np.ndarray:
+        """joint_rows(n)[:2 (c + 1)], contiguous and cached (θ, θ̇ before steps 0..c)."""
+        r = self._rows.get(c)
+        if r is None:
+            r = self._rows[c] = np.ascontiguousarray(self.joint_rows(n)[:2 * (c + 1)])
+        return r
 
     def joint_rows(self, n: int) -> np.ndarray:
         """R with rows (θ, θ̇) of P[i] for i = 0.._MAX_COMPOSE (P[0] = [I, 0]), interleaved:
@@ -254,20 +262,21 @@ class LtiSingleLinkPlant(Plant):
         """Index of the first step on which a limit acts, -1 if none, from the interleaved
         states qw = [θ_0, θ̇_0, …, θ_c, θ̇_c]: a limit acts on step i if θ_i or θ_{i+1} is
         beyond a stop, or the held command is cut by the torque–speed line at θ̇_i
-        (sign(τ) θ̇_i > ω_0 (1 − |τ| / τ_max)). Plain floats: the arrays are tiny."""
+        (sign(τ) θ̇_i > ω_0 (1 − |τ| / τ_max)). Plain floats: the lists are tiny."""
         lo, hi, _k, _d, w0, tmax = self._lim1
         tau = self._tau
         speed = tau != 0.0 and w0 != math.inf
         thr = w0 * (1.0 - abs(tau) / tmax) if speed else 0.0
+        q, w = qw[0::2], qw[1:-1:2]
+        if lo <= min(q) and max(q) <= hi and not (
+                speed and (max(w) if tau > 0.0 else -min(w)) > thr):
+            return -1                                   # the common case: all free
         sgn = 1.0 if tau > 0.0 else -1.0
-        c = len(qw) // 2 - 1
-        for i in range(c):
-            if not lo <= qw[2 * i + 2] <= hi or not lo <= qw[2 * i] <= hi:
+        for i in range(len(w)):
+            if not lo <= q[i] <= hi or not lo <= q[i + 1] <= hi:
                 return i
-            if speed:
-                w = qw[2 * i + 1] * sgn
-                if w > thr:
-                    return i
+            if speed and w[i] * sgn > thr:
+                return i
         return -1
 
     def _flush_limited(self, k: int) -> None:
@@ -278,7 +287,7 @@ class LtiSingleLinkPlant(Plant):
         while k:
             c = min(k, _MAX_COMPOSE)
             self._u[0] = self._tau
-            j = self._first_limited((d.joint_rows(n)[:2 * (c + 1)] @ self._xs).tolist())
+            j = self._first_limited(np.dot(d.rows(n, c), self._xs).tolist())
             if j < 0:
                 P = d.P.get(c)
                 np.dot(d.power(c) if P is None else P, self._xs, out=self._buf)
@@ -305,7 +314,8 @@ class LtiSingleLinkPlant(Plant):
         h = dt / m
         d = self._disc.get(h) or self._discretise(h)
         lo, hi, k, dmp, w0, tmax = self._lim1
-        n, x, u, buf, full, xu = self.n, self._x, self._u, self._buf, d.full, self._xu
+        n, x, u, buf = self.n, self._x, self._u, self._buf
+        full, xu = (d.full, self._xu) if self._q_active else (d.P[1], self._xs)
         tau = self._tau
         for _ in range(m):
             tm = motor_torque_scalar(tau, float(x[n]), tmax, w0)
