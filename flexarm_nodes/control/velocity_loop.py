@@ -13,7 +13,7 @@ A stale μ (older than reference_timeout, 0 = never stale) therefore ramps to ze
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -22,6 +22,23 @@ from flexarm_nodes.control.limits import JointLimits, VelocityShaper
 from flexarm_nodes.control.pi import PIVelocityLoop
 from flexarm_nodes.control.trajectory import TrajectoryExecutor
 from flexarm_nodes.control.watchdog import InputWatchdog
+from flexarm_nodes.parameters import param
+
+
+@dataclass(frozen=True)
+class LoopSettings:
+    """Reference handling of :class:`VelocityController` (its constructor's keywords)."""
+
+    reference_timeout: float = field(default=0.5, metadata=param(
+        'μ older than this ramps to zero at the acceleration limit (0 = never stale)', 's',
+        low=0.0, high=3600.0))
+    damping_timeout: float = field(default=0.05, metadata=param(
+        'ξ older than this is dropped (0 = never stale)', 's', low=0.0, high=3600.0))
+    k_pos: float = field(default=5.0, metadata=param(
+        'trajectory position-correction gain', '1/s', low=0.0, high=1000.0))
+    start_tolerance: float = field(default=0.05, metadata=param(
+        'a trajectory whose first point (at t = 0) is farther than this from the joints is '
+        'rejected', 'rad', low=0.0, high=10.0))
 
 
 @dataclass(frozen=True)
@@ -38,8 +55,10 @@ class VelocityController:
     """Reference handling plus PI velocity loop for n joints (module docstring)."""
 
     def __init__(self, joint_names, pi: PIVelocityLoop, limits: JointLimits, *,
-                 reference_timeout: float = 0.5, damping_timeout: float = 0.05,
-                 k_pos: float = 5.0, start_tolerance: float = 0.05) -> None:
+                 reference_timeout: float = LoopSettings.reference_timeout,
+                 damping_timeout: float = LoopSettings.damping_timeout,
+                 k_pos: float = LoopSettings.k_pos,
+                 start_tolerance: float = LoopSettings.start_tolerance) -> None:
         self.joint_names = tuple(joint_names)
         self.pi = pi
         self.limits = limits
@@ -67,6 +86,17 @@ class VelocityController:
         self._hold = False
         self.mu[:] = 0.0
         self.xi[:] = 0.0
+
+    def apply(self, pi: PIVelocityLoop, limits: JointLimits, settings: LoopSettings) -> None:
+        """Swap in a new PI loop (bumpless: it takes the present integral), new limits and
+        reference settings between steps; the reference, ξ and a running trajectory stay."""
+        pi.integral = self.pi.integral.copy()
+        self.pi = pi
+        self.limits = self.shaper.limits = self.executor.limits = limits
+        self.ref_watchdog.timeout = float(settings.reference_timeout)
+        self.damp_watchdog.timeout = float(settings.damping_timeout)
+        self.executor.k_pos = float(settings.k_pos)
+        self.executor.start_tolerance = float(settings.start_tolerance)
 
     def set_reference(self, t: float, mu) -> None:
         """A validated μ [rad/s] arrived at t. Ends a finished trajectory's position hold."""

@@ -8,21 +8,27 @@ strain offsets and gravity in the accelerometer; or the raw values, 'zero').
 
 Known inputs per step (those of the last interval): joint torques (free joints, when
 `torque_input='known'`) or joint accelerations (clamped joints), and PZT voltages. With
-`torque_input='unknown'` the joint torque itself is the disturbance to estimate (seed 001:
+`torque_input='unknown'` the joint torque itself is the disturbance to estimate ([DelayKF]:
 an external hub torque). For a configuration-dependent robot (tudora3), `relinearize` swaps in
 the model at a new configuration, keeping the state (modes sign-aligned by mass-weighted
 overlap with the previous shapes).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from flexarm_nodes.estimation.errors import EstimatorConfigError
 from flexarm_nodes.estimation.kalman import DisturbanceKalman, Estimate, KalmanSettings
-from flexarm_nodes.estimation.modal import DiscreteModel, discretize, modal_model
+from flexarm_nodes.estimation.modal import (
+    JOINT_TREATMENTS,
+    DiscreteModel,
+    discretize,
+    modal_model,
+)
 from flexarm_nodes.models.linear import LinearModel
+from flexarm_nodes.parameters import param
 
 TORQUE_INPUTS = ('known', 'unknown')
 BASELINES = ('first_sample', 'zero')
@@ -30,27 +36,48 @@ BASELINES = ('first_sample', 'zero')
 
 @dataclass(frozen=True)
 class EstimatorSettings:
-    """Estimator configuration (units in brackets).
+    """Estimator configuration; each field's metadata gives its unit and range. The 'model'
+    group (sample period, joints, modes, measurements, inputs) fixes the discrete modal model
+    that lqr_hybrid designs on too; the 'filter' group tunes the Kalman filter."""
 
-    dt: sensor period [s]. joints: 'free' or 'clamped' (see modal). n_modes: modes kept
-    (0: all). use_strain / use_accel: measurements. torque_input: 'known' or 'unknown'.
-    input_delay_steps: h, samples between a computed PZT voltage and its action in the plant.
-    process_std: modal process noise per step; disturbance_rate_std [N·m/√s];
-    strain_noise_std [µε]; accel_noise_std [m/s²]; baseline: 'first_sample' or 'zero'.
-    """
-
-    dt: float = 0.002
-    joints: str = 'free'
-    n_modes: int = 0
-    use_strain: bool = True
-    use_accel: bool = True
-    torque_input: str = 'known'
-    input_delay_steps: int = 0
-    process_std: float = 1e-6
-    disturbance_rate_std: float = 0.05
-    strain_noise_std: float = 0.1
-    accel_noise_std: float = 0.05
-    baseline: str = 'first_sample'
+    dt: float = field(default=0.002, metadata=param(
+        "sample period of the model (the plant's sensor period)", 's', low=1e-5, high=1.0,
+        read_only=True, name='sensor_period', group='model'))
+    joints: str = field(default='free', metadata=param(
+        "joint treatment: 'free' (torque-driven hub, [DelayKF]) or 'clamped' "
+        "(velocity-controlled joints, accelerations as input)", choices=JOINT_TREATMENTS,
+        read_only=True, group='model'))
+    n_modes: int = field(default=0, metadata=param(
+        'flexible modes kept (0 = all of the robot model)', '', low=0, high=100,
+        read_only=True, group='model'))
+    use_strain: bool = field(default=True, metadata=param(
+        'measure the strain gauges', read_only=True, group='model'))
+    use_accel: bool = field(default=True, metadata=param(
+        'measure the tip accelerometer', read_only=True, group='model'))
+    torque_input: str = field(default='known', metadata=param(
+        "joint torque from joint_states.effort is a known input ('known') or the disturbance "
+        "to estimate ('unknown')", choices=TORQUE_INPUTS, read_only=True, group='model'))
+    input_delay_steps: int = field(default=0, metadata=param(
+        'h: samples between a pzt_voltage message and its action in the plant', 'samples',
+        low=0, high=100, read_only=True, group='model'))
+    process_std: float = field(default=1e-6, metadata=param(
+        'process noise std per step on each modal state', '', low=1e-15, high=1e3,
+        read_only=True, group='filter'))
+    disturbance_rate_std: float = field(default=0.05, metadata=param(
+        'random-walk intensity of the disturbance torque', 'N·m/√s', low=1e-12, high=1e6,
+        read_only=True, group='filter'))
+    strain_noise_std: float = field(default=0.1, metadata=param(
+        'strain measurement noise std', 'µε', low=1e-9, high=1e6, read_only=True,
+        group='filter'))
+    accel_noise_std: float = field(default=0.05, metadata=param(
+        'accelerometer noise std', 'm/s²', low=1e-9, high=1e6, read_only=True,
+        group='filter'))
+    baseline: str = field(default='first_sample', metadata=param(
+        'measurement baseline removed before filtering', choices=BASELINES, read_only=True,
+        group='filter'))
+    nis_window: int = field(default=500, metadata=param(
+        'samples in the NIS consistency window', 'samples', low=10, high=100000,
+        read_only=True, group='filter'))
 
     def validate(self) -> None:
         if self.torque_input not in TORQUE_INPUTS:
@@ -105,7 +132,7 @@ class ModalEstimator:
                             measurement_std=tuple(std))
         delayed = list(range(self.n_joints, self.n_joints + self.n_pzt))
         self.kf = DisturbanceKalman(self.dm, ks, delayed_inputs=delayed,
-                                    h=s.input_delay_steps)
+                                    h=s.input_delay_steps, nis_window=s.nis_window)
 
     @property
     def mode_names(self) -> tuple[str, ...]:

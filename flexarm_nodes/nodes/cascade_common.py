@@ -1,5 +1,5 @@
-"""Shared set-up of the inner-cascade nodes: the robot's names, inertias and limits, status
-messages and throttled warnings. No algorithm here (the cores are in control/, estimation/).
+"""Shared set-up of the inner-cascade nodes: the robot's names, inertias and limits. No
+algorithm here (the cores are in control/, estimation/).
 """
 from __future__ import annotations
 
@@ -7,17 +7,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from flexarm_msgs_py.convert import make_status
-from flexarm_msgs_py.qos import topic_qos
-from flexarm_msgs_py.topics import topic
-from flexarm_msgs_py.values import Level, StatusEntry
 from flexarm_nodes.errors import ConfigError
 from flexarm_nodes.models.linear import LinearModel
 from flexarm_nodes.models.plant import Plant
 from flexarm_nodes.models.registry import build_plant
 from flexarm_nodes.sim.loop import joint_inertia, torque_limits
-
-WARN_THROTTLE_S = 1.0
 
 
 @dataclass(frozen=True)
@@ -51,21 +45,3 @@ def load_robot(name: str, q0=None) -> RobotInfo:
     return RobotInfo(plant, lm, tuple(plant.joint_names), tuple(plant.gauge_names),
                      tuple(plant.pzt_names), joint_inertia(plant), torque_limits(plant),
                      pos, vel)
-
-
-class StatusPublisher:
-    """Publishes DiagnosticArray on `status` (one entry named after the node)."""
-
-    def __init__(self, node, name: str) -> None:
-        self.node, self.name = node, name
-        self.pub = node.create_publisher(topic('status').msg_class(), topic('status').name,
-                                         topic_qos('status'))
-
-    def publish(self, stamp_ns: int, level: Level, message: str, values: dict) -> None:
-        entry = StatusEntry(self.name, level, message, '',
-                            {str(k): str(v) for k, v in values.items()})
-        self.pub.publish(make_status(stamp_ns, [entry]))
-
-
-def warn_throttled(node, text: str) -> None:
-    node.get_logger().warning(text, throttle_duration_sec=WARN_THROTTLE_S)

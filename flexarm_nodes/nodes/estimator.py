@@ -1,95 +1,78 @@
-"""estimator node: tip_accel / strain + joint_states + applied inputs → estimate (DESIGN §4).
+"""estimator node: tip_accel / strain + joint_states + applied inputs → estimate.
 
-Thin wrapper around :class:`flexarm_nodes.estimation.estimator.ModalEstimator` (seed 001's
-Kalman filter with random-walk disturbance states, generalised). Event-driven: step k runs
-when the measurements stamped t_k (strain and/or tip_accel, as configured), joint_states(t_k)
-and — with `lockstep` on a robot with PZTs — pzt_voltage(t_{k−1}) have arrived; `estimate` is
-published stamped t_k (modal coordinates then disturbances). The normalised innovation
-squared is monitored over a window and reported on `status` (WARN when outside its χ²
-bounds). With `relinearize_threshold` > 0 the model is rebuilt at the present configuration
-whenever the joints have moved that far from the last linearisation (tudora3).
+Thin wrapper around :class:`flexarm_nodes.estimation.estimator.ModalEstimator` ([DelayKF]'s
+Kalman filter with random-walk disturbance states, generalised; docs/architecture.md,
+Algorithms). Event-driven: step k runs when the measurements stamped t_k (strain and/or
+tip_accel, as configured), joint_states(t_k) and — with `lockstep` on a robot with PZTs —
+pzt_voltage(t_{k−1}) have arrived; `estimate` is published stamped t_k (modal coordinates
+then disturbances). The normalised innovation squared is monitored over a window and reported
+on `status` (WARN when outside its χ² bounds). With `relinearize_threshold` > 0 the model is
+rebuilt at the present configuration whenever the joints have moved that far from the last
+linearisation (tudora3).
 """
 from __future__ import annotations
 
 import sys
+from dataclasses import dataclass, field
 
 import numpy as np
-from rclpy.node import Node
 
 from flexarm_msgs_py.convert import (
+    NS_PER_S,
     estimate_bytes,
     read_imu_accel,
     read_joint_field,
     stamp_to_ns,
 )
 from flexarm_msgs_py.errors import ContractError
-from flexarm_msgs_py.qos import topic_qos
-from flexarm_msgs_py.topics import topic
 from flexarm_msgs_py.values import Level
-from flexarm_nodes.control.inputs import InputCounters, StampGate
+from flexarm_nodes.control.inputs import StampGate
 from flexarm_nodes.errors import ConfigError
 from flexarm_nodes.estimation.errors import EstimationError, EstimatorConfigError
-from flexarm_nodes.estimation.estimator import ModalEstimator
-from flexarm_nodes.nodes.cascade_common import StatusPublisher, load_robot, warn_throttled
-from flexarm_nodes.nodes.estimator_params import filter_params, model_params, settings_from
-from flexarm_nodes.nodes.params import ParamSpec, declare_all, thread_priority_param
-from flexarm_nodes.nodes.streams import subscribe_stream
+from flexarm_nodes.estimation.estimator import EstimatorSettings, ModalEstimator
+from flexarm_nodes.nodes.base import FlexarmNode, LockstepSettings, RobotSettings, StatusSettings
+from flexarm_nodes.nodes.cascade_common import load_robot
+from flexarm_nodes.parameters import param
 from flexarm_nodes.runtime.node_main import run_node
 
-NS = 1_000_000_000
+
+@dataclass(frozen=True)
+class EstimatorNodeSettings(StatusSettings, LockstepSettings, RobotSettings):
+    """The estimator's own parameters (the filter's are EstimatorSettings). With `lockstep`
+    it also waits for pzt_voltage of step k−1."""
+
+    relinearize_threshold: float = field(default=0.0, metadata=param(
+        'rebuild the model when the joints moved this far from the last linearisation '
+        '(0 = never)', 'rad', low=0.0, high=10.0))
 
 
-def estimator_params() -> tuple[ParamSpec, ...]:
-    return (
-        ParamSpec('robot', 'fem_link', 'shipped robot name or robot YAML path',
-                  read_only=True),
-        *model_params(),
-        *filter_params(),
-        ParamSpec('nis_window', 500, 'samples in the NIS consistency window', '', 10, 100000,
-                  read_only=True),
-        ParamSpec('relinearize_threshold', 0.0, 'rebuild the model when the joints moved '
-                  'this far from the last linearisation (0 = never)', 'rad', 0.0, 10.0),
-        ParamSpec('lockstep', False, 'wait for all inputs of step k (incl. pzt_voltage of '
-                  'step k−1) before computing it', read_only=True),
-        ParamSpec('status_period', 0.5, 'periodic status interval (wall time)', 's', 0.05,
-                  60.0, read_only=True),
-        thread_priority_param(),
-    )
-
-
-class EstimatorNode(Node):
+class EstimatorNode(FlexarmNode):
     """The estimator node (module docstring)."""
 
-    def __init__(self, parameter_overrides=None) -> None:
-        super().__init__('estimator', parameter_overrides=parameter_overrides or [])
-        self.p = declare_all(self, estimator_params(), self._on_change)
-        self.robot = load_robot(self.p['robot'])
+    node_settings = EstimatorNodeSettings
+    core_settings = (EstimatorSettings,)
+
+    def __init__(self, parameter_overrides=None, **node_kwargs) -> None:
+        super().__init__('estimator', parameter_overrides, **node_kwargs)
+        self.robot = load_robot(self.settings.robot)
         try:
-            self.est = ModalEstimator(self.robot.lm, settings_from(self.p))
+            self.est = ModalEstimator(self.robot.lm, self.config[EstimatorSettings])
         except (EstimatorConfigError, EstimationError) as err:
             raise ConfigError(str(err)) from None
-        self.est.kf.nis = type(self.est.kf.nis)(self.est.kf.ny, self.p['nis_window'])
         self.q_lin = np.asarray(self.robot.lm.q, dtype=float)
-        self.counters = InputCounters()
         self.gate = StampGate()
         self.meas: dict[str, tuple[int, np.ndarray]] = {}
         self.js: tuple[int, np.ndarray, np.ndarray, np.ndarray] | None = None
         self.v_prev: tuple[int, np.ndarray] | None = None
         self.pzt = np.zeros(len(self.robot.pzt_names))
         self.pzt_stamp = -1
-        self.done_ns = -1
-        self.period_ns = int(round(self.p['sensor_period'] * NS))
+        self.period_ns = int(round(self.est.settings.dt * NS_PER_S))
         self.steps = 0
-        self.last_msg = None
-        self.resends = 0
         self.relinearizations = 0
         self.now_ns = 0
         self.need_strain = bool(self.est.strain_rows)
         self.need_accel = bool(self.est.accel_axes)
-        q = topic_qos
-        self.pub = self.create_publisher(topic('estimate').msg_class(), topic('estimate').name,
-                                         q('estimate'))
-        self.status = StatusPublisher(self, 'estimator')
+        self.pub = self.publisher('estimate')
         subs = [('joint_states', self._on_joint_states)]
         if self.need_strain:
             subs.append(('strain', self._on_strain))
@@ -98,22 +81,14 @@ class EstimatorNode(Node):
         if self.robot.pzt_names:
             subs.append(('pzt_voltage', self._on_pzt))
         for key, cb in subs:
-            subscribe_stream(self, key, cb, self._bad)
-        self.create_timer(self.p['status_period'], self._publish_status)
-
-    def _on_change(self, changed: dict) -> None:
-        self.p = {**self.p, **changed}
-
-    def _bad(self, name: str, err: Exception) -> None:
-        key = self.counters.bad(name, err)
-        warn_throttled(self, f'ignored {name} message ({key}): {err}')
+            self.subscribe(key, cb)
 
     # ------------------------------------------------------------ inputs
     def _on_strain(self, msg) -> None:
         try:
             y = read_joint_field(msg, 'position', self.robot.gauge_names, what='strain.position')
         except ContractError as err:
-            self._bad('strain', err)
+            self.reject('strain', err)
             return
         self.counters.ok('strain')
         self._measurement('strain', stamp_to_ns(msg.header.stamp), y)
@@ -122,7 +97,7 @@ class EstimatorNode(Node):
         try:
             a = read_imu_accel(msg)
         except ContractError as err:
-            self._bad('tip_accel', err)
+            self.reject('tip_accel', err)
             return
         self.counters.ok('tip_accel')
         self._measurement('tip_accel', stamp_to_ns(msg.header.stamp), a)
@@ -134,7 +109,7 @@ class EstimatorNode(Node):
             v = read_joint_field(msg, 'velocity', names, what='joint_states.velocity')
             tau = read_joint_field(msg, 'effort', names, what='joint_states.effort')
         except ContractError as err:
-            self._bad('joint_states', err)
+            self.reject('joint_states', err)
             return
         stamp = stamp_to_ns(msg.header.stamp)
         self.js = (stamp, q, v, tau)
@@ -145,7 +120,7 @@ class EstimatorNode(Node):
         try:
             v = read_joint_field(msg, 'effort', self.robot.pzt_names, what='pzt_voltage.effort')
         except ContractError as err:
-            self._bad('pzt_voltage', err)
+            self.reject('pzt_voltage', err)
             return
         stamp = stamp_to_ns(msg.header.stamp)
         if stamp >= self.pzt_stamp:
@@ -169,22 +144,19 @@ class EstimatorNode(Node):
         stamp = self.meas[keys[0]][0]
         if any(self.meas[k][0] != stamp for k in keys):
             return
-        if stamp <= self.done_ns:
-            # a lockstep resend of a step already computed: answer it again, never re-step
-            if stamp == self.done_ns and self.last_msg is not None and resend:
-                self.pub.publish(self.last_msg)
-                self.resends += 1
+        if self.answers.done(stamp):
+            if resend:        # a measurement resent: answer it again, never re-step
+                self.answers.answer(stamp)
             return
         needs = [('joint_states', stamp)]
-        if self.p['lockstep'] and self.robot.pzt_names and stamp >= self.period_ns:
+        if self.settings.lockstep and self.robot.pzt_names and stamp >= self.period_ns:
             needs.append(('pzt_voltage', stamp - self.period_ns))
         if not self.gate.ready(needs):
             return
-        self.done_ns = stamp
         _, q, v, tau = self.js
         a = None
         if self.v_prev is not None and stamp > self.v_prev[0]:
-            a = (v - self.v_prev[1]) / ((stamp - self.v_prev[0]) / NS)
+            a = (v - self.v_prev[1]) / ((stamp - self.v_prev[0]) / NS_PER_S)
         self.v_prev = (stamp, v)
         self._maybe_relinearize(q)
         est = self.est.step(self.meas['strain'][1] if self.need_strain else None,
@@ -193,35 +165,36 @@ class EstimatorNode(Node):
                             pzt=self.pzt if self.robot.pzt_names else None)
         m = self.est.n_modes
         if not (np.all(np.isfinite(est.x)) and np.all(np.isfinite(est.f))):
+            self.nonfinite_outputs += 1
+            self.events.append('estimate became non-finite; filter reset')
             self.get_logger().error('estimate became non-finite; filter reset')
             self.est.reset()
+            self.answers.publish(stamp, [])       # nothing to answer a resend with
             return
         nf = len(self.est.dist_names)
-        self.last_msg = estimate_bytes(stamp, self.est.mode_names, self.est.dist_names,
-                                       est.x[:m], est.x[m:], est.f[:nf])
-        self.pub.publish(self.last_msg)
+        self.answers.publish(stamp, [(self.pub, estimate_bytes(
+            stamp, self.est.mode_names, self.est.dist_names, est.x[:m], est.x[m:],
+            est.f[:nf]))])
         self.steps += 1
 
     def _maybe_relinearize(self, q: np.ndarray) -> None:
-        thr = self.p['relinearize_threshold']
+        thr = self.settings.relinearize_threshold
         if thr <= 0 or np.max(np.abs(q - self.q_lin)) < thr:
             return
         self.est.relinearize(self.robot.plant.linearize(q))
         self.q_lin = q.copy()
         self.relinearizations += 1
 
-    def _publish_status(self) -> None:
+    def periodic_status(self) -> None:
         s = self.est.kf.nis.summary()
-        ignored = self.counters.total_ignored()
-        level = Level.OK if s.consistent and not ignored else Level.WARN
-        vals = {'steps': self.steps, 'resends_answered': self.resends, 'nis_mean': f'{s.mean:.4g}',
+        level = Level.OK if s.consistent and self.inputs_level() is Level.OK else Level.WARN
+        vals = {'steps': self.steps, 'nis_mean': f'{s.mean:.4g}',
                 'nis_bounds': f'[{s.low:.4g}, {s.high:.4g}]', 'nis_samples': s.samples,
                 'nis_consistent': s.consistent, 'relinearizations': self.relinearizations,
-                'ignored_total': ignored, 'measurements': ','.join(
-                    self.est.dm.model.output_names)}
-        vals.update(self.counters.values())
+                'measurements': ','.join(self.est.dm.model.output_names),
+                **self.input_values()}
         msg = 'running' if s.consistent else 'innovation inconsistent with the noise model'
-        self.status.publish(self.now_ns, level, msg, vals)
+        self.publish_status(self.now_ns, level, msg, vals)
 
 
 def main(argv: list[str] | None = None, parameter_overrides=None) -> int:

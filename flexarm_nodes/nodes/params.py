@@ -1,84 +1,65 @@
-"""Declared, validated node parameters (type, default, unit, range, read-only).
+"""Declared, validated node parameters (type, default, unit, range, read-only), generated from
+settings dataclasses (flexarm_nodes/parameters.py: one declarative source per node).
 
-A node describes its parameters as a tuple of :class:`ParamSpec` built in a function (no
-module-level dicts) and calls :func:`declare_all`. The validation callback is registered
-*before* declaring, so startup values (``-p`` or YAML) are validated too (DESIGN §8); a bad
-startup value raises ConfigError naming the parameter, the value and the accepted range.
-``ros2 param describe`` shows description, unit, range and read-only flag.
+:func:`declare_all` declares :class:`ParamSpec` rows — :func:`source_specs` makes them from a
+node's settings classes, a :class:`SettingsSet` builds the settings objects back from the
+values (nodes/base.py does both for every node). The validation callback is registered
+*before* declaring, so startup values (``-p`` or YAML) are validated too; a bad startup value
+raises ConfigError naming the parameter, the value and the accepted range (one line).
+Descriptors carry the description with unit and range, the read-only flag and a real
+FloatingPointRange / IntegerRange for scalar numbers (``ros2 param describe`` shows
+min/max); a list keeps its range in the text and the validator. Nodes are
+:class:`CheckedParameters`, so a rejected change answers with the spec's reason (before
+rclpy's own descriptor checks).
 """
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from types import MappingProxyType
 from typing import Any
 
 from flexarm_nodes.errors import ConfigError
+from flexarm_nodes.parameters import ParamSpec, build, specs
+
+__all__ = ['CheckedParameters', 'ParamSpec', 'SettingsSet', 'declare_all', 'source_specs']
+
+INT64 = (-2**63, 2**63 - 1)
 
 
-@dataclass(frozen=True)
-class ParamSpec:
-    """One node parameter.
+class CheckedParameters:
+    """Mixin before rclpy's Node: parameter sets (API and the set_parameters services) are
+    validated against the declared specs first, so the answer is the spec's reason ('x = 9 out
+    of range [0, 5] Hz', 'robot is read-only') rather than rclpy's descriptor message."""
 
-    default: its type fixes the parameter type (float, int, bool, str, list of those).
-    unit: SI unit shown in the description ('' for none).
-    low/high: inclusive numeric range (None: unbounded on that side).
-    choices: accepted strings for a str parameter.
-    check: extra validation, returns a reason string for a bad value, None if fine.
-    read_only: cannot change after start.
-    array_type: element type ('double', 'integer', 'string', 'bool') of a list parameter whose
-        default is empty (rclpy cannot infer it from []); unset → value [].
-    """
+    _param_specs: Mapping[str, ParamSpec] = MappingProxyType({})
 
-    name: str
-    default: Any
-    description: str
-    unit: str = ''
-    low: float | None = None
-    high: float | None = None
-    choices: tuple[str, ...] | None = None
-    read_only: bool = False
-    check: Callable[[Any], str | None] | None = None
-    array_type: str | None = None
-
-    def range_text(self) -> str:
-        if self.choices:
-            return 'one of ' + ', '.join(self.choices)
-        if self.low is None and self.high is None:
-            return 'any'
-        lo = '-inf' if self.low is None else f'{self.low:g}'
-        hi = 'inf' if self.high is None else f'{self.high:g}'
-        return f'[{lo}, {hi}]'
-
-    def reason(self, value: Any) -> str | None:
-        """Why `value` is not acceptable, or None."""
-        kind = type(self.default)
-        if value is None and isinstance(self.default, list):
-            value = []
-        if kind is float and isinstance(value, int) and not isinstance(value, bool):
-            value = float(value)
-        wrong_type = kind in (float, int) and (not isinstance(value, kind)
-                                              or isinstance(value, bool))
-        if wrong_type or (kind is bool and not isinstance(value, bool)):
-            return f'{self.name} = {value!r}: expected {kind.__name__}'
-        if isinstance(value, float) and not math.isfinite(value):
-            return f'{self.name} = {value!r}: must be finite ({self.range_text()})'
-        if isinstance(value, (int, float)) and not isinstance(value, bool):
-            if (self.low is not None and value < self.low) or \
-                    (self.high is not None and value > self.high):
-                return f'{self.name} = {value!r} out of range {self.range_text()}' + (
-                    f' {self.unit}' if self.unit else '')
-        if self.choices is not None and value not in self.choices:
-            return f'{self.name} = {value!r}: expected {self.range_text()}'
-        if self.check is not None:
-            why = self.check(value)
+    def _spec_reason(self, params) -> str | None:
+        for p in params:
+            spec = self._param_specs.get(p.name)
+            if spec is None:
+                continue
+            if spec.read_only:
+                return f'{p.name} is read-only'
+            why = spec.reason(_as_declared(spec, p).value)
             if why:
-                return f'{self.name} = {value!r}: {why}'
+                return why
         return None
+
+    def set_parameters(self, parameter_list):
+        return [self.set_parameters_atomically([p]) for p in parameter_list]
+
+    def set_parameters_atomically(self, parameter_list):
+        from rcl_interfaces.msg import SetParametersResult
+
+        why = self._spec_reason(parameter_list)
+        if why:
+            return SetParametersResult(successful=False, reason=why)
+        return super().set_parameters_atomically(parameter_list)
 
 
 def _descriptor(spec: ParamSpec):
-    from rcl_interfaces.msg import ParameterDescriptor
+    from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 
     unit = f' [{spec.unit}]' if spec.unit else ''
     desc = ParameterDescriptor(
@@ -86,23 +67,30 @@ def _descriptor(spec: ParamSpec):
         read_only=spec.read_only)
     if spec.choices:
         desc.additional_constraints = 'one of: ' + ', '.join(spec.choices)
+    bounded = spec.low is not None or spec.high is not None
+    if bounded and isinstance(spec.default, float):
+        desc.floating_point_range = [FloatingPointRange(
+            from_value=-math.inf if spec.low is None else float(spec.low),
+            to_value=math.inf if spec.high is None else float(spec.high))]
+    elif bounded and isinstance(spec.default, int) and not isinstance(spec.default, bool):
+        desc.integer_range = [IntegerRange(
+            from_value=INT64[0] if spec.low is None else int(spec.low),
+            to_value=INT64[1] if spec.high is None else int(spec.high))]
     return desc
 
 
 def _as_declared(spec: ParamSpec | None, param):
     """`param` with integer values turned into floats when `spec` is a float (or float
     list) parameter; anything else unchanged."""
-    if spec is None:
+    if spec is None or not spec.is_float:
         return param
     from rclpy.parameter import Parameter
 
-    default, value = spec.default, param.value
-    if isinstance(default, float) and param.type_ == Parameter.Type.INTEGER:
-        return Parameter(param.name, Parameter.Type.DOUBLE, float(value))
-    floats = spec.array_type == 'double' or (
-        isinstance(default, list) and bool(default) and isinstance(default[0], float))
-    if floats and param.type_ == Parameter.Type.INTEGER_ARRAY:
-        return Parameter(param.name, Parameter.Type.DOUBLE_ARRAY, [float(v) for v in value])
+    if isinstance(spec.default, float) and param.type_ == Parameter.Type.INTEGER:
+        return Parameter(param.name, Parameter.Type.DOUBLE, float(param.value))
+    if isinstance(spec.default, list) and param.type_ == Parameter.Type.INTEGER_ARRAY:
+        return Parameter(param.name, Parameter.Type.DOUBLE_ARRAY,
+                         [float(v) for v in param.value])
     return param
 
 
@@ -117,18 +105,26 @@ def _normalise(spec: ParamSpec, value: Any) -> Any:
     return value
 
 
-def declare_all(node, specs: Sequence[ParamSpec],
+def declare_all(node: CheckedParameters, rows: Sequence[ParamSpec],
                 on_change: Callable[[dict[str, Any]], None] | None = None) -> dict[str, Any]:
-    """Declare `specs` on `node` with validation; return {name: startup value}.
+    """Declare `rows` on `node` with validation; return {name: startup value}.
 
-    Runtime changes are validated against the same specs; a rejected change returns the reason
-    (``ros2 param set`` prints it). Accepted changes are passed to `on_change`.
-    Raises ConfigError for an invalid startup value.
+    Runtime changes are validated against the same rows; a rejected change returns the
+    reason (``ros2 param set`` prints it). Accepted changes are passed to `on_change`, which
+    rejects them by raising ValueError (a ConfigError) with the reason.
+    Raises ConfigError for an invalid startup value; TypeError if `node` does not check
+    parameters (its class must derive from CheckedParameters).
     """
     from rcl_interfaces.msg import SetParametersResult
-    from rclpy.exceptions import InvalidParameterValueException
+    from rclpy.parameter import Parameter
 
-    by_name = {s.name: s for s in specs}
+    if not isinstance(node, CheckedParameters):
+        raise TypeError(f'{type(node).__name__}: declare_all needs a CheckedParameters node')
+    by_name = {s.name: s for s in rows}
+    clash = set(by_name) & set(node._param_specs)
+    if clash or len(by_name) != len(rows):
+        raise ConfigError(f'parameter declared twice: {", ".join(sorted(clash)) or rows}')
+    node._param_specs = MappingProxyType({**node._param_specs, **by_name})
     startup = {'done': False}
 
     def callback(params):
@@ -137,17 +133,14 @@ def declare_all(node, specs: Sequence[ParamSpec],
             spec = by_name.get(p.name)
             if spec is None:
                 continue
-            if spec.read_only and startup['done']:
-                return SetParametersResult(successful=False,
-                                           reason=f'{p.name} is read-only')
-            why = spec.reason(p.value)
+            why = spec.reason(p.value)    # startup values (runtime ones were checked first)
             if why:
                 return SetParametersResult(successful=False, reason=why)
             changed[p.name] = _normalise(spec, p.value)
         if startup['done'] and on_change and changed:
             try:
                 on_change(changed)
-            except (ValueError, ConfigError) as err:
+            except ValueError as err:      # ConfigError and the cores' config errors
                 return SetParametersResult(successful=False, reason=str(err))
         return SetParametersResult(successful=True)
 
@@ -159,23 +152,31 @@ def declare_all(node, specs: Sequence[ParamSpec],
     overrides = getattr(node, '_parameter_overrides', None)   # rclpy has no public hook for
     if isinstance(overrides, dict):                            # the overrides at declaration
         for name, param in list(overrides.items()):
-            overrides[name] = _as_declared(by_name.get(name), param)
+            if name in by_name:
+                overrides[name] = _as_declared(by_name[name], param)
+                why = _override_reason(by_name[name], overrides[name])
+                if why:          # before rclpy's range check, so the message is the spec's
+                    raise ConfigError(why)
     values = {}
-    for spec in specs:
+    for spec in rows:
+        default = spec.default
+        if isinstance(default, list) and not default and spec.array_type:
+            default = getattr(Parameter.Type, f'{spec.array_type.upper()}_ARRAY')
         try:
-            default = spec.default
-            if isinstance(default, list) and not default and spec.array_type:
-                from rclpy.parameter import Parameter
-
-                default = getattr(Parameter.Type, f'{spec.array_type.upper()}_ARRAY')
             param = node.declare_parameter(spec.name, default, _descriptor(spec))
-        except InvalidParameterValueException as err:
-            raise ConfigError(_one_line(err, spec)) from None
         except Exception as err:  # type mismatch of an override, e.g. a str for a float
-            raise ConfigError(f'parameter {spec.name}: {err}'.splitlines()[0]) from None
+            raise ConfigError(_one_line(err, spec)) from None
         values[spec.name] = _normalise(spec, param.value)
     startup['done'] = True
     return values
+
+
+def _override_reason(spec: ParamSpec, param) -> str | None:
+    from rclpy.parameter import Parameter
+
+    if param.type_ == Parameter.Type.NOT_SET:
+        return None
+    return spec.reason(param.value)
 
 
 def _one_line(err: Exception, spec: ParamSpec) -> str:
@@ -192,9 +193,34 @@ def _one_line(err: Exception, spec: ParamSpec) -> str:
     return reason
 
 
-def thread_priority_param() -> ParamSpec:
-    """The real-time scheduling request shared by the control-path nodes (runtime/realtime.py);
-    applied by the process runner once every node of the process is built."""
-    return ParamSpec('thread_priority', 0, 'SCHED_FIFO priority of every thread of this '
-                     'process (0 = normal scheduling; needs CAP_SYS_NICE or an rtprio limit, '
-                     'else a warning and normal scheduling)', '', 0, 99, read_only=True)
+# ---------------------------------------------------------------- settings classes
+def _split(source) -> tuple[type, str | None]:
+    return source if isinstance(source, tuple) else (source, None)
+
+
+def source_specs(sources: Iterable) -> tuple[ParamSpec, ...]:
+    """The parameter rows of settings classes (or (class, group) pairs), in order."""
+    return tuple(row for s in sources for row in specs(*_split(s)))
+
+
+class SettingsSet:
+    """A node's settings objects, one per declared settings class, and the parameter values
+    they were built from. Immutable: :meth:`changed` returns a new set."""
+
+    def __init__(self, sources: Sequence, values: Mapping[str, Any]) -> None:
+        self.sources = tuple(sources)
+        self.values = dict(values)
+        self._objects = {}
+        for source in self.sources:
+            cls, group = _split(source)
+            try:
+                self._objects[cls] = build(cls, self.values, group)
+            except ValueError as err:      # the class's own validation (ConfigError & co)
+                raise ConfigError(str(err).splitlines()[0]) from None
+
+    def __getitem__(self, cls: type):
+        return self._objects[cls]
+
+    def changed(self, changes: Mapping[str, Any]) -> SettingsSet:
+        """The set with some parameter values changed (ConfigError if a class refuses)."""
+        return SettingsSet(self.sources, {**self.values, **changes})

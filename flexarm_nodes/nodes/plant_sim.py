@@ -1,4 +1,5 @@
-"""plant_sim: the simulated arm on the wire (DESIGN §2, §4; TEAM.md timing protocol).
+"""plant_sim: the simulated arm on the wire (docs/architecture.md: Layers, Timing and lockstep
+protocol).
 
 Thin node around :class:`flexarm_nodes.sim.loop.SimLoop`: declares and validates parameters,
 converts messages with flexarm_msgs_py, drives the loop in one of three clock modes and
@@ -21,22 +22,21 @@ from __future__ import annotations
 
 import sys
 import time
+from dataclasses import dataclass, field
 
-from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from flexarm_msgs_py import convert as cv
 from flexarm_msgs_py.cdr import encode_imu
 from flexarm_msgs_py.errors import ContractError
-from flexarm_msgs_py.qos import topic_qos
 from flexarm_msgs_py.topics import topic
-from flexarm_msgs_py.values import Level, StatusEntry
+from flexarm_msgs_py.values import Level
 from flexarm_nodes.errors import ConfigError, FlexarmError
 from flexarm_nodes.models.registry import build_plant
-from flexarm_nodes.nodes.params import ParamSpec, declare_all, thread_priority_param
-from flexarm_nodes.nodes.streams import subscribe_stream
+from flexarm_nodes.nodes.base import FlexarmNode, RobotSettings, StatusSettings
+from flexarm_nodes.parameters import param
 from flexarm_nodes.runtime.node_main import run_node
-from flexarm_nodes.sim.config import STALE_BEHAVIORS, SimConfig
+from flexarm_nodes.sim.config import SimConfig
 from flexarm_nodes.sim.deadlines import CommandDeadlines
 from flexarm_nodes.sim.errors import SimError
 from flexarm_nodes.sim.lockstep import Action, LockstepGate
@@ -60,87 +60,68 @@ def _lockstep_inputs_reason(value) -> str | None:
     return None
 
 
-def plant_sim_params() -> tuple[ParamSpec, ...]:
-    """The node's parameters (names match SimConfig fields where they map to it)."""
-    return (
-        ParamSpec('robot', 'piezo_link', 'shipped robot name or path of a robot YAML',
-                  read_only=True),
-        thread_priority_param(),
-        ParamSpec('clock_mode', 'realtime', 'realtime (wall clock), lockstep (step when the '
-                  'commands stamped t_k arrived, publishes /clock), freerun (as fast as '
-                  'possible, publishes /clock)', choices=CLOCK_MODES, read_only=True),
-        ParamSpec('internal_rate', 2000.0, 'minimum fixed integration rate', 'Hz',
-                  2000.0, 1e6, read_only=True),
-        ParamSpec('sensor_rate', 500.0, 'sensor sample rate (joint_states, strain, '
-                  'tip_accel)', 'Hz', 1.0, 10000.0, read_only=True),
-        ParamSpec('marker_rate', 30.0, 'arm_markers rate in wall time (0 = off)', 'Hz',
-                  0.0, 100.0, read_only=True),
-        ParamSpec('status_rate', 2.0, 'periodic status rate in wall time', 'Hz', 0.1, 100.0,
-                  read_only=True),
-        ParamSpec('command_timeout', 0.1, 'a motor_effort/pzt_voltage command older than '
-                  'this is stale (0 = watchdog off)', 's', 0.0, 60.0, read_only=True),
-        ParamSpec('stale_behavior', 'brake', 'safe behaviour on stale torque commands: brake '
-                  '= decelerate the joints to rest within the torque limit, zero_torque',
-                  choices=STALE_BEHAVIORS, read_only=True),
-        ParamSpec('brake_bandwidth', 2.0, 'bandwidth of the velocity-to-zero brake law', 'Hz',
-                  0.1, 50.0, read_only=True),
-        ParamSpec('lockstep_inputs', ['motor_effort'], 'topics that must deliver a message '
-                  'stamped t_k before lockstep advances (subset of motor_effort, pzt_voltage)',
-                  read_only=True, check=_lockstep_inputs_reason, array_type='string'),
-        ParamSpec('lockstep_resend', 0.2, 'while waiting longer than this, republish the t_k '
-                  'sensor set (0 = never)', 's', 0.0, 60.0, read_only=True),
-        ParamSpec('lockstep_timeout', 0.0, 'give up waiting after this and proceed with the '
-                  'held commands, counting a miss (0 = wait forever)', 's', 0.0, 3600.0,
-                  read_only=True),
-        ParamSpec('max_rtf', 0.0, 'freerun: cap the real-time factor, e.g. so recorders keep '
-                  'up (0 = as fast as possible)', '', 0.0, 1e4, read_only=True),
-        ParamSpec('max_catchup', 20, 'realtime: most sensor periods simulated per timer tick; '
-                  'a larger backlog is skipped and counted as an overrun', 'samples', 1, 10000,
-                  read_only=True),
-        ParamSpec('seed', 0, 'seed of the sensor noise generators', '', 0, 2**31 - 1,
-                  read_only=True),
-        ParamSpec('initial_q', [], 'start joint positions (empty = zeros)', 'rad',
-                  read_only=True, array_type='double'),
-        ParamSpec('initial_elastic', [], 'start elastic coordinates in the model order '
-                  '(empty = static equilibrium)', 'model units', read_only=True,
-                  array_type='double'),
-        ParamSpec('marker_exaggeration', 1.0, 'deflection scale factor of arm_markers', '',
-                  0.0, 1000.0),
-        ParamSpec('disturbance_duration', 0.05, 'duration of a disturbance pulse', 's',
-                  1e-4, 10.0, read_only=True),
-        ParamSpec('world_frame', 'world', 'frame id of arm_markers', read_only=True),
-        ParamSpec('accel_frame', '', "frame id of tip_accel ('' = the robot's)",
-                  read_only=True),
-        ParamSpec('wait_for_subscribers', 0, 'realtime/freerun: hold t = 0 until joint_states, '
-                  'strain (and tip_accel) each have this many subscribers (0 = start at once)',
-                  '', 0, 1000,
-                  read_only=True),
-        ParamSpec('wait_for_commands', False, 'realtime/freerun: also hold t = 0 until '
-                  'motor_effort (and pzt_voltage on a robot with PZTs) each have a publisher '
-                  '(a controller graph started first is connected before the arm moves)',
-                  read_only=True),
-        ParamSpec('stop_after', 0.0, 'exit (code 0) when sim time reaches this (0 = run '
-                  'until stopped)', 's', 0.0, 1e6, read_only=True),
-    )
+@dataclass(frozen=True)
+class PlantSimSettings(StatusSettings, RobotSettings):
+    """plant_sim's own parameters (the simulation's are SimConfig)."""
+
+    clock_mode: str = field(default='realtime', metadata=param(
+        'realtime (wall clock), lockstep (step when the commands stamped t_k arrived, '
+        'publishes /clock), freerun (as fast as possible, publishes /clock)',
+        choices=CLOCK_MODES, read_only=True))
+    marker_rate: float = field(default=30.0, metadata=param(
+        'arm_markers rate in wall time (0 = off)', 'Hz', low=0.0, high=100.0, read_only=True))
+    lockstep_inputs: tuple[str, ...] = field(default=('motor_effort',), metadata=param(
+        'topics that must deliver a message stamped t_k before lockstep advances (subset of '
+        'motor_effort, pzt_voltage)', read_only=True, check=_lockstep_inputs_reason))
+    lockstep_resend: float = field(default=0.2, metadata=param(
+        'while waiting longer than this, republish the t_k sensor set (0 = never)', 's',
+        low=0.0, high=60.0, read_only=True))
+    lockstep_timeout: float = field(default=0.0, metadata=param(
+        'give up waiting after this and proceed with the held commands, counting a miss '
+        '(0 = wait forever)', 's', low=0.0, high=3600.0, read_only=True))
+    max_rtf: float = field(default=0.0, metadata=param(
+        'freerun: cap the real-time factor, e.g. so recorders keep up (0 = as fast as '
+        'possible)', '', low=0.0, high=1e4, read_only=True))
+    max_catchup: int = field(default=20, metadata=param(
+        'realtime: most sensor periods simulated per timer tick; a larger backlog is skipped '
+        'and counted as an overrun', 'samples', low=1, high=10000, read_only=True))
+    initial_q: tuple[float, ...] = field(default=(), metadata=param(
+        'start joint positions (empty = zeros)', 'rad', read_only=True))
+    initial_elastic: tuple[float, ...] = field(default=(), metadata=param(
+        'start elastic coordinates in the model order (empty = static equilibrium)',
+        'model units', read_only=True))
+    marker_exaggeration: float = field(default=1.0, metadata=param(
+        'deflection scale factor of arm_markers', '', low=0.0, high=1000.0))
+    world_frame: str = field(default='world', metadata=param(
+        'frame id of arm_markers', read_only=True))
+    accel_frame: str = field(default='', metadata=param(
+        "frame id of tip_accel ('' = the robot's)", read_only=True))
+    wait_for_subscribers: int = field(default=0, metadata=param(
+        'realtime/freerun: hold t = 0 until joint_states, strain (and tip_accel) each have '
+        'this many subscribers (0 = start at once)', '', low=0, high=1000, read_only=True))
+    wait_for_commands: bool = field(default=False, metadata=param(
+        'realtime/freerun: also hold t = 0 until motor_effort (and pzt_voltage on a robot '
+        'with PZTs) each have a publisher (a controller graph started first is connected '
+        'before the arm moves)', read_only=True))
+    stop_after: float = field(default=0.0, metadata=param(
+        'exit (code 0) when sim time reaches this (0 = run until stopped)', 's', low=0.0,
+        high=1e6, read_only=True))
 
 
-class PlantSim(Node):
+class PlantSim(FlexarmNode):
     """The plant_sim node (see module docstring)."""
 
-    def __init__(self) -> None:
-        super().__init__('plant_sim')
-        self.exit_code: int | None = None
+    node_settings = PlantSimSettings
+    core_settings = (SimConfig,)
+
+    def __init__(self, parameter_overrides=None, **node_kwargs) -> None:
+        super().__init__('plant_sim', parameter_overrides, **node_kwargs)
         self._own_time()
-        self.p = declare_all(self, plant_sim_params(), self._on_change)
-        p = self.p
-        self.mode = p['clock_mode']
-        config = SimConfig(internal_rate=p['internal_rate'], sensor_rate=p['sensor_rate'],
-                           command_timeout=p['command_timeout'],
-                           stale_behavior=p['stale_behavior'],
-                           brake_bandwidth=p['brake_bandwidth'],
-                           disturbance_duration=p['disturbance_duration'], seed=p['seed'])
-        plant = _build(p['robot'], p['seed'])
-        q0, el0 = p['initial_q'] or None, p['initial_elastic'] or None
+        p, config = self.settings, self.config[SimConfig]
+        self.mode = p.clock_mode
+        plant = _build(p.robot, config.seed)
+        q0 = list(p.initial_q) or None
+        el0 = list(p.initial_elastic) or None
         if q0 is not None and len(q0) != plant.n_joints:
             raise ConfigError(f'initial_q = {q0}: expected {plant.n_joints} values '
                               f'({", ".join(plant.joint_names)}) [rad]')
@@ -151,14 +132,14 @@ class PlantSim(Node):
         self.loop = SimLoop(plant, config)
         self.loop.reset(q0, el0)
         self.plant = plant
-        self.accel_frame = p['accel_frame'] or plant.accel_frame
+        self.accel_frame = p.accel_frame or plant.accel_frame
         self._pubs()
         self._subs()
         self._msgs = _SampleMessages(plant.joint_names, plant.gauge_names, self.accel_frame,
                                      self._accel_variance(plant))
         self.rtf = RtfMeter()
         self._event_gate = RateGate(EVENT_MIN_S)
-        self._marker_gate = RateGate(1.0 / p['marker_rate']) if p['marker_rate'] > 0 else None
+        self._marker_gate = RateGate(1.0 / p.marker_rate) if p.marker_rate > 0 else None
         self._events: list[str] = []
         self._stale_seen = 0
         self._last: SensorSample | None = None
@@ -169,15 +150,13 @@ class PlantSim(Node):
         self.deadlines = CommandDeadlines(('motor_effort', 'pzt_voltage') if plant.pzt_names
                                           else ('motor_effort',), config.period,
                                           count_from_ns=self.stamp_base_ns + DEADLINE_WARMUP_NS)
-        self._started = p['wait_for_subscribers'] == 0 and not p['wait_for_commands']
+        self._started = p.wait_for_subscribers == 0 and not p.wait_for_commands
         self._stopped_at: float | None = None
-        self.pacer = RealtimePacer(config.period, time.monotonic(), p['max_catchup'])
+        self.pacer = RealtimePacer(config.period, time.monotonic(), p.max_catchup)
         # freerun with max_rtf > 0: paced at max_rtf × real time, never skipping samples
-        self.rtf_cap = RealtimePacer(config.period / p['max_rtf'], time.monotonic(),
-                                     2**62) if p['max_rtf'] > 0 else None
-        self.gate = LockstepGate(p['lockstep_inputs'], p['lockstep_resend'],
-                                 p['lockstep_timeout'])
-        self.create_timer(1.0 / p['status_rate'], self._quiet(self._status_tick))
+        self.rtf_cap = RealtimePacer(config.period / p.max_rtf, time.monotonic(),
+                                     2**62) if p.max_rtf > 0 else None
+        self.gate = LockstepGate(p.lockstep_inputs, p.lockstep_resend, p.lockstep_timeout)
         self._publish_sample(self.loop.sample())
         if self.mode == 'realtime':
             self.pacer.start = time.monotonic()
@@ -200,14 +179,10 @@ class PlantSim(Node):
             self.set_parameters([Parameter('use_sim_time', Parameter.Type.BOOL, False)])
 
     def _pubs(self) -> None:
-        def pub(key):
-            spec = topic(key)
-            return self.create_publisher(spec.msg_class(), spec.name, topic_qos(key))
-
+        pub = self.publisher
         self.pub_joints = pub('joint_states')
         self.pub_strain = pub('strain')
         self.pub_accel = pub('tip_accel') if self.accel_frame else None
-        self.pub_status = pub('status')
         self.pub_markers = pub('arm_markers')
         self.pub_clock = pub('clock') if self.mode != 'realtime' else None
         pub_desc = pub('robot_description')
@@ -223,7 +198,7 @@ class PlantSim(Node):
 
         for key, cb in (('motor_effort', self._on_torque), ('pzt_voltage', self._on_pzt),
                         ('disturbance', self._on_disturbance)):
-            subscribe_stream(self, key, self._quiet(cb), malformed)
+            self.subscribe(key, self._quiet(cb), on_bad=malformed)
 
     @staticmethod
     def _accel_variance(plant) -> float:
@@ -237,16 +212,12 @@ class PlantSim(Node):
             try:
                 fn(*args)
             except KeyboardInterrupt:
-                self.exit_code = 0 if self.exit_code is None else self.exit_code
+                self.request_exit(0)
             except Exception:
                 if self.context.ok():
                     raise
-                self.exit_code = 0 if self.exit_code is None else self.exit_code
+                self.request_exit(0)
         return wrapped
-
-    def _on_change(self, changed: dict) -> None:
-        if 'marker_exaggeration' in changed:
-            self.p['marker_exaggeration'] = changed['marker_exaggeration']
 
     # ------------------------------------------------------------ inputs
     def _cmd_now(self) -> float:
@@ -291,10 +262,10 @@ class PlantSim(Node):
             sample = self.loop.advance(now)
         except (SimError, FlexarmError, ValueError) as err:
             self.get_logger().error(f'simulation stopped: {err}')
-            self.exit_code = 1
+            self.request_exit(1)
             return
         self._publish_sample(sample)
-        stop = self.p['stop_after']
+        stop = self.settings.stop_after
         if stop > 0 and self.loop.t >= stop - 1e-12 and self._stopped_at is None:
             self._status(force=True)
             self._stopped_at = time.monotonic()
@@ -302,7 +273,7 @@ class PlantSim(Node):
 
     def _finish(self) -> None:
         """Exit after stop_after once the last messages had time to be delivered."""
-        self.exit_code = 0
+        self.request_exit(0)
 
     @property
     def _running(self) -> bool:
@@ -327,10 +298,10 @@ class PlantSim(Node):
         out = []
         sensors = [('joint_states', self.pub_joints), ('strain', self.pub_strain)] + (
             [('tip_accel', self.pub_accel)] if self.pub_accel is not None else [])
-        need = self.p['wait_for_subscribers']
+        need = self.settings.wait_for_subscribers
         out += [f'{need} subscribers of {key}' for key, pub in sensors
                 if pub.get_subscription_count() < need]
-        if self.p['wait_for_commands']:
+        if self.settings.wait_for_commands:
             keys = ('motor_effort', 'pzt_voltage') if self.plant.pzt_names else ('motor_effort',)
             out += [f'a publisher of {key}' for key in keys
                     if self.count_publishers(topic(key).name) == 0]
@@ -404,8 +375,9 @@ class PlantSim(Node):
             self.deadlines.published(stamp, wall)
         self.rtf.add(wall, s.t)
         if self._marker_gate is not None and self._marker_gate.due(wall):
-            lines = self.plant.arm_polylines(self.p['marker_exaggeration'])
-            self.pub_markers.publish(cv.make_arm_markers(stamp, self.p['world_frame'], lines))
+            lines = self.plant.arm_polylines(self.settings.marker_exaggeration)
+            self.pub_markers.publish(cv.make_arm_markers(stamp, self.settings.world_frame,
+                                                         lines))
         self._watch_events()
 
     def _watch_events(self) -> None:
@@ -421,8 +393,8 @@ class PlantSim(Node):
         if self._event_gate.due(time.monotonic()):
             self._status(force=True)
 
-    def _status_tick(self) -> None:
-        self._status(force=True)
+    def periodic_status(self) -> None:
+        self._quiet(self._status)(True)
 
     def _status(self, force: bool = False) -> None:
         loop = self.loop
@@ -449,9 +421,8 @@ class PlantSim(Node):
         message = '; '.join(events[-3:]) if events else (
             'stale commands: braking' if loop.stale else
             f'holding t = 0 for {values["waiting_for"]}' if waiting else 'running')
-        entry = StatusEntry('plant_sim', level, message, self.plant.name,
-                            {k: str(v) for k, v in values.items()})
-        self.pub_status.publish(cv.make_status(self.stamp_base_ns + loop.t_ns, [entry]))
+        self.publish_status(self.stamp_base_ns + loop.t_ns, level, message, values,
+                            self.plant.name)
 
 
 class _SampleMessages:

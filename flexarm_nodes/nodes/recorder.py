@@ -1,6 +1,6 @@
 """recorder node: every (selected) topic, serialized and untouched, into a rosbag2 MCAP bag.
 
-Thin wrapper around :class:`flexarm_nodes.bag.recording.RecordSession` (DESIGN §5):
+Thin wrapper around :class:`flexarm_nodes.bag.recording.RecordSession`:
 - discovers topics every ``discovery_period`` wall seconds (new ones are picked up while
   recording), subscribes raw with a QoS compatible with every publisher's offer, depth ≥ 100;
 - log_time = receive time on the node clock (sim time under ``use_sim_time``), publish_time =
@@ -14,72 +14,69 @@ from __future__ import annotations
 
 import sys
 import time
+from dataclasses import dataclass, field
 from pathlib import Path
 
-from rclpy.node import Node
-
-from flexarm_msgs_py.convert import make_status
-from flexarm_msgs_py.qos import topic_qos
-from flexarm_msgs_py.topics import topic
-from flexarm_msgs_py.values import Level, StatusEntry
+from flexarm_msgs_py.convert import NS_PER_S
+from flexarm_msgs_py.values import Level
 from flexarm_nodes.bag.errors import BagError
 from flexarm_nodes.bag.interfaces import TopicInfo
 from flexarm_nodes.bag.recording import RecordSession, TopicFilter
 from flexarm_nodes.errors import ConfigError
 from flexarm_nodes.nodes.bag_qos import from_rclpy, message_class, to_rclpy, type_hash_text
-from flexarm_nodes.nodes.params import ParamSpec, declare_all
+from flexarm_nodes.nodes.base import FlexarmNode, StatusSettings
+from flexarm_nodes.parameters import param
 from flexarm_nodes.runtime.node_main import run_node
 
 
-def recorder_params() -> tuple[ParamSpec, ...]:
-    return (
-        ParamSpec('out', '', 'bag directory to create (must not exist); empty = '
-                  'flexarm_<date>_<time> in the working directory', read_only=True),
-        ParamSpec('include_regex', '', 'record only topics matching this regex (re.search); '
-                  'empty = all', read_only=True),
-        ParamSpec('exclude_regex', '', 'never record topics matching this regex',
-                  read_only=True),
-        ParamSpec('max_bytes', 0, 'split to a new file at this size (0 = never)', 'B', 0,
-                  None, read_only=True),
-        ParamSpec('max_duration', 0.0, 'split to a new file after this much log time '
-                  '(0 = never)', 's', 0.0, None, read_only=True),
-        ParamSpec('depth', 1000, 'subscription queue depth (KEEP_LAST)', '', 100, 100000,
-                  read_only=True),
-        ParamSpec('discovery_period', 0.2, 'topic discovery period (wall clock)', 's', 0.01,
-                  10.0, read_only=True),
-        ParamSpec('status_period', 0.5, 'status publishing period (wall clock)', 's', 0.05,
-                  60.0, read_only=True),
-    )
+@dataclass(frozen=True)
+class RecorderSettings(StatusSettings):
+    """The recorder's parameters."""
+
+    out: str = field(default='', metadata=param(
+        'bag directory to create (must not exist); empty = flexarm_<date>_<time> in the '
+        'working directory', read_only=True))
+    include_regex: str = field(default='', metadata=param(
+        'record only topics matching this regex (re.search); empty = all', read_only=True))
+    exclude_regex: str = field(default='', metadata=param(
+        'never record topics matching this regex', read_only=True))
+    max_bytes: int = field(default=0, metadata=param(
+        'split to a new file at this size (0 = never)', 'B', low=0, read_only=True))
+    max_duration: float = field(default=0.0, metadata=param(
+        'split to a new file after this much log time (0 = never)', 's', low=0.0,
+        read_only=True))
+    depth: int = field(default=1000, metadata=param(
+        'subscription queue depth (KEEP_LAST)', 'messages', low=100, high=100000,
+        read_only=True))
+    discovery_period: float = field(default=0.2, metadata=param(
+        'topic discovery period (wall clock)', 's', low=0.01, high=10.0, read_only=True))
 
 
 def default_bag_name() -> str:
     return time.strftime('flexarm_%Y_%m_%d-%H_%M_%S')
 
 
-class Recorder(Node):
+class Recorder(FlexarmNode):
     """The recorder node (see module docstring)."""
 
-    def __init__(self, parameter_overrides=None) -> None:
-        super().__init__('recorder', parameter_overrides=parameter_overrides or [])
+    node_settings = RecorderSettings
+
+    def __init__(self, parameter_overrides=None, **node_kwargs) -> None:
+        super().__init__('recorder', parameter_overrides, **node_kwargs)
         from rclpy.clock import Clock, ClockType
 
-        p = declare_all(self, recorder_params())
-        out = Path(p['out'] or default_bag_name())
+        p = self.settings
+        out = Path(p.out or default_bag_name())
         try:
-            self.session = RecordSession(out, TopicFilter(p['include_regex'],
-                                                          p['exclude_regex']),
-                                         p['max_bytes'], int(p['max_duration'] * 1e9))
+            self.session = RecordSession(out, TopicFilter(p.include_regex, p.exclude_regex),
+                                         p.max_bytes, int(p.max_duration * NS_PER_S))
         except BagError as err:
             raise ConfigError(str(err)) from None
-        self.exit_code = None
-        self._depth = p['depth']
+        self._depth = p.depth
         self._subs = {}
         self._skipped: set[str] = set()
-        self._status_pub = self.create_publisher(
-            topic('status').msg_class(), topic('status').name, topic_qos('status'))
-        steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.create_timer(p['discovery_period'], self._discover, clock=steady)
-        self.create_timer(p['status_period'], self._publish_status, clock=steady)
+        self.create_timer(p.discovery_period, self._discover,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f'recording to {out}')
         self._discover()
 
@@ -93,7 +90,7 @@ class Recorder(Node):
             if not self.session.wants(name):
                 continue
             if len(types) != 1:
-                self.get_logger().warn(f'{name}: several types {types}; not recorded')
+                self.get_logger().warning(f'{name}: several types {types}; not recorded')
                 self._skipped.add(name)
                 continue
             infos = self.get_publishers_info_by_topic(name)
@@ -109,8 +106,8 @@ class Recorder(Node):
         try:
             cls = message_class(type_name)
         except (AttributeError, ModuleNotFoundError, ValueError) as err:
-            self.get_logger().warn(f'{name}: type {type_name} not importable ({err}); '
-                                   'not recorded')
+            self.get_logger().warning(f'{name}: type {type_name} not importable ({err}); '
+                                      'not recorded')
             self._skipped.add(name)
             return
         offers = tuple(from_rclpy(i.qos_profile) for i in infos)
@@ -119,7 +116,7 @@ class Recorder(Node):
         try:
             self.session.add_topic(info)
         except BagError as err:
-            self.get_logger().warn(f'{name}: {err}; not recorded')
+            self.get_logger().warning(f'{name}: {err}; not recorded')
             self._skipped.add(name)
             return
         qos = to_rclpy(request_qos(list(offers), self._depth))
@@ -133,7 +130,7 @@ class Recorder(Node):
             except OSError as err:  # disk full, directory removed: stop, keep what we have
                 self.get_logger().error(f'cannot write {session.writer.current_file}: '
                                         f'{err.strerror or err}; stopping')
-                self.exit_code = 1
+                self.request_exit(1)
 
         def on_lost(event, _name=name):
             session.message_lost(_name, event.total_count_change)
@@ -145,7 +142,11 @@ class Recorder(Node):
                                f'{qos.reliability.name.lower()}/{qos.durability.name.lower()}')
 
     # -- status ----------------------------------------------------------------------------
-    def status_entry(self) -> StatusEntry:
+    def periodic_status(self) -> None:
+        if not self.context.ok():  # shutting down (SIGINT/SIGTERM): the bag is being closed
+            return
+        from rclpy.impl.implementation_singleton import rclpy_implementation
+
         s = self.session
         values = {'recorded': str(s.recorded), 'lost': str(s.lost), 'gaps': str(s.gaps),
                   'topics': str(len(s.stats)), 'file': str(s.writer.current_file)}
@@ -154,18 +155,10 @@ class Recorder(Node):
             values[f'{name}.lost'] = str(st.lost)
             values[f'{name}.gaps'] = str(st.gaps)
         level = Level.WARN if s.lost else Level.OK
-        return StatusEntry('recorder', level,
-                           f'{s.recorded} messages on {len(s.stats)} topics, {s.lost} lost, '
-                           f'{s.gaps} stamp gaps', str(s.path), values)
-
-    def _publish_status(self) -> None:
-        if not self.context.ok():  # shutting down (SIGINT/SIGTERM): the bag is being closed
-            return
-        from rclpy.impl.implementation_singleton import rclpy_implementation
-
         try:
-            self._status_pub.publish(make_status(self.get_clock().now().nanoseconds,
-                                                 [self.status_entry()]))
+            self.publish_status(self.get_clock().now().nanoseconds, level,
+                                f'{s.recorded} messages on {len(s.stats)} topics, {s.lost} '
+                                f'lost, {s.gaps} stamp gaps', values, str(s.path))
         except rclpy_implementation.RCLError:  # context invalidated after the check
             pass
 

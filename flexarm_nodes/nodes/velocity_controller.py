@@ -1,23 +1,25 @@
-"""velocity_controller node: PI joint velocity loop on μ + ξ → motor_effort (DESIGN §4).
+"""velocity_controller node: PI joint velocity loop on μ + ξ → motor_effort.
 
-Thin wrapper around :class:`flexarm_nodes.control.velocity_loop.VelocityController`.
-Event-driven (TEAM lockstep protocol): each joint_states(t_k) computes one torque, published
-on motor_effort stamped t_k. With `lockstep` it first waits for damping_velocity(t_k)
-(`wait_for_damping`) and, at planner ticks (t_k a multiple of `reference_period`), for
-velocity_reference(t_k). μ comes from velocity_reference (JointState velocity, by name) or
-velocity_controller/commands (Float64MultiArray in joint order); ξ from damping_velocity;
-trajectories from trajectory_command. Malformed messages (NaN/Inf, wrong length, unknown
-joint) are ignored, counted on `status` and logged (throttled); rejected trajectories are
-reported with their reason and nothing moves. Time is the stamp of the latest joint_states.
+Thin wrapper around :class:`flexarm_nodes.control.velocity_loop.VelocityController`
+(docs/architecture.md, Layers). Event-driven (Timing and lockstep protocol): each
+joint_states(t_k) computes one torque, published on motor_effort stamped t_k. With `lockstep`
+it first waits for damping_velocity(t_k) (`wait_for_damping`) and, at planner ticks (t_k a
+multiple of `reference_period`), for velocity_reference(t_k). μ comes from velocity_reference
+(JointState velocity, by name) or velocity_controller/commands (Float64MultiArray in joint
+order); ξ from damping_velocity; trajectories from trajectory_command. Malformed messages
+(NaN/Inf, wrong length, unknown joint) are ignored, counted on `status` and logged
+(throttled); rejected trajectories are reported with their reason and nothing moves. Time is
+the stamp of the latest joint_states.
 """
 from __future__ import annotations
 
 import sys
+from dataclasses import dataclass, field
 
 import numpy as np
-from rclpy.node import Node
 
 from flexarm_msgs_py.convert import (
+    NS_PER_S,
     joint_state_bytes,
     read_float64_array,
     read_joint_field,
@@ -25,171 +27,87 @@ from flexarm_msgs_py.convert import (
     stamp_to_ns,
 )
 from flexarm_msgs_py.errors import ContractError
-from flexarm_msgs_py.qos import topic_qos
-from flexarm_msgs_py.topics import topic
 from flexarm_msgs_py.values import Level
 from flexarm_nodes.control.cascade import LimitSettings, PiSettings, build_limits, build_pi
 from flexarm_nodes.control.errors import ControlConfigError, TrajectoryRejected
-from flexarm_nodes.control.inputs import InputCounters, StampGate
-from flexarm_nodes.control.pi import ANTI_WINDUP
-from flexarm_nodes.control.velocity_loop import VelocityController
-from flexarm_nodes.nodes.cascade_common import StatusPublisher, load_robot, warn_throttled
-from flexarm_nodes.nodes.params import ParamSpec, declare_all, thread_priority_param
-from flexarm_nodes.nodes.streams import subscribe_stream
+from flexarm_nodes.control.inputs import StampGate
+from flexarm_nodes.control.velocity_loop import LoopSettings, VelocityController
+from flexarm_nodes.nodes.base import FlexarmNode, LockstepSettings, RobotSettings, StatusSettings
+from flexarm_nodes.nodes.cascade_common import load_robot
+from flexarm_nodes.parameters import param
 from flexarm_nodes.runtime.node_main import run_node
 
-NS = 1_000_000_000
+TICK_TOLERANCE_NS = 10_000   # a stamp within 10 µs of a multiple of reference_period is a tick
 
 
-def _nonneg_list(v) -> str | None:
-    if any((not np.isfinite(x)) or x < 0 for x in v):
-        return 'entries must be finite and >= 0'
-    return None
+@dataclass(frozen=True)
+class VelocityNodeSettings(StatusSettings, LockstepSettings, RobotSettings):
+    """velocity_controller's own parameters (the loop's are its cores' settings)."""
+
+    wait_for_damping: bool = field(default=False, metadata=param(
+        'lockstep: wait for damping_velocity(t_k)', read_only=True))
+    reference_period: float = field(default=0.0, metadata=param(
+        'lockstep: at stamps that are multiples of this, wait for velocity_reference(t_k) '
+        '(0 = never wait)', 's', low=0.0, high=10.0, read_only=True))
+    nominal_dt: float = field(default=0.002, metadata=param(
+        'dt of the first step (later: stamp differences)', 's', low=1e-5, high=1.0,
+        read_only=True))
 
 
-def _pos_list(v) -> str | None:
-    if any(not (x > 0) for x in v):
-        return 'entries must be > 0'
-    return None
-
-
-def velocity_controller_params() -> tuple[ParamSpec, ...]:
-    return (
-        ParamSpec('robot', 'piezo_link', 'shipped robot name or robot YAML path',
-                  read_only=True),
-        ParamSpec('bandwidth_hz', 8.0, 'PI closed-loop bandwidth used when kp/ki are empty '
-                  '(k_p = 2ζωJ, k_i = ω²J with the joint inertia J)', 'Hz', 0.01, 200.0),
-        ParamSpec('pi_damping', 1.0, 'damping ratio ζ of the PI + inertia poles', '', 0.1,
-                  5.0),
-        ParamSpec('kp', [], 'proportional gains per joint (empty = from bandwidth_hz)',
-                  'N·m·s/rad', check=_nonneg_list, array_type='double'),
-        ParamSpec('ki', [], 'integral gains per joint (empty = from bandwidth_hz)',
-                  'N·m/rad', check=_nonneg_list, array_type='double'),
-        ParamSpec('torque_limit', [], 'torque limit per joint (empty = the actuator '
-                  'limit)', 'N·m', check=_nonneg_list, array_type='double'),
-        ParamSpec('anti_windup', 'back_calculation', 'integrator anti-windup',
-                  choices=ANTI_WINDUP, read_only=True),
-        ParamSpec('position_min', [], 'lower joint limits (empty = the robot\'s)', 'rad',
-                  array_type='double'),
-        ParamSpec('position_max', [], 'upper joint limits (empty = the robot\'s)', 'rad',
-                  array_type='double'),
-        ParamSpec('velocity_max', [], 'joint velocity limits (empty = the robot\'s, else '
-                  '10)', 'rad/s', check=_nonneg_list,
-                  array_type='double'),
-        ParamSpec('acceleration_max', [80.0], 'joint acceleration limits for μ (one value '
-                  'or one per joint)', 'rad/s²', check=_pos_list),
-        ParamSpec('reference_timeout', 0.5, 'μ older than this ramps to zero at the '
-                  'acceleration limit (0 = never stale)', 's', 0.0, 3600.0),
-        ParamSpec('damping_timeout', 0.05, 'ξ older than this is dropped (0 = never stale)',
-                  's', 0.0, 3600.0),
-        ParamSpec('k_pos', 5.0, 'trajectory position-correction gain', '1/s', 0.0, 1000.0),
-        ParamSpec('start_tolerance', 0.05, 'a trajectory whose first point (at t = 0) is '
-                  'farther than this from the joints is rejected', 'rad', 0.0, 10.0),
-        ParamSpec('lockstep', False, 'wait for the inputs of step k before computing it',
-                  read_only=True),
-        ParamSpec('wait_for_damping', False, 'lockstep: wait for damping_velocity(t_k)',
-                  read_only=True),
-        ParamSpec('reference_period', 0.0, 'lockstep: at stamps that are multiples of this, '
-                  'wait for velocity_reference(t_k) (0 = never wait)', 's', 0.0, 10.0,
-                  read_only=True),
-        ParamSpec('nominal_dt', 0.002, 'dt of the first step (later: stamp differences)',
-                  's', 1e-5, 1.0, read_only=True),
-        ParamSpec('status_period', 0.5, 'periodic status interval (wall time)', 's', 0.05,
-                  60.0, read_only=True),
-        thread_priority_param(),
-    )
-
-
-class VelocityControllerNode(Node):
+class VelocityControllerNode(FlexarmNode):
     """The velocity_controller node (module docstring)."""
 
-    def __init__(self, parameter_overrides=None) -> None:
-        super().__init__('velocity_controller', parameter_overrides=parameter_overrides or [])
-        self.p = declare_all(self, velocity_controller_params(), self._on_change)
-        self.robot = load_robot(self.p['robot'])
-        r = self.robot
-        self.names = r.joint_names
+    node_settings = VelocityNodeSettings
+    core_settings = (PiSettings, LimitSettings, LoopSettings)
+
+    def __init__(self, parameter_overrides=None, **node_kwargs) -> None:
+        super().__init__('velocity_controller', parameter_overrides, **node_kwargs)
+        self.robot = load_robot(self.settings.robot)
+        self.names = self.robot.joint_names
         self.n = len(self.names)
-        self.ctl = VelocityController(self.names, self._pi(self.p), self._limits(self.p),
-                                      reference_timeout=self.p['reference_timeout'],
-                                      damping_timeout=self.p['damping_timeout'],
-                                      k_pos=self.p['k_pos'],
-                                      start_tolerance=self.p['start_tolerance'])
-        self.counters = InputCounters()
+        pi, limits = self._build(self.config)
+        loop = self.config[LoopSettings]
+        self.ctl = VelocityController(self.names, pi, limits,
+                                      reference_timeout=loop.reference_timeout,
+                                      damping_timeout=loop.damping_timeout, k_pos=loop.k_pos,
+                                      start_tolerance=loop.start_tolerance)
         self.gate = StampGate()
         self.now_ns = 0
         self.prev_ns: int | None = None
         self.pending = None
         self.q_now = np.zeros(self.n)
         self.source = 'none'
-        self.last_msg = None
-        self.resends = 0
         self.steps = 0
-        self.events: list[str] = []
-        q = topic_qos
-        self.pub = self.create_publisher(topic('motor_effort').msg_class(),
-                                         topic('motor_effort').name, q('motor_effort'))
-        self.status = StatusPublisher(self, 'velocity_controller')
+        self.pub = self.publisher('motor_effort')
         for key, cb in (('joint_states', self._on_joint_states),
                         ('velocity_reference', self._on_reference),
                         ('velocity_commands', self._on_commands),
                         ('damping_velocity', self._on_damping),
                         ('trajectory_command', self._on_trajectory)):
-            subscribe_stream(self, key, cb, self._bad)
-        self.create_timer(self.p['status_period'], self._publish_status)
+            self.subscribe(key, cb)
 
-    # ------------------------------------------------------------ parameters
-    def _pi(self, p):
-        def given(v):
-            return tuple(v or ())
-        s = PiSettings(bandwidth_hz=p['bandwidth_hz'], damping=p['pi_damping'],
-                       kp=given(p['kp']), ki=given(p['ki']),
-                       torque_limit=given(p['torque_limit']), anti_windup=p['anti_windup'])
-        return build_pi(self.robot.inertia, self.robot.torque_limits, s)
-
-    def _limits(self, p):
+    # ------------------------------------------------------------ settings
+    def _build(self, config):
         r = self.robot
-
-        def pick(v, default):
-            return tuple(v) if v else tuple(default)
-        vel = np.where(np.isfinite(r.velocity_limits), r.velocity_limits, 10.0)
-        s = LimitSettings(pick(p['position_min'], r.position_limits[:, 0]),
-                          pick(p['position_max'], r.position_limits[:, 1]),
-                          pick(p['velocity_max'], vel), tuple(p['acceleration_max']))
-        return build_limits(self.n, s)
-
-    def _on_change(self, changed: dict) -> None:
-        p = {**self.p, **changed}
         try:
-            pi = self._pi(p)
-            limits = self._limits(p)
+            return (build_pi(r.inertia, r.torque_limits, config[PiSettings]),
+                    build_limits(self.n, config[LimitSettings], r.position_limits,
+                                 r.velocity_limits))
         except ControlConfigError as err:
             raise ValueError(str(err)) from None
-        self.p = p
-        pi.integral = self.ctl.pi.integral.copy()   # bumpless
-        self.ctl.pi = pi
-        self.ctl.limits = limits
-        self.ctl.shaper.limits = limits
-        self.ctl.executor.limits = limits
-        self.ctl.ref_watchdog.timeout = p['reference_timeout']
-        self.ctl.damp_watchdog.timeout = p['damping_timeout']
-        self.ctl.executor.k_pos = p['k_pos']
-        self.ctl.executor.start_tolerance = p['start_tolerance']
-        self.events.append('parameters changed: ' + ', '.join(sorted(changed)))
+
+    def apply_settings(self, new, changed) -> None:
+        self.ctl.apply(*self._build(new), new[LoopSettings])
 
     # ------------------------------------------------------------ inputs
-    def _bad(self, name: str, err: Exception) -> None:
-        key = self.counters.bad(name, err)
-        warn_throttled(self, f'ignored {name} message ({key}): {err}')
-
     def _on_reference(self, msg) -> None:
         try:
             mu = read_joint_field(msg, 'velocity', self.names, what='velocity_reference')
         except ContractError as err:
-            self._bad('velocity_reference', err)
+            self.reject('velocity_reference', err)
             return
         self.counters.ok('velocity_reference')
-        self.ctl.set_reference(self.now_ns / NS, mu)
+        self.ctl.set_reference(self.now_ns / NS_PER_S, mu)
         self.gate.arrived('velocity_reference', stamp_to_ns(msg.header.stamp))
         self._try_step()
 
@@ -197,30 +115,29 @@ class VelocityControllerNode(Node):
         try:
             mu = read_float64_array(msg, self.n, 'velocity_controller/commands.data')
         except ContractError as err:
-            self._bad('velocity_commands', err)
+            self.reject('velocity_commands', err)
             return
         self.counters.ok('velocity_commands')
-        self.ctl.set_reference(self.now_ns / NS, mu)
+        self.ctl.set_reference(self.now_ns / NS_PER_S, mu)
 
     def _on_damping(self, msg) -> None:
         try:
             xi = read_joint_field(msg, 'velocity', self.names, what='damping_velocity')
         except ContractError as err:
-            self._bad('damping_velocity', err)
+            self.reject('damping_velocity', err)
             return
         self.counters.ok('damping_velocity')
         stamp = stamp_to_ns(msg.header.stamp)
-        self.ctl.set_damping(max(self.now_ns, stamp) / NS, xi)
+        self.ctl.set_damping(max(self.now_ns, stamp) / NS_PER_S, xi)
         self.gate.arrived('damping_velocity', stamp)
         self._try_step()
 
     def _on_trajectory(self, msg) -> None:
         try:
             traj = read_joint_trajectory(msg, self.names)
-            q = self.q_now
             start = stamp_to_ns(msg.header.stamp)
-            t_start = start / NS if start > self.now_ns else None
-            self.ctl.load_trajectory(traj, self.now_ns / NS, q, t_start)
+            t_start = start / NS_PER_S if start > self.now_ns else None
+            self.ctl.load_trajectory(traj, self.now_ns / NS_PER_S, self.q_now, t_start)
         except (ContractError, TrajectoryRejected) as err:
             self.counters.bad('trajectory_command', err)
             text = f'trajectory rejected: {err}'
@@ -239,14 +156,10 @@ class VelocityControllerNode(Node):
             q = read_joint_field(msg, 'position', self.names, what='joint_states.position')
             v = read_joint_field(msg, 'velocity', self.names, what='joint_states.velocity')
         except ContractError as err:
-            self._bad('joint_states', err)
+            self.reject('joint_states', err)
             return
         stamp = stamp_to_ns(msg.header.stamp)
-        if self.prev_ns is not None and stamp <= self.prev_ns:
-            # a lockstep resend of a step already computed: answer it again, never re-step
-            if stamp == self.prev_ns and self.last_msg is not None:
-                self.pub.publish(self.last_msg)
-            self.resends += 1
+        if self.answers.answer(stamp):
             return
         self.now_ns = max(self.now_ns, stamp)
         self.q_now = q
@@ -255,14 +168,14 @@ class VelocityControllerNode(Node):
 
     # ------------------------------------------------------------ step
     def _needs(self, stamp: int):
-        p = self.p
-        if not p['lockstep']:
+        s = self.settings
+        if not s.lockstep:
             return ()
         needs = []
-        if p['wait_for_damping']:
+        if s.wait_for_damping:
             needs.append(('damping_velocity', stamp))
-        per = int(round(p['reference_period'] * NS))
-        if per > 0 and stamp % per < NS // 100_000:   # within 10 µs of a tick
+        per = int(round(s.reference_period * NS_PER_S))
+        if per > 0 and stamp % per < TICK_TOLERANCE_NS:
             needs.append(('velocity_reference', stamp))
         return needs
 
@@ -273,32 +186,31 @@ class VelocityControllerNode(Node):
         if not self.gate.ready(self._needs(stamp)):
             return
         self.pending = None
-        dt = self.p['nominal_dt'] if self.prev_ns is None or stamp <= self.prev_ns \
-            else (stamp - self.prev_ns) / NS
+        dt = self.settings.nominal_dt if self.prev_ns is None or stamp <= self.prev_ns \
+            else (stamp - self.prev_ns) / NS_PER_S
         self.prev_ns = stamp
-        out = self.ctl.step(stamp / NS, dt, q, v)
+        out = self.ctl.step(stamp / NS_PER_S, dt, q, v)
         self.steps += 1
-        self.last_msg = joint_state_bytes(self.names, stamp, effort=out.torque)
-        self.pub.publish(self.last_msg)
+        tau = self.finite_or(out.torque, np.zeros(self.n), 'torque')
+        self.answers.publish(stamp, [(self.pub, joint_state_bytes(self.names, stamp,
+                                                                   effort=tau))])
         self.source = out.source
 
     # ------------------------------------------------------------ status
+    def periodic_status(self) -> None:
+        self._publish_status()
+
     def _publish_status(self, level: Level | None = None, message: str = '') -> None:
-        ignored = self.counters.total_ignored()
-        if level is None:
-            level = Level.WARN if ignored else Level.OK
-        vals = {'steps': self.steps, 'resends_answered': self.resends,
-                'reference_source': self.source,
-                'ignored_total': ignored, 'trajectories_accepted': self.ctl.executor.accepted,
-                'trajectories_rejected': self.ctl.executor.rejected,
-                'reference_stale_events': self.ctl.ref_watchdog.stale_events,
-                'damping_stale_events': self.ctl.damp_watchdog.stale_events,
-                'torque_saturated': int(np.any(self.ctl.pi.saturated)),
-                'nonfinite_outputs': self.ctl.nonfinite_outputs}
-        vals.update(self.counters.values())
-        if self.events:
-            vals['last_event'] = self.events[-1]
-        self.status.publish(self.now_ns, level, message or 'running', vals)
+        c = self.ctl
+        vals = {'steps': self.steps, 'reference_source': self.source,
+                'trajectories_accepted': c.executor.accepted,
+                'trajectories_rejected': c.executor.rejected,
+                'reference_stale_events': c.ref_watchdog.stale_events,
+                'damping_stale_events': c.damp_watchdog.stale_events,
+                'torque_saturated': int(np.any(c.pi.saturated)), **self.input_values()}
+        vals['nonfinite_outputs'] = c.nonfinite_outputs + self.nonfinite_outputs
+        self.publish_status(self.now_ns, level or self.inputs_level(), message or 'running',
+                            vals)
 
 
 def main(argv: list[str] | None = None, parameter_overrides=None) -> int:

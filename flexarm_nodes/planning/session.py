@@ -19,13 +19,14 @@ and failed solves are replaced by the planner's safe command and counted.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
-from flexarm_nodes.planning.errors import GoalRejected
+from flexarm_nodes.planning.errors import GoalRejected, PlanningConfigError
 from flexarm_nodes.planning.goal import order_goal, validate_goal
 from flexarm_nodes.planning.mpc import MpcPlanner, MpcResult
+from flexarm_nodes.planning.settings import MpcSettings
 
 
 @dataclass(frozen=True)
@@ -64,6 +65,20 @@ class PlannerSession:
                        'accepted': 0, 'cancelled': 0}
         self.last_reason = ''
         self._serial = 0
+
+    def apply(self, settings: MpcSettings, reach_tolerance: float, deadline: float) -> None:
+        """Take changed settings between ticks: β (an NLP parameter, no rebuild), the reach
+        tolerance and the deadline. Any other MpcSettings change would need a new planner:
+        PlanningConfigError naming it, and nothing changes."""
+        old = self.planner.settings
+        other = [f.name for f in fields(MpcSettings)
+                 if f.name != 'beta' and getattr(settings, f.name) != getattr(old, f.name)]
+        if other:
+            raise PlanningConfigError(f'{", ".join(other)}: cannot change while planning')
+        if settings.beta != self.planner.beta:
+            self.planner.set_beta(settings.beta)
+        self.reach_tolerance = float(reach_tolerance)
+        self.deadline = float(deadline)
 
     # ------------------------------------------------------------------ goals
     def on_goal(self, names: Sequence[str], positions: Sequence[float],

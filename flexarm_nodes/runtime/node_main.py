@@ -2,7 +2,8 @@
 
 Applies the ROS environment defaults, initialises rclpy, builds the node(s) (a ConfigError
 becomes a one-line message and exit code 2), spins one EventsExecutor with finite timeouts so
-SIGINT/SIGTERM are honoured (DESIGN §8), and tears down cleanly. Several nodes in one process
+SIGINT/SIGTERM are honoured (docs/architecture.md, Safety), and tears down cleanly. The nodes
+are :class:`ManagedNode` s (nodes/base.py's FlexarmNode is one). Several nodes in one process
 (`run_nodes`) is rclpy's form of a component container: one executor thread, no process
 switches between them, parameters addressed per node (`-p estimator:n_modes:=6`).
 """
@@ -12,6 +13,7 @@ import gc
 import signal
 import sys
 from collections.abc import Callable, Sequence
+from typing import Protocol
 
 from flexarm_nodes.errors import ConfigError
 from flexarm_nodes.runtime.env import apply_ros_defaults
@@ -19,15 +21,32 @@ from flexarm_nodes.runtime.env import apply_ros_defaults
 SPIN_TIMEOUT_S = 0.1
 
 
-def run_node(factory: Callable[[], object], prog: str, argv: list[str] | None = None) -> int:
+class ManagedNode(Protocol):
+    """What the runner needs of a node besides rclpy's Node API."""
+
+    @property
+    def exit_code(self) -> int | None:
+        """None while running; the process exit code once the node has finished."""
+
+    @property
+    def thread_priority(self) -> int:
+        """SCHED_FIFO priority the node asks for (0 = normal scheduling)."""
+
+    def close(self) -> None:
+        """Release what the node holds (called before destroy_node, also on signals)."""
+
+    def destroy_node(self) -> None: ...
+
+
+def run_node(factory: Callable[[], ManagedNode], prog: str, argv: list[str] | None = None) -> int:
     """Create the node with `factory()` and spin it until shutdown. Returns an exit code."""
     return run_nodes([factory], prog, argv)
 
 
-def run_nodes(factories: Sequence[Callable[[], object]], prog: str,
+def run_nodes(factories: Sequence[Callable[[], ManagedNode]], prog: str,
               argv: list[str] | None = None) -> int:
     """Create every node (in order) and spin them in one executor until shutdown or until one
-    of them sets `exit_code`. Returns an exit code.
+    of them has an `exit_code`. Returns an exit code.
 
     SIGINT/SIGTERM only set a flag that the spin loop checks between finite spins: no
     KeyboardInterrupt is ever raised inside a callback (which, under the EventsExecutor, would
@@ -44,7 +63,7 @@ def run_nodes(factories: Sequence[Callable[[], object]], prog: str,
                 for sig in (signal.SIGINT, signal.SIGTERM)}
     rclpy.init(args=sys.argv if argv is None else argv,
                signal_handler_options=SignalHandlerOptions.NO)
-    nodes: list = []
+    nodes: list[ManagedNode] = []
     code = 0
     try:
         try:
@@ -63,7 +82,7 @@ def run_nodes(factories: Sequence[Callable[[], object]], prog: str,
             executor.add_node(node)
         while rclpy.ok() and not stop:
             executor.spin_once(timeout_sec=SPIN_TIMEOUT_S)
-            codes = [n.exit_code for n in nodes if getattr(n, 'exit_code', None) is not None]
+            codes = [n.exit_code for n in nodes if n.exit_code is not None]
             if codes:
                 code = int(codes[0])
                 break
@@ -75,9 +94,7 @@ def run_nodes(factories: Sequence[Callable[[], object]], prog: str,
             signal.signal(sig, signal.SIG_IGN)
         try:
             for node in reversed(nodes):
-                close = getattr(node, 'close', None)
-                if close is not None:
-                    close()
+                node.close()
                 node.destroy_node()
         finally:
             if rclpy.ok():
@@ -87,12 +104,12 @@ def run_nodes(factories: Sequence[Callable[[], object]], prog: str,
     return code
 
 
-def _apply_thread_priority(nodes: list) -> None:
+def _apply_thread_priority(nodes: list[ManagedNode]) -> None:
     """SCHED_FIFO for the whole process at the highest `thread_priority` its nodes ask for;
     a refusal is a warning, never fatal."""
     from flexarm_nodes.runtime.realtime import set_fifo_priority
 
-    asks = [(int(getattr(n, 'p', {}).get('thread_priority', 0)), n) for n in nodes]
+    asks = [(n.thread_priority, n) for n in nodes]
     priority, node = max(asks, key=lambda a: a[0], default=(0, None))
     if priority <= 0:
         return

@@ -8,8 +8,9 @@ sensor sample falls exactly on an internal step.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
+from flexarm_nodes.parameters import param
 from flexarm_nodes.sim.errors import SimConfigError
 
 NS_PER_S = 1_000_000_000
@@ -31,13 +32,25 @@ class SimConfig:
     seed: seed of the sensor noise generators (same seed → same run).
     """
 
-    internal_rate: float = 2000.0
-    sensor_rate: float = 500.0
-    command_timeout: float = 0.1
-    stale_behavior: str = 'brake'
-    brake_bandwidth: float = 2.0
-    disturbance_duration: float = 0.05
-    seed: int = 0
+    internal_rate: float = field(default=MIN_INTERNAL_RATE, metadata=param(
+        'minimum fixed integration rate', 'Hz', low=MIN_INTERNAL_RATE, high=1e6,
+        read_only=True))
+    sensor_rate: float = field(default=500.0, metadata=param(
+        'sensor sample rate (joint_states, strain, tip_accel)', 'Hz', low=1.0, high=10000.0,
+        read_only=True))
+    command_timeout: float = field(default=0.1, metadata=param(
+        'a motor_effort/pzt_voltage command older than this is stale (0 = watchdog off)',
+        's', low=0.0, high=60.0, read_only=True))
+    stale_behavior: str = field(default='brake', metadata=param(
+        'safe behaviour on stale torque commands: brake = decelerate the joints to rest '
+        'within the torque limit, zero_torque', choices=STALE_BEHAVIORS, read_only=True))
+    brake_bandwidth: float = field(default=2.0, metadata=param(
+        'bandwidth of the velocity-to-zero brake law', 'Hz', low=0.1, high=50.0,
+        read_only=True))
+    disturbance_duration: float = field(default=0.05, metadata=param(
+        'duration of a disturbance pulse', 's', low=1e-4, high=10.0, read_only=True))
+    seed: int = field(default=0, metadata=param(
+        'seed of the sensor noise generators', '', low=0, high=2**31 - 1, read_only=True))
 
     def __post_init__(self) -> None:
         def bad(name: str, why: str) -> SimConfigError:

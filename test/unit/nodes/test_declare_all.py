@@ -2,7 +2,7 @@
 import pytest
 
 from flexarm_nodes.errors import ConfigError
-from flexarm_nodes.nodes.params import ParamSpec, declare_all
+from flexarm_nodes.nodes.params import CheckedParameters, ParamSpec, declare_all
 
 pytestmark = pytest.mark.ros
 
@@ -14,11 +14,14 @@ def _specs():
 
 
 def _node(ctx, overrides=()):
-    import rclpy
+    from rclpy.node import Node
     from rclpy.parameter import Parameter
 
-    return rclpy.create_node('params_test', context=ctx,
-                             parameter_overrides=[Parameter(k, value=v) for k, v in overrides])
+    class Checked(CheckedParameters, Node):
+        pass
+
+    return Checked('params_test', context=ctx,
+                   parameter_overrides=[Parameter(k, value=v) for k, v in overrides])
 
 
 @pytest.mark.parametrize('value, shown', [(0.1, '0.1'), (0, '0.0')])  # 0: an integer override

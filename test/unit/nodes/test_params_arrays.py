@@ -2,17 +2,20 @@
 import pytest
 
 from flexarm_nodes.errors import ConfigError
-from flexarm_nodes.nodes.params import ParamSpec, declare_all
+from flexarm_nodes.nodes.params import CheckedParameters, ParamSpec, declare_all
 
 pytestmark = pytest.mark.ros
 
 
 def _node(ctx, overrides=()):
-    import rclpy
+    from rclpy.node import Node
     from rclpy.parameter import Parameter
 
-    return rclpy.create_node('params_arrays', context=ctx,
-                             parameter_overrides=[Parameter(k, value=v) for k, v in overrides])
+    class Checked(CheckedParameters, Node):
+        pass
+
+    return Checked('params_arrays', context=ctx,
+                   parameter_overrides=[Parameter(k, value=v) for k, v in overrides])
 
 
 def _specs():
