@@ -196,7 +196,7 @@ def start_graph(group: ProcessGroup, probe: Probe, rate: float, mode: str,
     est = {**MODEL, 'torque_input': 'known', 'strain_noise_std': 0.05,
            'accel_noise_std': 0.02, 'lockstep': lock, 'sensor_period': 1.0 / rate}
     plant = {'robot': ROBOT, 'clock_mode': mode, 'sensor_rate': rate,
-             'internal_rate': max(2000.0, rate), 'marker_rate': 0.0, 'status_rate': 1.0,
+             'internal_rate': max(2000.0, rate), 'marker_rate': 0.0, 'status_period': 1.0,
              'stop_after': duration, 'command_timeout': 0.0, 'thread_priority': priority}
     if lock:
         plant['lockstep_inputs'] = ['motor_effort', 'pzt_voltage']

@@ -90,7 +90,7 @@ def node_over_dds(robot: str, sim_seconds: float):
 
     return run_plant_over_dds({'robot': robot, 'clock_mode': 'freerun',
                                'stop_after': float(sim_seconds), 'wait_for_subscribers': 1,
-                               'status_rate': 10.0, 'command_timeout': 0.0,
+                               'status_period': 0.1, 'command_timeout': 0.0,
                                'marker_rate': 30.0}, timeout=120.0)
 
 

@@ -23,22 +23,6 @@ META_KEY = 'flexarm.param'
 ARRAY_TYPES = {'float': 'double', 'int': 'integer', 'str': 'string', 'bool': 'bool'}
 
 
-@dataclass(frozen=True)
-class ParamMeta:
-    """What a settings field says about its node parameter (see :func:`param`)."""
-
-    description: str
-    unit: str | None = None
-    low: float | None = None
-    high: float | None = None
-    choices: tuple[str, ...] | None = None
-    read_only: bool = False
-    check: Callable[[Any], str | None] | None = None
-    name: str | None = None
-    uniform: bool = False
-    group: str = ''
-
-
 def param(description: str, unit: str | None = None, *, low: float | None = None,
           high: float | None = None, choices: Iterable[str] | None = None,
           read_only: bool = False, check: Callable[[Any], str | None] | None = None,
@@ -51,9 +35,9 @@ def param(description: str, unit: str | None = None, *, low: float | None = None
     not the field name. uniform: a per-joint tuple declared as one value for every joint.
     group: a tag for declaring part of a class (e.g. the estimator's model fields).
     """
-    return {META_KEY: ParamMeta(description, unit, low, high,
+    return {META_KEY: ParamSpec(name or '', None, description, unit, low, high,
                                 None if choices is None else tuple(choices), read_only,
-                                check, name, uniform, group)}
+                                check, uniform=uniform, group=group)}
 
 
 @dataclass(frozen=True)
@@ -70,6 +54,8 @@ class ParamSpec:
     array_type: element type ('double', 'integer', 'string', 'bool') of a list parameter whose
         default is empty (rclpy cannot infer it from []); unset → value [].
     field: the settings field it sets ('' when not from a settings class).
+    uniform: a per-joint tuple field declared as one value for every joint.
+    group: a tag for declaring part of a settings class.
     """
 
     name: str
@@ -83,6 +69,8 @@ class ParamSpec:
     check: Callable[[Any], str | None] | None = None
     array_type: str | None = None
     field: str = ''
+    uniform: bool = False
+    group: str = ''
 
     def range_text(self) -> str:
         if self.choices:
@@ -152,7 +140,7 @@ def _default(f: dataclasses.Field) -> Any:
 
 
 def declared_fields(cls: type, group: str | None = None) -> list[tuple[dataclasses.Field,
-                                                                       ParamMeta]]:
+                                                                       ParamSpec]]:
     """The fields of settings class `cls` that are node parameters (optionally one group)."""
     out = []
     for f in dataclasses.fields(cls):
@@ -181,8 +169,8 @@ def specs(cls: type, group: str | None = None) -> tuple[ParamSpec, ...]:
             array_type = ARRAY_TYPES.get(element or '')
         elif str(f.type) == 'float' and isinstance(default, int):
             default = float(default)
-        rows.append(ParamSpec(m.name or f.name, default, m.description, m.unit, m.low, m.high,
-                              m.choices, m.read_only, m.check, array_type, f.name))
+        rows.append(dataclasses.replace(m, name=m.name or f.name, default=default,
+                                        array_type=array_type, field=f.name))
     return tuple(rows)
 
 
@@ -211,7 +199,7 @@ def settings_values(obj, group: str | None = None) -> dict[str, Any]:
 
 
 def field_range(cls: type, name: str) -> tuple[float, float]:
-    """(low, high) of field `name`'s parameter metadata (±inf where unbounded): for a core's
+    """(low, high) of field `name`'s parameter metadata (±inf where unbounded), for a core's
     own validation of the declared range."""
     meta = next(f.metadata[META_KEY] for f in dataclasses.fields(cls) if f.name == name)
     return (-math.inf if meta.low is None else meta.low,

@@ -192,7 +192,7 @@ def _dds(name: str, sim_seconds: float) -> bool:
         sc = load_scenario(f'{name}_plant_only')
         params = sc.node_params(next(e for e in sc.nodes if e.node == 'plant_sim'))
     params.update(clock_mode='freerun', stop_after=float(sim_seconds), wait_for_subscribers=1,
-                  status_rate=10.0, command_timeout=0.1)
+                  status_period=0.1, command_timeout=0.1)
     r = run_plant_over_dds(params, timeout=60.0 + 20 * sim_seconds)
     good = r.exit_code == 0 and r.samples > 0
     rtf = f'{r.node_rtf:.1f}x' if math.isfinite(r.node_rtf) else 'n/a'

@@ -36,7 +36,7 @@ def status_values(probe) -> dict[str, str]:
 
 
 def start_plant(procs, **params):
-    base = {'robot': ROBOT, 'marker_rate': 30.0, 'status_rate': 10.0,
+    base = {'robot': ROBOT, 'marker_rate': 30.0, 'status_period': 0.1,
             'wait_for_subscribers': 1}
     return procs.start_node('plant_sim', 'plant_sim', params={**base, **params})
 
@@ -258,7 +258,7 @@ def test_wait_for_commands_holds_t0_until_every_command_topic_has_a_publisher(pr
         return cv.read_status(got['status'][-1])[0].values.get('waiting_for', '')
     try:
         procs.start_node('plant_sim', 'plant_sim', namespace=ns, params={
-            'robot': ROBOT, 'clock_mode': 'realtime', 'status_rate': 20.0,
+            'robot': ROBOT, 'clock_mode': 'realtime', 'status_period': 0.05,
             'wait_for_commands': True})
         assert spin_until(lambda: waiting_for() == 'a publisher of motor_effort, a publisher '
                           'of pzt_voltage', 30), waiting_for()

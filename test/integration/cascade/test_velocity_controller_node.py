@@ -24,7 +24,7 @@ MU = np.array([0.3, 0.2, -0.3])
 def start(procs, probe, stop_after: float, **vc):
     procs.start_node('plant', 'plant_sim', params={
         'robot': 'tudora3', 'clock_mode': 'lockstep', 'initial_q': [0.0, -0.5, 0.5],
-        'marker_rate': 0.0, 'status_rate': 10.0, 'stop_after': stop_after})
+        'marker_rate': 0.0, 'status_period': 0.1, 'stop_after': stop_after})
     wait_for_plant(probe)
     procs.start_node('vc', 'velocity_controller', params={
         'robot': 'tudora3', 'lockstep': True, 'reference_timeout': TIMEOUT,

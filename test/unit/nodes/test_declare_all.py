@@ -76,3 +76,24 @@ def test_integers_for_float_parameters_are_taken_as_floats(ros_context):
     finally:
         node.destroy_node()
 
+
+
+def test_descriptor_carries_the_range_and_a_plain_node_is_refused(ros_context):
+    import rclpy
+
+    node = _node(ros_context)
+    try:
+        declare_all(node, _specs() + (ParamSpec('count', 3, 'count', '', 1, 9),))
+        rate = node.describe_parameter('rate').floating_point_range[0]
+        assert (rate.from_value, rate.to_value) == (1.0, 5000.0)
+        count = node.describe_parameter('count').integer_range[0]
+        assert (count.from_value, count.to_value) == (1, 9)
+        assert not node.describe_parameter('mode').floating_point_range
+    finally:
+        node.destroy_node()
+    plain = rclpy.create_node('plain', context=ros_context)
+    try:
+        with pytest.raises(TypeError, match='CheckedParameters'):
+            declare_all(plain, _specs())
+    finally:
+        plain.destroy_node()
