@@ -112,10 +112,11 @@ class Answers:
 class FlexarmNode(CheckedParameters, Node):
     """Base of every flexarm node (module docstring). Subclasses set `node_settings` (their
     own settings dataclass) and `core_settings` (the cores' settings classes, or (class,
-    group) pairs for part of one)."""
+    group) pairs for part of one); `publishes_status` False for a node without status."""
 
     node_settings: ClassVar[type] = NodeSettings
     core_settings: ClassVar[tuple] = ()
+    publishes_status: ClassVar[bool] = True
 
     def __init__(self, name: str, parameter_overrides=None, **kwargs) -> None:
         super().__init__(name, parameter_overrides=parameter_overrides or [], **kwargs)
@@ -124,7 +125,8 @@ class FlexarmNode(CheckedParameters, Node):
         self.answers = Answers()
         self.nonfinite_outputs = 0
         self.events: list[str] = []
-        self._status_pub = None
+        # created with the node, so subscribers have matched it before its first message
+        self._status_pub = self.publisher('status') if self.publishes_status else None
         sources = (*self.core_settings, self.node_settings)
         self.config = SettingsSet(sources, declare_all(self, source_specs(sources),
                                                        self._on_parameters))
@@ -226,8 +228,6 @@ class FlexarmNode(CheckedParameters, Node):
     def publish_status(self, stamp_ns: int, level: Level, message: str,
                        values: dict[str, Any], hardware_id: str = '') -> None:
         """Publish one StatusEntry named after this node on `status`."""
-        if self._status_pub is None:
-            self._status_pub = self.publisher('status')
         entry = StatusEntry(self.get_name(), level, message, hardware_id,
                             {str(k): str(v) for k, v in values.items()})
         self._status_pub.publish(make_status(stamp_ns, [entry]))

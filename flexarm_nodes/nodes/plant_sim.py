@@ -50,7 +50,7 @@ FREERUN_BATCH_S = 0.005  # wall time simulated per freerun timer tick before yie
 POLL_S = 0.01            # lockstep resend/timeout poll period [s]
 EVENT_MIN_S = 0.1        # at most 10 event status messages per second
 STOP_LINGER_S = 0.5      # after stop_after: keep the process up so reliable messages arrive
-DEADLINE_WARMUP_NS = 1_000_000_000  # realtime deadlines count from t = 1 s (start-up before)
+DEADLINE_WARMUP_NS = cv.NS_PER_S  # realtime deadlines count from t = 1 s (start-up before)
 
 
 def _lockstep_inputs_reason(value) -> str | None:

@@ -73,6 +73,7 @@ class Player(FlexarmNode):
     """The player node (see module docstring)."""
 
     node_settings = PlayerSettings
+    publishes_status = False
 
     def __init__(self, parameter_overrides=None, **node_kwargs) -> None:
         super().__init__('player', parameter_overrides, **node_kwargs)
