@@ -54,10 +54,16 @@ def _modules(*parts: str):
         yield from sorted((PACKAGE / part).rglob('*.py'))
 
 
-@pytest.mark.parametrize('core', CORES)
+def _top_level():
+    return sorted(PACKAGE.glob('*.py'))
+
+
+@pytest.mark.parametrize('core', (*CORES, '(top level)'))
 def test_no_core_package_imports_ros(core):
+    """models … scenarios and the package's top-level modules (parameters.py: the settings
+    metadata the cores use) never import ROS."""
     offenders = []
-    for path in _modules(core):
+    for path in (_top_level() if core == '(top level)' else _modules(core)):
         for node in ast.walk(ast.parse(path.read_text())):
             names = [a.name for a in node.names] if isinstance(node, ast.Import) else \
                 [node.module or ''] if isinstance(node, ast.ImportFrom) else []
