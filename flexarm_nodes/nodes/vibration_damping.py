@@ -69,7 +69,6 @@ class VibrationDampingNode(FlexarmNode):
 
     def apply_settings(self, new, changed) -> None:
         self.law = self._build(new)     # ConfigError (a ValueError) → rejected with its reason
-        self.events.append(f'law {new[LawSettings].law}')
 
     # ------------------------------------------------------------ inputs
     def _dt(self, stamp: int) -> float:
