@@ -23,7 +23,7 @@ uses `resume_dt` instead of the gap (integrating a long gap at once would kick t
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -32,6 +32,31 @@ from flexarm_nodes.control.limits import JointLimits, VelocityShaper
 from flexarm_nodes.control.pi import PIVelocityLoop
 from flexarm_nodes.control.trajectory import TrajectoryExecutor
 from flexarm_nodes.control.watchdog import InputWatchdog
+from flexarm_nodes.parameters import param
+
+
+@dataclass(frozen=True)
+class LoopSettings:
+    """Reference handling of :class:`VelocityController` (its constructor's keywords)."""
+
+    reference_timeout: float = field(default=0.5, metadata=param(
+        'μ older than this ramps to zero at the acceleration limit (0 = never stale)', 's',
+        low=0.0, high=3600.0))
+    damping_timeout: float = field(default=0.02, metadata=param(
+        'ξ computed from a measurement older than this (against the sample being '
+        'controlled) is dropped (0 = never stale)', 's', low=0.0, high=3600.0))
+    damping_velocity_max: float = field(default=0.5, metadata=param(
+        'bound of the damping velocity |ξ| added to μ (the damping correction is small; '
+        'this is the stated margin over the planner\'s velocity limit)', 'rad/s', low=0.0,
+        high=100.0))
+    resume_gap: float = field(default=0.05, metadata=param(
+        'a step after a gap longer than this restarts the loop from the measured velocity '
+        '(integrator reset, no long-dt step; 0 = never)', 's', low=0.0, high=10.0))
+    k_pos: float = field(default=5.0, metadata=param(
+        'trajectory position-correction gain', '1/s', low=0.0, high=1000.0))
+    start_tolerance: float = field(default=0.05, metadata=param(
+        'a trajectory whose first point (at t = 0) is farther than this from the joints is '
+        'rejected', 'rad', low=0.0, high=10.0))
 
 
 @dataclass(frozen=True)
@@ -48,10 +73,13 @@ class VelocityController:
     """Reference handling plus PI velocity loop for n joints (module docstring)."""
 
     def __init__(self, joint_names, pi: PIVelocityLoop, limits: JointLimits, *,
-                 reference_timeout: float = 0.5, damping_timeout: float = 0.02,
-                 k_pos: float = 5.0, start_tolerance: float = 0.05,
-                 gravity=None, xi_max: float = np.inf, resume_gap: float = 0.05,
-                 resume_dt: float = 0.002) -> None:
+                 reference_timeout: float = LoopSettings.reference_timeout,
+                 damping_timeout: float = LoopSettings.damping_timeout,
+                 k_pos: float = LoopSettings.k_pos,
+                 start_tolerance: float = LoopSettings.start_tolerance,
+                 damping_velocity_max: float = LoopSettings.damping_velocity_max,
+                 resume_gap: float = LoopSettings.resume_gap,
+                 gravity=None, resume_dt: float = 0.002) -> None:
         self.joint_names = tuple(joint_names)
         self.pi = pi
         self.limits = limits
@@ -66,7 +94,7 @@ class VelocityController:
         self._hold = False
         self.nonfinite_outputs = 0
         self.gravity = gravity          # callable q -> holding torque [N·m], or None
-        self.xi_max = float(xi_max)     # bound of |ξ| [rad/s]
+        self.xi_max = float(damping_velocity_max)     # bound of |ξ| [rad/s]
         self.resume_gap = float(resume_gap)
         self.resume_dt = float(resume_dt)
         self.resumes = 0
@@ -84,6 +112,19 @@ class VelocityController:
         self._hold = False
         self.mu[:] = 0.0
         self.xi[:] = 0.0
+
+    def apply(self, pi: PIVelocityLoop, limits: JointLimits, settings: LoopSettings) -> None:
+        """Swap in a new PI loop (bumpless: it takes the present integral), new limits and
+        reference settings between steps; the reference, ξ and a running trajectory stay."""
+        pi.integral = self.pi.integral.copy()
+        self.pi = pi
+        self.limits = self.shaper.limits = self.executor.limits = limits
+        self.ref_watchdog.timeout = float(settings.reference_timeout)
+        self.damp_watchdog.timeout = float(settings.damping_timeout)
+        self.executor.k_pos = float(settings.k_pos)
+        self.executor.start_tolerance = float(settings.start_tolerance)
+        self.xi_max = float(settings.damping_velocity_max)
+        self.resume_gap = float(settings.resume_gap)
 
     def set_reference(self, t: float, mu) -> None:
         """A validated μ [rad/s] arrived at t. Ends a finished trajectory's position hold."""

@@ -59,7 +59,7 @@ def test_the_damping_velocity_is_bounded_by_xi_max():
     pi = PIVelocityLoop(np.full(n, 2.0), np.full(n, 50.0), np.full(n, 60.0))
     ctl = VelocityController(('j1', 'j2', 'j3'), pi, JointLimits.build(n, velocity_max=2.0,
                                                                        acceleration_max=80.0),
-                             xi_max=0.5)
+                             damping_velocity_max=0.5)
     ctl.set_damping(0.0, [0.0, 1.5, -3.0])
     out = ctl.step(0.0, 0.002, np.zeros(n), np.zeros(n))
     assert np.allclose(out.v_cmd, [0.0, 0.5, -0.5])
