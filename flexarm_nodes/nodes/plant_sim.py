@@ -246,8 +246,10 @@ class PlantSim(FlexarmNode):
     def _on_command(self, key: str, offer, msg) -> None:
         stamp = cv.stamp_to_ns(msg.header.stamp)
         if not offer(msg.name, msg.effort, self._cmd_now(), stamp):
+            # a dropped sample is no answer: it never releases a lockstep or realtime step
             self._event(f'{key} dropped: {self._last_drop(key)}')
-        elif self.mode == 'realtime':
+            return
+        if self.mode == 'realtime':
             self.deadlines.answered(key, stamp, time.monotonic())
             if key == 'motor_effort' and self.cmd_gate is not None:
                 self.cmd_gate.answered(stamp - self.stamp_base_ns)
