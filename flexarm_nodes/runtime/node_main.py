@@ -15,6 +15,7 @@ from collections.abc import Callable, Sequence
 
 from flexarm_nodes.errors import ConfigError
 from flexarm_nodes.runtime.env import apply_ros_defaults
+from flexarm_nodes.runtime.ros_args import check_ros_args, init_rclpy
 
 SPIN_TIMEOUT_S = 0.1
 
@@ -34,16 +35,17 @@ def run_nodes(factories: Sequence[Callable[[], object]], prog: str,
     abort the interpreter), and the node's `close()` always runs (bags are finalised).
     """
     apply_ros_defaults()
+    args = sys.argv if argv is None else argv
+    if reason := check_ros_args(args) or init_rclpy(args):  # bad command line: one line
+        print(f'{prog}: {reason}', file=sys.stderr)
+        return 2
     import rclpy
     from rclpy.executors import ExternalShutdownException
     from rclpy.experimental import EventsExecutor
-    from rclpy.signals import SignalHandlerOptions
 
     stop: list[int] = []
     previous = {sig: signal.signal(sig, lambda signum, _frame: stop.append(signum))
                 for sig in (signal.SIGINT, signal.SIGTERM)}
-    rclpy.init(args=sys.argv if argv is None else argv,
-               signal_handler_options=SignalHandlerOptions.NO)
     nodes: list = []
     code = 0
     try:
