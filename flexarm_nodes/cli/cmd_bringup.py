@@ -7,7 +7,8 @@ own. `--record` adds a recorder writing DIR/bag; `--until-reached` ends the run 
 planner reports the goal reached (`--timeout` wall seconds at most); `--param
 NODE.KEY=VALUE` overrides one node parameter (e.g. mpc_planner.beta=0). Exit code 0 when
 every node ran until stopped (and the goal was reached when waited for), 1 if a node failed
-or the goal was not reached, 2 for a bad scenario file or option.
+or the goal was not reached, 2 for a bad scenario file or option (also when a node refuses
+its parameters at start: it exits with code 2, and its one-line reason is printed).
 """
 from __future__ import annotations
 
@@ -38,6 +39,27 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
+def check_scenario(sc) -> None:
+    """Raise ConfigError (one line) for what would fail only once the processes run: a node
+    that is not a flexarm node module, a robot that is not there or not YAML."""
+    import importlib.util
+
+    from flexarm_nodes.errors import ConfigError
+    from flexarm_nodes.models.spec import load_robot_fields
+
+    for entry in sc.nodes:
+        if importlib.util.find_spec(f'flexarm_nodes.nodes.{entry.node}') is None:
+            raise ConfigError(f'{sc.path.name}: node {entry.node!r}: no module '
+                              f'flexarm_nodes.nodes.{entry.node}')
+    robots = {sc.robot} | {e.params['robot'] for e in sc.nodes
+                           if isinstance(e.params.get('robot'), str)}
+    for robot in sorted(robots):
+        try:
+            load_robot_fields(robot)
+        except ConfigError as err:
+            raise ConfigError(f'{sc.path.name}: {err}') from None
+
+
 def run(args: argparse.Namespace) -> int:
     import tempfile
 
@@ -47,6 +69,7 @@ def run(args: argparse.Namespace) -> int:
     from flexarm_nodes.scenarios.schema import load_scenario
 
     sc = apply_overrides(load_scenario(args.scenario), args.param)
+    check_scenario(sc)
     duration = sc.duration if args.duration is None else args.duration
     if not duration >= 0:
         raise ConfigError(f'--duration {args.duration}: must be >= 0 s')

@@ -27,7 +27,8 @@ GOAL_RESEND_S = 1.0  # a goal the planner has not acknowledged is sent again (sa
 
 @dataclass
 class RunResult:
-    """Outcome of one scenario run. code: 0 ok, 1 failed (node failure, goal not reached)."""
+    """Outcome of one scenario run. code: 0 ok, 1 failed (node failure, goal not reached),
+    2 a node refused its input (exited with code 2: bad parameter, robot or params file)."""
 
     code: int
     out: Path
@@ -94,14 +95,15 @@ def run_scenario(sc: Scenario, out: Path, duration: float, *, record: bool = Fal
                 break
             ended = [c for c in group.children if c.proc.poll() is not None]
             if ended:
+                # the caller prints the reason (one line); exit code 2 of a node is bad input
                 c = ended[0]
-                print(f'{c.name} exited with code {c.proc.returncode}', file=sys.stderr)
-                result.code = 0 if c.proc.returncode == 0 and not until_reached else 1
+                rc = c.proc.returncode
+                result.code = 0 if rc == 0 and not until_reached else 2 if rc == 2 else 1
                 tail = group.log_text(c.name).strip().splitlines()[-1:]
-                result.reason = f'{c.name} exited with code {c.proc.returncode}' + \
-                    (f': {tail[0]}' if tail and c.proc.returncode else '')
-                if c.proc.returncode and tail:
-                    print(f'{c.name}: {tail[0]}', file=sys.stderr)
+                result.reason = f'{c.name} exited with code {rc}' + \
+                    (f': {tail[0]}' if tail and rc else '')
+                if not result.code:
+                    say(result.reason)
                 break
             now_due, later = due(events, elapsed)
             # an event waits until its topic has a reader (nodes still starting up)

@@ -43,12 +43,12 @@ def test_bringup_bad_scenario_is_exit_2_one_line(procs, tmp_path):
     assert len(lines) == 1 and 'bad.yaml: nodes' in lines[0]
 
 
-def test_bringup_reports_a_failing_node_with_exit_1(procs, tmp_path):
+def test_bringup_reports_a_node_refusing_its_parameter_with_exit_2(procs, tmp_path):
     sc = tmp_path / 'failing.yaml'
     sc.write_text('robot: piezo_link\nduration: 30\nnodes:\n  - node: plant_sim\n'
                   '    params: {sensor_rate: 0.5}\n')
     child = procs.start('bringup', flexarm('bringup', str(sc), '--out', str(tmp_path / 'o')))
-    assert child.proc.wait(timeout=60) == 1
+    assert child.proc.wait(timeout=60) == 2
     assert 'sensor_rate = 0.5 out of range' in procs.log_text('bringup')
 
 
