@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 import yaml
 
@@ -23,12 +24,30 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
+def out_file_reason(out: str, bag: str) -> str | None:
+    """Why the YAML cannot go to `out`, or None: a directory, a missing folder, or a file
+    of the bag itself (a recorded bag is never written to)."""
+    path, bag_dir = Path(out), Path(bag)
+    if path.is_dir():
+        return 'is a directory (give a file name)'
+    if not path.parent.is_dir():
+        return f'folder {path.parent} does not exist'
+    inside = bag_dir.is_dir() and path.resolve().parent == bag_dir.resolve()
+    if inside and (path.name == 'metadata.yaml' or path.suffix == '.mcap'):
+        return f'is a file of the bag {bag} (bags are never overwritten)'
+    return None
+
+
 def run(args: argparse.Namespace) -> int:
     from flexarm_nodes.cli.bag_series import load_run
     from flexarm_nodes.metrics.modal_id import identify_modes, modes_yaml
 
     if not args.rest_speed > 0 or not args.min_duration > 0:
         print('flexarm identify: --rest-speed and --min-duration must be > 0', file=sys.stderr)
+        return 2
+    why = out_file_reason(args.out, args.bag) if args.out else None
+    if why:
+        print(f'flexarm identify: --out {args.out}: {why}', file=sys.stderr)
         return 2
     try:
         data = load_run(args.bag)
@@ -43,8 +62,11 @@ def run(args: argparse.Namespace) -> int:
     doc = modes_yaml(modes, str(args.bag))
     text = yaml.safe_dump(doc, sort_keys=False)
     if args.out:
-        with open(args.out, 'w') as fh:
-            fh.write(text)
+        try:
+            Path(args.out).write_text(text)
+        except OSError as err:
+            print(f'flexarm identify: --out {args.out}: {err.strerror or err}', file=sys.stderr)
+            return 2
     for m in modes:
         q = ', '.join(f'{v:.3f}' for v in m.joint_positions)
         print(f'{m.channel:16s} q=[{q}]  f_n={m.frequency_hz:8.4f} Hz  '

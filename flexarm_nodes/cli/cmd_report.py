@@ -84,7 +84,14 @@ def run(args: argparse.Namespace) -> int:
     metrics = [run_metrics(d.strain, d.joints, d.velocity_reference, d.status,
                            args.threshold) for _l, d in runs]
     out = Path(args.out) if args.out else Path(str(Path(args.bag)).rstrip('/') + '_report')
-    pngs = write_plots(runs, out)
+    if out.exists() and not out.is_dir():
+        print(f'flexarm report: --out {out}: exists and is not a directory', file=sys.stderr)
+        return 2
+    try:
+        pngs = write_plots(runs, out)
+    except OSError as err:
+        print(f'flexarm report: --out {out}: {err.strerror or err}', file=sys.stderr)
+        return 2
     md = [f'# flexarm report: {runs[0][0]}' + (f' vs {runs[1][0]}' if len(runs) > 1 else ''),
           '', f'settling threshold {args.threshold:g} µε', '']
     md += report_lines(runs[0][0], metrics[0], metrics[1] if len(runs) > 1 else None,
@@ -92,7 +99,11 @@ def run(args: argparse.Namespace) -> int:
     if len(runs) > 1:
         md += report_lines(runs[1][0], metrics[1])
     md += ['## Plots', ''] + [f'![{p.stem}]({p.name})' for p in pngs] + ['']
-    (out / 'report.md').write_text('\n'.join(md))
+    try:
+        (out / 'report.md').write_text('\n'.join(md))
+    except OSError as err:
+        print(f'flexarm report: --out {out}: {err.strerror or err}', file=sys.stderr)
+        return 2
     print('\n'.join(line for line in md if not line.startswith('![')))
     print(f'written: {out / "report.md"} and {len(pngs)} PNG(s) in {out}')
     return 0
