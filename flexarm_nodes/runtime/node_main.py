@@ -17,6 +17,7 @@ from typing import Protocol
 
 from flexarm_nodes.errors import ConfigError
 from flexarm_nodes.runtime.env import apply_ros_defaults
+from flexarm_nodes.runtime.ros_args import check_ros_args, init_rclpy
 
 SPIN_TIMEOUT_S = 0.1
 
@@ -57,10 +58,13 @@ def run_nodes(factories: Sequence[Callable[[], ManagedNode]], prog: str,
     scheduling when the process overloads a core.
     """
     apply_ros_defaults()
+    args = sys.argv if argv is None else argv
+    if reason := check_ros_args(args) or init_rclpy(args):  # bad command line: one line
+        print(f'{prog}: {reason}', file=sys.stderr)
+        return 2
     import rclpy
     from rclpy.executors import ExternalShutdownException
     from rclpy.experimental import EventsExecutor
-    from rclpy.signals import SignalHandlerOptions
 
     from flexarm_nodes.runtime.stop_guard import StopGuard
 
@@ -74,8 +78,6 @@ def run_nodes(factories: Sequence[Callable[[], ManagedNode]], prog: str,
             nodes[0].get_logger().warning(reason)
 
     guard = StopGuard(stop.append, step_down, deadline_s=stop_deadline_s).start()
-    rclpy.init(args=sys.argv if argv is None else argv,
-               signal_handler_options=SignalHandlerOptions.NO)
     code = 0
     try:
         try:
