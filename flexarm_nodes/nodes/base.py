@@ -20,6 +20,7 @@
 """
 from __future__ import annotations
 
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
@@ -37,6 +38,7 @@ from flexarm_nodes.nodes.streams import subscribe_stream
 from flexarm_nodes.parameters import param
 
 WARN_THROTTLE_S = 1.0
+INPUT_LOSS_S = 1.0        # a watched input silent this long (wall time) is reported lost
 DEFAULT_ROBOT = 'tudora3'
 
 
@@ -117,6 +119,9 @@ class FlexarmNode(CheckedParameters, Node):
     node_settings: ClassVar[type] = NodeSettings
     core_settings: ClassVar[tuple] = ()
     publishes_status: ClassVar[bool] = True
+    #: inputs whose loss (no message for INPUT_LOSS_S of wall time after the first one) the
+    #: node reports on status: level WARN, '<key>_age_s', 'no <key> for … s' in the message
+    watched_inputs: ClassVar[tuple[str, ...]] = ()
 
     def __init__(self, name: str, parameter_overrides=None, **kwargs) -> None:
         super().__init__(name, parameter_overrides=parameter_overrides or [], **kwargs)
@@ -125,6 +130,7 @@ class FlexarmNode(CheckedParameters, Node):
         self.answers = Answers()
         self.nonfinite_outputs = 0
         self.events: list[str] = []
+        self._last_rx: dict[str, float] = {}
         # created with the node, so subscribers have matched it before its first message
         self._status_pub = self.publisher('status') if self.publishes_status else None
         sources = (*self.core_settings, self.node_settings)
@@ -184,11 +190,27 @@ class FlexarmNode(CheckedParameters, Node):
         """Subscribe to contract topic `key` (nodes/streams.py: high-rate streams decoded
         from their bytes; `messages` = rclpy message objects instead, for rare inputs such
         as goals); a sample that does not decode goes to `on_bad` (default :meth:`reject`)."""
+        if key in self.watched_inputs:
+            callback = self._watched(key, callback)
         if messages:
             spec = topic(key)
             return self.create_subscription(spec.msg_class(), spec.name, callback,
                                             topic_qos(key))
         return subscribe_stream(self, key, callback, on_bad or self.reject, wanted)
+
+    def _watched(self, key: str, callback: Callable) -> Callable:
+        rx, clock = self._last_rx, time.monotonic
+
+        def noted(msg) -> None:
+            rx[key] = clock()
+            callback(msg)
+        return noted
+
+    def lost_inputs(self) -> list[tuple[str, float]]:
+        """(key, wall seconds since its last message) of every watched input that went
+        silent for longer than INPUT_LOSS_S (a dead plant, a stopped sensor stream)."""
+        now = time.monotonic()
+        return [(k, now - t) for k, t in self._last_rx.items() if now - t > INPUT_LOSS_S]
 
     def reject(self, key: str, err: Exception) -> None:
         """An input message of `key` ignored: counted by reason, logged (throttled)."""
@@ -222,12 +244,19 @@ class FlexarmNode(CheckedParameters, Node):
 
     def inputs_level(self) -> Level:
         """WARN once an input was ignored or an output replaced, else OK."""
-        bad = self.counters.total_ignored() or self.nonfinite_outputs
+        bad = self.counters.total_ignored() or self.nonfinite_outputs or self.lost_inputs()
         return Level.WARN if bad else Level.OK
 
     def publish_status(self, stamp_ns: int, level: Level, message: str,
                        values: dict[str, Any], hardware_id: str = '') -> None:
-        """Publish one StatusEntry named after this node on `status`."""
+        """Publish one StatusEntry named after this node on `status` (a lost watched input
+        raises the level to WARN and is named in the message)."""
+        lost = self.lost_inputs()
+        if lost:
+            level = max(level, Level.WARN)
+            message = '; '.join([message] + [f'no {k} for {age:.1f} s' for k, age in lost])
+        now = time.monotonic()
+        values = {**values, **{f'{k}_age_s': f'{now - t:.3f}' for k, t in self._last_rx.items()}}
         entry = StatusEntry(self.get_name(), level, message, hardware_id,
                             {str(k): str(v) for k, v in values.items()})
         self._status_pub.publish(make_status(stamp_ns, [entry]))

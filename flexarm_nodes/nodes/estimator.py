@@ -51,6 +51,7 @@ class EstimatorNode(FlexarmNode):
 
     node_settings = EstimatorNodeSettings
     core_settings = (EstimatorSettings,)
+    watched_inputs = ('joint_states',)
 
     def __init__(self, parameter_overrides=None, **node_kwargs) -> None:
         super().__init__('estimator', parameter_overrides, **node_kwargs)

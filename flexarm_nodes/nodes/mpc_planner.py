@@ -63,6 +63,7 @@ class MpcPlannerNode(FlexarmNode):
 
     node_settings = PlannerNodeSettings
     core_settings = (MpcSettings,)
+    watched_inputs = ('joint_states',)
 
     def __init__(self, parameter_overrides=None, **node_kwargs) -> None:
         super().__init__('mpc_planner', parameter_overrides, **node_kwargs)

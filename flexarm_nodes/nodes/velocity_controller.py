@@ -63,6 +63,7 @@ class VelocityControllerNode(FlexarmNode):
 
     node_settings = VelocityNodeSettings
     core_settings = (PiSettings, LimitSettings, LoopSettings)
+    watched_inputs = ('joint_states',)
 
     def __init__(self, parameter_overrides=None, **node_kwargs) -> None:
         super().__init__('velocity_controller', parameter_overrides, **node_kwargs)

@@ -46,6 +46,7 @@ class VibrationDampingNode(FlexarmNode):
 
     node_settings = DampingNodeSettings
     core_settings = (LawSettings, (EstimatorSettings, 'model'))
+    watched_inputs = ('strain',)
 
     def __init__(self, parameter_overrides=None, **node_kwargs) -> None:
         super().__init__('vibration_damping', parameter_overrides, **node_kwargs)

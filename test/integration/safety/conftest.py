@@ -193,6 +193,14 @@ class Arm:
                     out.append(e.values)
         return out
 
+    def reported(self, node: str, text: str) -> bool:
+        """Did `node`'s latest status message contain `text`?"""
+        for msg in reversed(self.status[-50:]):
+            for e in cv.read_status(msg):
+                if e.name == node:
+                    return text in e.message
+        return False
+
     def send_goal(self, q, timeout: float = 60.0) -> str:
         """Publish a goal until the planner acknowledges its id (as `flexarm goal` does)."""
         self._serial += 1

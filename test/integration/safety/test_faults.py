@@ -84,6 +84,10 @@ def test_plant_killed_the_controllers_go_quiet_and_keep_running(arm):
     # event-driven on joint_states: no plant, no commands (nothing spams the wire); every
     # command answers a sample the plant sent
     assert max(arm.effort_stamps) <= last_sample + 1e-9
+    # and they report the loss on status
+    for name in ('velocity_controller', 'vibration_damping', 'mpc_planner'):
+        assert arm.wait(lambda name=name: arm.reported(name, 'no '), 10), \
+            f'{name} did not report the lost plant'
     assert not _others_alive(arm, 'plant_sim')
     arm.start('plant_sim')                      # a restarted plant starts at rest, held
     arm.wait_samples(1000)
