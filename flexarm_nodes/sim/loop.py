@@ -38,8 +38,6 @@ from flexarm_nodes.sim.disturbances import PulseQueue
 from flexarm_nodes.sim.errors import SimError
 from flexarm_nodes.sim.safety import BrakeLaw
 
-FINITE_CHECK_EVERY = 25  # samples between divergence checks of the joint state
-
 
 class SensorSample:
     """Everything plant_sim publishes for one sample (stamp t_k): joint position [rad],
@@ -209,14 +207,22 @@ class SimLoop:
 
     def sample(self) -> SensorSample:
         """Sensor values at the current sample t_k (the plant's output arrays, which are new
-        arrays per call by the Plant contract, are used as they are)."""
+        arrays per call by the Plant contract, are used as they are). Raises SimError naming
+        the quantity when any of them is not finite: nothing non-finite is ever published."""
         p = self.plant
         q = np.asarray(p.joint_positions(), dtype=float)
-        if self.k % FINITE_CHECK_EVERY == 0 and not math.isfinite(q.sum()):
-            raise SimError(f'{p.name}: joint positions became non-finite at t = {self.t:.6g} s')
+        v = np.asarray(p.joint_velocities(), dtype=float)
+        effort = np.asarray(p.applied_torque(), dtype=float)
+        strain = self.gauges.measure(p.strain())
         accel = self.accel_bank.measure(p.tip_acceleration()) if self.has_accel \
             else self._zero_acc
-        return SensorSample(
-            self.k * self.period_ns, q, np.asarray(p.joint_velocities(), dtype=float),
-            np.asarray(p.applied_torque(), dtype=float), self.gauges.measure(p.strain()),
-            accel, self.stale)
+        # one sum per sample (≈ 1 µs): a NaN or Inf anywhere makes it non-finite
+        total = q.sum() + v.sum() + effort.sum() + strain.sum() + accel.sum()
+        if not math.isfinite(total):
+            for what, a in (('joint positions', q), ('joint velocities', v),
+                            ('applied torques', effort), ('strains', strain),
+                            ('accelerations', accel)):
+                if not np.all(np.isfinite(a)):
+                    raise SimError(f'{p.name}: {what} became non-finite at t = '
+                                   f'{self.t:.6g} s')
+        return SensorSample(self.k * self.period_ns, q, v, effort, strain, accel, self.stale)

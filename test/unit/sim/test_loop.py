@@ -126,13 +126,11 @@ def test_elastic_initial_state_rings_at_the_mode_frequency(toy):
     assert dominant_frequency(strain, loop.period) == pytest.approx(4.0, rel=1e-3)
 
 
-def test_a_diverged_model_stops_the_loop_with_a_sim_error(toy):
+def test_a_diverged_model_stops_the_loop_at_the_first_non_finite_sample(toy):
     from flexarm_nodes.sim.errors import SimError
-    from flexarm_nodes.sim.loop import FINITE_CHECK_EVERY
 
     plant = toy()
     loop = SimLoop(plant, SimConfig(command_timeout=0.0))
     plant.x[0] = math.nan
     with pytest.raises(SimError, match='non-finite'):
-        for _ in range(FINITE_CHECK_EVERY + 1):
-            loop.advance()
+        loop.advance()        # the very next sample: nothing non-finite is ever published
