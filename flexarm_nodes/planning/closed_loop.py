@@ -32,8 +32,10 @@ class ClosedLoopRun:
 
 
 def run(planner: MpcPlanner, q0, goal, duration: float, *, reach_tol: float = 1e-2,
-        cost_beta: float | None = None) -> ClosedLoopRun:
-    """Simulate `duration` seconds from q0 towards `goal` (fresh warm start)."""
+        cost_beta: float | None = None, velocity0=None) -> ClosedLoopRun:
+    """Simulate `duration` seconds from q0 towards `goal` (fresh warm start, as a planner
+    started then). `velocity0` [rad/s] is the arm's velocity at q0 (default rest): the
+    planner's first step takes it as u_{−1}, as after a restart on a moving arm."""
     s = planner.settings
     planner.reset()
     planner.set_goal(goal)
@@ -43,7 +45,7 @@ def run(planner: MpcPlanner, q0, goal, duration: float, *, reach_tol: float = 1e
     cost = 0.0
     reached = float('nan')
     for n in range(steps):
-        res: MpcResult = planner.step(q)
+        res: MpcResult = planner.step(q, velocity=velocity0 if n == 0 else None)
         qs.append(q.copy())
         us.append(res.u0.copy())
         fs.append(res.controllability)

@@ -6,7 +6,14 @@ layout, or IPOPT/MUMPS over the paper's plain layout); every
 ``step(q)`` solves it from the shifted previous solution with x_0 = q and u_{−1} = the previous
 u_0, and returns an :class:`MpcResult` — a failed or non-finite solve never raises: it yields a
 safe command (the shifted previous plan, else a deceleration within a_max) flagged ``safe``.
-Numeric inputs are pre-built DMs passed positionally (DESIGN §8: ~0.02 ms vs ~0.35 ms).
+Numeric inputs are pre-built DMs passed positionally (~0.02 ms against ~0.35 ms for keywords).
+
+Joining a moving arm: the first step after construction or :meth:`MpcPlanner.reset` has no
+previous command; u_{−1} is then the measured joint velocity (``step(q, velocity=v)``,
+clipped to ±u_max; 0 when none is given), so the first command continues the motion found
+within a_max instead of assuming rest. The joint box is relaxed along the fastest stop from
+(q, u_{−1}) (:mod:`flexarm_nodes.planning.recovery`), so a sample starting outside the box,
+or too fast to stop inside it, still has a feasible QP and steers back.
 """
 from __future__ import annotations
 
@@ -22,6 +29,7 @@ from flexarm_nodes.planning import sqp
 from flexarm_nodes.planning.errors import GoalRejected, PlannerNotReady, PlanningConfigError
 from flexarm_nodes.planning.formulation import Nlp, build
 from flexarm_nodes.planning.goal import check_configuration, validate_goal
+from flexarm_nodes.planning.recovery import relaxed_box
 from flexarm_nodes.planning.settings import MpcSettings
 
 #: statuses whose iterate is used as the plan
@@ -39,7 +47,8 @@ class MpcResult:
 
     status: 'ok' (converged), 'max_iter' (iteration limit hit, iterate used as in the paper),
         'failed' (solver error or non-finite iterate: safe command used), 'overrun' (solve
-        exceeded the deadline: safe command used), 'no_goal' (idle: decelerating).
+        exceeded the deadline: safe command used), 'no_goal' (idle: decelerating; also
+        :meth:`MpcPlanner.observe`, which commands nothing).
     u0: the velocity command μ [rad/s] to send (always finite, within |u| ≤ u_max and the
         acceleration bound w.r.t. the previous command).
     x, u: the plan x_0..x_K (K+1, N) [rad] and u_0..u_{K−1} (K, N) [rad/s].
@@ -89,6 +98,7 @@ class MpcPlanner:
         self._sqp: sqp.BandedSqp | None = None
         self._goal: np.ndarray | None = None
         self.u_prev = np.zeros(self.settings.n)
+        self._u_prev_known = False    # False: the next step takes u_{−1} from the measurement
         self._plan: tuple[np.ndarray, np.ndarray] | None = None
         self._fallback_steps = 0
         self.pairs: tuple[tuple[int, int], ...] = ()
@@ -187,10 +197,12 @@ class MpcPlanner:
         self._beta = float(beta)
 
     def reset(self, u_prev=None) -> None:
-        """Forget the warm start; u_{−1} = u_prev (default 0)."""
+        """Forget the warm start; u_{−1} = u_prev (clipped to ±u_max), or with None the
+        measured velocity of the next step (0 if that step gets none)."""
         self._plan = None
+        self._u_prev_known = u_prev is not None
         self.u_prev = np.zeros(self.settings.n) if u_prev is None else \
-            np.asarray(u_prev, float).copy()
+            self._bounded(np.asarray(u_prev, float))
         self._lam_x = ca.DM.zeros(self.nlp.lbx.size)
         self._lam_g = ca.DM.zeros(self.nlp.lbg.size)
         self._fallback_steps = 0
@@ -222,24 +234,35 @@ class MpcPlanner:
             cq * (s.alpha + b * self.controllability_cost(x))
 
     # ------------------------------------------------------------------ step
-    def step(self, q, deadline: float = 0.0) -> MpcResult:
+    def step(self, q, deadline: float = 0.0, velocity=None) -> MpcResult:
         """Solve from the measured configuration q and return the command (never raises for
         solver trouble; raises PlannerNotReady before setup and GoalRejected for a
         non-finite or wrong-length q). A solve longer than `deadline` [s] (0 = no limit) is
-        discarded like a failed one (status 'overrun', safe command)."""
+        discarded like a failed one (status 'overrun', safe command). `velocity` [rad/s] is
+        the measured joint velocity; it is used only as u_{−1} of the first step after
+        construction or reset() (non-finite entries count as 0)."""
         if self._solver is None:
             raise PlannerNotReady('MpcPlanner.step() called before setup()')
         s = self.settings
         q = check_configuration(q, s.n, 'measured q')
+        if not self._u_prev_known:
+            self.u_prev = self._seed(velocity)
+            self._u_prev_known = True
         if self._goal is None:
             return self._idle(q)
+        box = relaxed_box(s, q, self.u_prev)
         if self._sqp is not None:
-            return self._step_sqp(q, deadline)
-        guess = self._guess(q)
+            return self._step_sqp(q, deadline, box)
+        guess = self._guess(q, box)
         p = ca.DM(np.concatenate([q, self.u_prev, self._goal, [self._beta]]))
+        lbx, ubx = self._lbx, self._ubx
+        if np.any(box[0] < np.asarray(s.x_min)) or np.any(box[1] > np.asarray(s.x_max)):
+            lo, hi = self.nlp.lbx.copy(), self.nlp.ubx.copy()
+            lo[self.nlp.x_index], hi[self.nlp.x_index] = box
+            lbx, ubx = ca.DM(lo), ca.DM(hi)
         t0 = time.perf_counter()
         try:
-            out = self._solver(ca.DM(guess), p, self._lbx, self._ubx, self._lbg, self._ubg,
+            out = self._solver(ca.DM(guess), p, lbx, ubx, self._lbg, self._ubg,
                                self._lam_x, self._lam_g)
             elapsed = time.perf_counter() - t0
             stats = self._solver.stats()
@@ -270,13 +293,14 @@ class MpcPlanner:
                          float(np.linalg.norm(q - self._goal)),
                          float(np.max(np.abs(x[-1] - self._goal))), message)
 
-    def _step_sqp(self, q: np.ndarray, deadline: float) -> MpcResult:
+    def _step_sqp(self, q: np.ndarray, deadline: float, box) -> MpcResult:
         """One real-time SQP sample (see :mod:`flexarm_nodes.planning.sqp`)."""
         warm = self._plan is not None
-        x_guess, _ = self._guess_xu(q)
+        x_guess, _ = self._guess_xu(q, box)
         t0 = time.perf_counter()
         try:
-            out = self._sqp.solve(q, self.u_prev, self._goal, self._beta, x_guess, warm=warm)
+            out = self._sqp.solve(q, self.u_prev, self._goal, self._beta, x_guess, warm=warm,
+                                  box=box)
         except (RuntimeError, ValueError, FloatingPointError) as err:
             self._sqp.forget()
             return self._fail(q, time.perf_counter() - t0, str(err).splitlines()[0])
@@ -305,10 +329,19 @@ class MpcPlanner:
         q = np.asarray(q, float)
         return self._fail(q, 0.0, reason)
 
+    def observe(self, q) -> MpcResult:
+        """A 'no_goal' result at q that commands nothing and changes no state (for a caller
+        that publishes nothing before its first goal); u0 is zero."""
+        s = self.settings
+        q = check_configuration(q, s.n, 'measured q')
+        return MpcResult('no_goal', np.zeros(s.n), np.repeat(q[None, :], s.horizon + 1, axis=0),
+                         np.zeros((s.horizon, s.n)), 0.0, 0, 0.0, False, self.controllability(q),
+                         self.controllability_cost(q), 0.0, 0.0, 'no goal yet: nothing commanded')
+
     # ------------------------------------------------------------------ internals
-    def _guess(self, q: np.ndarray) -> np.ndarray:
+    def _guess(self, q: np.ndarray, box) -> np.ndarray:
         w = self._w0.copy()
-        x, u = self._guess_xu(q)
+        x, u = self._guess_xu(q, box)
         w[self.nlp.x_index] = x
         w[self.nlp.u_index] = u
         if self.nlp.p_index.size:
@@ -317,9 +350,9 @@ class MpcPlanner:
             w[self.nlp.s_index] = np.abs(x[-1] - self._goal) + 1e-3
         return w
 
-    def _guess_xu(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _guess_xu(self, q: np.ndarray, box) -> tuple[np.ndarray, np.ndarray]:
         """Initial guess: the shifted previous plan moved to start at q, else (cold) q held
-        over the horizon, nudged along the tie-break direction."""
+        over the horizon, nudged along the tie-break direction; inside the (relaxed) box."""
         n, K = self.settings.n, self.settings.horizon
         if self._plan is None:
             x = np.repeat(q[None, :], K + 1, axis=0)
@@ -332,19 +365,38 @@ class MpcPlanner:
             x = np.vstack([xp[1:], xp[-1:]])
             x += (q - x[0])[None, :]
             u = np.vstack([up[1:], up[-1:]])
-        lo, hi = np.asarray(self.settings.x_min), np.asarray(self.settings.x_max)
-        return np.clip(x, lo, hi), u
+        return np.clip(x, box[0], box[1]), u
 
     def _plausible(self, w: np.ndarray, q: np.ndarray) -> bool:
         x = w[self.nlp.x_index]
         return bool(np.max(np.abs(x[0] - q)) < 1e-6)
 
     def _limit(self, u0: np.ndarray) -> np.ndarray:
-        """Clamp to |u| ≤ u_max and |u − u_{−1}| ≤ Δt a_max (guards solver tolerance)."""
+        """Clamp to |u| ≤ u_max and |u − u_{−1}| ≤ Δt a_max (guards solver tolerance); a
+        non-finite entry becomes the deceleration of that joint."""
         s = self.settings
         umax, da = np.asarray(s.u_max), s.dt * np.asarray(s.a_max)
+        u0 = np.where(np.isfinite(u0), u0, self._decelerate())
         u0 = np.clip(u0, self.u_prev - da, self.u_prev + da)
         return np.clip(u0, -umax, umax)
+
+    def _bounded(self, u: np.ndarray) -> np.ndarray:
+        """u with non-finite entries 0, clipped to ±u_max."""
+        umax = np.asarray(self.settings.u_max)
+        u = np.asarray(u, float).reshape(-1)
+        if u.size != self.settings.n:
+            raise GoalRejected(f'u_prev: expected {self.settings.n} joint velocities, '
+                               f'got {u.size}')
+        return np.clip(np.where(np.isfinite(u), u, 0.0), -umax, umax)
+
+    def _seed(self, velocity) -> np.ndarray:
+        """u_{−1} of a first step: the measured velocity (bounded), else 0."""
+        if velocity is None:
+            return np.zeros(self.settings.n)
+        try:
+            return self._bounded(np.asarray(velocity, float))
+        except (TypeError, ValueError, GoalRejected):
+            return np.zeros(self.settings.n)
 
     def _commit(self, u0, x, u) -> None:
         self.u_prev = u0.copy()

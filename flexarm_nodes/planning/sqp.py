@@ -124,6 +124,9 @@ class BandedSqp:
         up = np.all(np.isfinite(hi), axis=1)
         dn = np.all(np.isfinite(lo), axis=1)
         self._sel_up, self._sel_dn = np.flatnonzero(up), np.flatnonzero(dn)
+        # positions in h of the box rows of x_1..x_K (Gc rows 0..K−1, both sides finite)
+        self._box_up = np.arange(K)
+        self._box_dn = self._sel_up.size + np.arange(K)
         G = np.vstack([Gc[up], -Gc[dn]])
         # one-sided bounds h = h0 − (c_q ⊗ q + c_u ⊗ u_prev + c_f ⊗ x_f)
         self._h0 = np.vstack([hi[up], -lo[dn]])
@@ -199,17 +202,23 @@ class BandedSqp:
         self.forget()
 
     def solve(self, q: np.ndarray, u_prev: np.ndarray, xf: np.ndarray, beta: float,
-              x_guess: np.ndarray, warm: bool = False) -> SqpResult:
+              x_guess: np.ndarray, warm: bool = False,
+              box: tuple[np.ndarray, np.ndarray] | None = None) -> SqpResult:
         """SQP from the guess x_guess (K+1, n) (row 0 is replaced by q): from a cold guess
         until the step is below STEP_TOL (≤ COLD_ITERATIONS); from a warm one (shifted plan,
         shifted multipliers of the previous QP) one iteration, more only while the step
-        exceeds WARM_STEP_LIMIT."""
+        exceeds WARM_STEP_LIMIT. `box` = (lo, hi), each (K+1, n), replaces the constant box
+        of x_1..x_K for this sample (the relaxed box of
+        :func:`flexarm_nodes.planning.recovery.relaxed_box`)."""
         tol = QP_TOL
         mu0 = WARM_MU if warm else 1.0
         max_sqp = COLD_ITERATIONS
         n, K = self.n, self.K
         h = self._h0 - (np.outer(self._hq, q) + np.outer(self._hu, u_prev)
                         + np.outer(self._hf, xf))
+        if box is not None:
+            h[self._box_up] = box[1][1:]
+            h[self._box_dn] = -box[0][1:]
         g_base = np.outer(self._g_q, 2.0 * self._R * q) + self._w_lin
         y = np.zeros((self.L, n))
         y[:K] = x_guess[1:]

@@ -91,12 +91,29 @@ def test_terminal_none_and_beta_zero_match_fatrop():
         np.testing.assert_allclose(u0['sqp'], u0['fatrop'], atol=1e-4)
 
 
-def test_infeasible_qp_gives_safe_command_then_recovers():
+def test_start_outside_the_box_is_feasible():
+    """q2 above x_max: the box relaxed along the fastest stop keeps the QP feasible (the
+    plain box made every such sample fail); see test_recovery.py."""
     p = planner()
     p.set_goal([0.5, 0.0, 0.5])
-    res = p.step(np.array([0.0, 0.9, 0.0]))      # q2 above x_max: the QP is infeasible
-    assert res.status == 'failed' and res.safe
-    assert np.all(np.isfinite(res.u0))
+    res = p.step(np.array([0.0, 0.9, 0.0]))
+    assert res.status == 'ok' and not res.safe and res.u0[1] < 0.0
+
+
+def test_failed_qp_gives_safe_command_then_recovers(monkeypatch):
+    from flexarm_nodes.planning.sqp import SqpResult
+
+    p = planner()
+    p.set_goal([0.5, 0.0, 0.5])
+    solve = p._sqp.solve
+    n, K = 3, p.settings.horizon
+    monkeypatch.setattr(p._sqp, 'solve', lambda *a, **k: SqpResult(
+        'failed', np.full((K + 1, n), np.nan), np.full((K, n), np.nan), np.nan, 1, 40, False,
+        'QP not converged, rows violated by 1.0e+02'))
+    res = p.step(np.array([0.0, 0.0, 0.0]))
+    assert res.status == 'failed' and res.safe and 'violated' in res.message
+    assert np.all(np.isfinite(res.u0)) and np.all(res.u0 == 0.0)
+    monkeypatch.setattr(p._sqp, 'solve', solve)
     res = p.step(np.array([0.0, 0.0, 0.0]))
     assert res.status == 'ok' and not res.safe
 
