@@ -8,6 +8,14 @@ repeat of the same goal id without restarting), and waits for its accept/reject.
 is reached, rejected or the timeout passes. ``--cancel`` publishes the empty goal (the
 planner's cancel convention) and, with ``--wait``, waits until the command is at rest.
 
+A goal outlives a planner restart while ``--wait`` follows it: a restarted planner reports
+a new ``instance`` without a goal on ``status``, and the goal is resent (same id) until the
+new planner accepts it; it then continues from the measured joint state. The goal topic stays
+VOLATILE on purpose: a latched (TRANSIENT_LOCAL) goal would replay an old command to every
+restarted planner, even one cancelled since, and a TRANSIENT_LOCAL subscription does not
+match a VOLATILE publisher (an offered durability must be at least the requested one), so
+plain publishers such as ``ros2 topic pub`` with volatile durability would go unheard.
+
 Exit codes: 0 accepted (reached with --wait; at rest with --cancel --wait), 1 no planner /
 timed out / preempted, 2 bad input (also when the planner rejects the goal).
 """
@@ -18,6 +26,7 @@ import math
 import os
 import sys
 import time
+from collections.abc import Callable
 
 from flexarm_nodes.errors import ConfigError
 
@@ -124,42 +133,61 @@ def send(args: argparse.Namespace, goal, names) -> int:
         msg = make_joint_state(names if goal is not None else [], 0,
                                position=goal if goal is not None else [])
         msg.header.frame_id = goal_id
-        pub.publish(msg)
-        start = sent = time.monotonic()
-        deadline = start + args.timeout
-        last_print = 0.0
-        want_done = args.wait
-        while time.monotonic() < deadline:
-            executor.spin_once(timeout_sec=0.05)
-            if progress.outcome == 'pending' and time.monotonic() - sent >= GOAL_RESEND_S:
-                # the first sample can be lost while the planner's reader is still matching
-                # this new writer; the planner acknowledges a repeat without restarting
-                pub.publish(msg)
-                sent = time.monotonic()
-            if progress.outcome == 'rejected':
-                print(f'flexarm goal: rejected by the planner: {progress.reason}',
-                      file=sys.stderr)
-                return 2
-            if not want_done and progress.outcome != 'pending':
-                print(f'goal {"cancel" if goal is None else goal_id} accepted')
-                return 0
-            if progress.done:
-                t = time.monotonic() - start
-                print(progress.line(t, residual.value))
-                if progress.outcome == 'preempted':
-                    print(f'flexarm goal: {progress.reason}', file=sys.stderr)
-                    return 1
-                print('at rest' if progress.outcome == 'stopped' else 'goal reached')
-                return 0
-            now = time.monotonic()
-            if want_done and progress.latest and now - last_print >= 0.5:
-                last_print = now
-                print(progress.line(now - start, residual.value), flush=True)
-        print(f'flexarm goal: timed out after {args.timeout:g} s '
-              f'({progress.outcome})', file=sys.stderr)
-        return 1
+        return follow(progress, lambda: pub.publish(msg),
+                      lambda: executor.spin_once(timeout_sec=0.05), time.monotonic,
+                      timeout=args.timeout, wait=args.wait,
+                      label='cancel' if goal is None else goal_id,
+                      residual=lambda: residual.value)
     finally:
         executor.shutdown()
         node.destroy_node()
         if ctx.ok():
             rclpy.shutdown(context=ctx)
+
+
+def follow(progress, publish: Callable[[], None], spin_once: Callable[[], None],
+           now: Callable[[], float], *, timeout: float, wait: bool, label: str,
+           residual: Callable[[], float] = lambda: math.nan) -> int:
+    """Publish the goal and follow `progress` (a GoalProgress fed by `spin_once`) until it
+    is answered (or, with `wait`, done) or `timeout` [s] of `now()` passes; the exit code of
+    the module docstring. The goal is published again every GOAL_RESEND_S while it is
+    pending: not yet acknowledged, or lost by a restarted planner (ROS-free: the node's
+    publish and spin are passed in)."""
+    publish()
+    start = sent = now()
+    deadline = start + timeout
+    last_print = -math.inf
+    restarts = 0
+    while now() < deadline:
+        spin_once()
+        if progress.restarts != restarts:
+            restarts = progress.restarts
+            print('flexarm goal: the planner restarted without the goal: resending it',
+                  flush=True)
+            sent = -math.inf
+        if progress.outcome == 'pending' and now() - sent >= GOAL_RESEND_S:
+            # the first sample can be lost while the planner's reader is still matching
+            # this new writer; the planner acknowledges a repeat without restarting
+            publish()
+            sent = now()
+        if progress.outcome == 'rejected':
+            print(f'flexarm goal: rejected by the planner: {progress.reason}',
+                  file=sys.stderr)
+            return 2
+        if not wait and progress.outcome != 'pending':
+            print(f'goal {label} accepted')
+            return 0
+        if progress.done:
+            print(progress.line(now() - start, residual()))
+            if progress.outcome == 'preempted':
+                print(f'flexarm goal: {progress.reason}', file=sys.stderr)
+                return 1
+            print('at rest' if progress.outcome == 'stopped' else 'goal reached')
+            return 0
+        t = now()
+        if wait and progress.latest and t - last_print >= 0.5:
+            last_print = t
+            print(progress.line(t - start, residual()), flush=True)
+    print(f'flexarm goal: timed out after {timeout:g} s ({progress.outcome})',
+          file=sys.stderr)
+    return 1

@@ -9,7 +9,12 @@ Thin wrapper around :class:`flexarm_nodes.planning.session.PlannerSession`:
   ``tick_tolerance``), as plant_sim's lockstep protocol expects (TEAM.md);
 - goals: JointState positions (names optional); an **empty** goal message cancels (smooth
   stop); invalid goals are rejected with a one-line reason on ``status`` and in the log, and
-  nothing moves; a new goal preempts the old one.
+  nothing moves; a new goal preempts the old one;
+- commanding: in timer mode no ``velocity_reference`` until the first goal (``status`` is
+  published all the same); the first command continues from the measured joint velocity
+  (see :mod:`flexarm_nodes.planning.session`); in lockstep every tick is answered;
+- joint_states with a non-finite or missing position/velocity are ignored and counted
+  (``ignored_joint_states`` on ``status``); an empty velocity field counts as unknown.
 """
 from __future__ import annotations
 
@@ -102,6 +107,7 @@ class MpcPlannerNode(Node):
         self.session = _build_session(p)
         self.joint_names = self.session.joint_names
         self._q = None
+        self._v = None
         self._q_stamp_ns = 0
         self._q_received_ns = 0
         self._last_tick = None
@@ -137,11 +143,14 @@ class MpcPlannerNode(Node):
     def _on_joint_states(self, msg) -> None:
         try:
             q = read_joint_field(msg, 'position', self.joint_names, what='joint_states.position')
+            v = read_joint_field(msg, 'velocity', self.joint_names,
+                                 what='joint_states.velocity') if len(msg.velocity) else None
         except ContractError as err:
+            self.session.ignore_sample()
             self.get_logger().warn(f'ignoring joint_states: {err}',
                                    throttle_duration_sec=2.0)
             return
-        self._q = q
+        self._q, self._v = q, v
         self._q_stamp_ns = stamp_to_ns(msg.header.stamp)
         self._q_received_ns = self.get_clock().now().nanoseconds
         if self._p['lockstep']:
@@ -161,10 +170,11 @@ class MpcPlannerNode(Node):
         timeout = self._p['state_timeout']
         age = (self.get_clock().now().nanoseconds - self._q_received_ns) * 1e-9
         if timeout > 0 and age > timeout:
-            self._publish_reference(self._q_stamp_ns, self.session.planner.fallback(
-                self._q, 'stale joint_states').u0)
-            self.get_logger().warn(f'joint_states {age:.2f} s old: decelerating',
-                                   throttle_duration_sec=2.0)
+            tick = self.session.stale(self._q)
+            if tick.publish:
+                self._publish_reference(self._q_stamp_ns, tick.u0)
+                self.get_logger().warn(f'joint_states {age:.2f} s old: decelerating',
+                                       throttle_duration_sec=2.0)
             return
         self._plan(self._q_stamp_ns)
 
@@ -181,20 +191,21 @@ class MpcPlannerNode(Node):
             self.get_logger().info(f'goal {event.goal_id} accepted: [{goal_text}] rad')
             level, text = Level.OK, f'goal {event.goal_id} accepted'
         values = {'event': event.kind, 'goal_id': event.goal_id, 'reason': event.reason,
-                  'state': self.session.state}
+                  'state': self.session.state, 'instance': self.session.instance}
         self._status_pub.publish(make_status(self.get_clock().now().nanoseconds, [
             StatusEntry('mpc_planner', level, text, self.get_fully_qualified_name(), values)]))
 
     # ------------------------------------------------------------------ planning
     def _plan(self, stamp_ns: int) -> None:
-        tick = self.session.tick(self._q)
-        self._publish_reference(stamp_ns, tick.u0)
+        tick = self.session.tick(self._q, self._v)
         res = tick.result
-        dt = self.session.planner.settings.dt
-        K = res.u.shape[0]
-        velocities = np.vstack([res.u, np.zeros((1, res.u.shape[1]))])
-        traj = Trajectory(self.joint_names, np.arange(K + 1) * dt, res.x, velocities)
-        self._traj_pub.publish(make_joint_trajectory(traj, stamp_ns))
+        if tick.publish:
+            self._publish_reference(stamp_ns, tick.u0)
+            dt = self.session.planner.settings.dt
+            K = res.u.shape[0]
+            velocities = np.vstack([res.u, np.zeros((1, res.u.shape[1]))])
+            traj = Trajectory(self.joint_names, np.arange(K + 1) * dt, res.x, velocities)
+            self._traj_pub.publish(make_joint_trajectory(traj, stamp_ns))
         if tick.warn:
             self.get_logger().warn(tick.warn, throttle_duration_sec=1.0)
         level = Level.WARN if tick.warn else Level.OK
@@ -219,7 +230,8 @@ def _build_session(p: dict):
                        solver=p['solver'], tol=p['tol'], max_iter=p['max_iter'])
     try:
         return build_session(p['robot'], settings_kw, p['reach_tolerance'],
-                             0.0 if p['lockstep'] else p['deadline'])
+                             0.0 if p['lockstep'] else p['deadline'],
+                             quiet_until_goal=not p['lockstep'])
     except (ConfigError, ValueError) as err:
         raise ConfigError(f'mpc_planner: {err}') from None
 

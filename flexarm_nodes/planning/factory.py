@@ -45,7 +45,8 @@ def build_planner(robot: str, settings: MpcSettings) -> tuple[MpcPlanner, tuple[
 
 
 def build_session(robot: str, settings_kw: dict, reach_tolerance: float,
-                  deadline: float) -> PlannerSession:
+                  deadline: float, quiet_until_goal: bool = True) -> PlannerSession:
     """Planner + goal session for the node."""
     planner, names = build_planner(robot, MpcSettings(**settings_kw))
-    return PlannerSession(planner, names, reach_tolerance, deadline)
+    return PlannerSession(planner, names, reach_tolerance, deadline,
+                          quiet_until_goal=quiet_until_goal)

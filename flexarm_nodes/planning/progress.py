@@ -1,7 +1,11 @@
 """Following one goal from the planner's ``status`` (ROS-free; used by ``flexarm goal``).
 
-The planner reports per solve ``state``, ``goal_id``, ``distance``, ``f11`` and ``command``,
-and per goal message an ``event`` (accepted / rejected / cancelled) with the goal id. Residual
+The planner reports per solve ``state``, ``goal_id``, ``instance``, ``distance``, ``f11`` and
+``command``, and per goal message an ``event`` (accepted / rejected / cancelled) with the goal
+id. A planner that restarts loses its goal: its status then comes from a new ``instance``
+with no goal id, and :class:`GoalProgress` goes back to 'pending' so the sender resends the
+same goal (it keeps its id), which the new planner accepts and plans to from the measured
+state. A new instance already following another goal id preempts this one. Residual
 strain is the largest deviation of any gauge from its slow running mean (a first-order
 low-pass with time constant ``tau``), i.e. the ringing on top of the static offsets.
 """
@@ -34,8 +38,9 @@ class ResidualStrain:
 
 
 class GoalProgress:
-    """Outcome of one goal: 'pending', 'accepted', 'reached', 'rejected', 'preempted',
-    'stopped' (cancel: command at rest)."""
+    """Outcome of one goal: 'pending' (not yet acknowledged, or lost by a restarted
+    planner: resend), 'accepted', 'reached', 'rejected', 'preempted', 'stopped' (cancel:
+    command at rest). `restarts` counts the planner restarts seen while the goal was active."""
 
     def __init__(self, goal_id: str, cancel: bool = False) -> None:
         self.goal_id = goal_id
@@ -43,6 +48,8 @@ class GoalProgress:
         self.outcome = 'pending'
         self.reason = ''
         self.latest: dict[str, str] = {}
+        self.instance = ''      # the planner instance that acknowledged the goal
+        self.restarts = 0
 
     @property
     def done(self) -> bool:
@@ -51,6 +58,7 @@ class GoalProgress:
     def on_status(self, values: Mapping[str, str], message: str = '') -> None:
         """Feed one mpc_planner status entry."""
         gid = values.get('goal_id', '')
+        instance = values.get('instance', '')
         event = values.get('event')
         if event is not None:
             if gid == self.goal_id:
@@ -58,12 +66,23 @@ class GoalProgress:
                     self.outcome, self.reason = 'rejected', values.get('reason', message)
                 elif self.outcome == 'pending':
                     self.outcome = 'accepted'
+                    self.instance = instance
             elif self.outcome == 'accepted' and event in ('accepted', 'cancelled'):
                 self.outcome, self.reason = 'preempted', f'preempted by {gid}'
             return
         self.latest = dict(values)
+        if self.outcome == 'accepted' and instance and self.instance and \
+                instance != self.instance and gid != self.goal_id:
+            if gid:
+                self.outcome = 'preempted'
+                self.reason = f'preempted by {gid} (planner restarted)'
+            else:
+                self.outcome = 'pending'    # a restarted planner without a goal: resend
+                self.restarts += 1
+            return
         if self.outcome in ('pending', 'accepted') and gid == self.goal_id:
-            self.outcome = 'accepted' if self.outcome == 'pending' else self.outcome
+            if self.outcome == 'pending':
+                self.outcome, self.instance = 'accepted', instance
             if self.cancel:
                 if values.get('state') == 'idle' and _at_rest(values.get('command', '')):
                     self.outcome = 'stopped'

@@ -15,9 +15,25 @@ Goal messages (``goal`` topic, sensor_msgs/JointState):
 
 Solves whose wall time exceeds ``deadline`` (0 = never; the node uses Δt in realtime mode)
 and failed solves are replaced by the planner's safe command and counted.
+
+Commanding (``Tick.publish``): with ``quiet_until_goal`` (the node's timer mode) nothing is
+commanded until the first goal is accepted: a velocity controller that never had a
+reference holds μ = 0 on its own, one still running a previous planner's μ keeps it until
+its reference timeout, and other command sources (a trajectory and its final-position hold)
+are not overridden. The first commanded tick takes u_{−1} from the measured joint velocity
+(:meth:`MpcPlanner.step`), so a planner (re)started on a moving arm continues the motion it
+finds within a_max. From then on every tick commands, a cancelled goal decelerating within
+a_max and then holding zero. Without ``quiet_until_goal`` (lockstep, where the velocity
+controller waits for a reference at every planner tick) idle ticks command the deceleration
+from the measured velocity, i.e. zero for an arm at rest.
+
+``instance`` identifies this session on ``status``: a client following a goal sees a
+restarted planner as a new instance without a goal and resends its goal
+(:class:`flexarm_nodes.planning.progress.GoalProgress`).
 """
 from __future__ import annotations
 
+import uuid
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -40,28 +56,34 @@ class GoalEvent:
 
 @dataclass
 class Tick:
-    """One planner period: the command to send and what to report."""
+    """One planner period: the command to send (only if `publish`) and what to report."""
 
     u0: np.ndarray
     result: MpcResult
     state: str
     values: dict[str, str] = field(default_factory=dict)
     warn: str = ''
+    publish: bool = True
 
 
 class PlannerSession:
     """Goal state machine + MPC for one arm (see module docstring)."""
 
     def __init__(self, planner: MpcPlanner, joint_names: Sequence[str],
-                 reach_tolerance: float = 0.01, deadline: float = 0.0) -> None:
+                 reach_tolerance: float = 0.01, deadline: float = 0.0, *,
+                 quiet_until_goal: bool = True, instance: str = '') -> None:
         self.planner = planner
         self.joint_names = tuple(joint_names)
         self.reach_tolerance = float(reach_tolerance)
         self.deadline = float(deadline)
+        self.quiet_until_goal = bool(quiet_until_goal)
+        self.instance = instance or uuid.uuid4().hex[:12]
+        self.commanding = not self.quiet_until_goal
         self.goal_id = ''
         self.state = 'idle'
         self.counts = {'solves': 0, 'fallbacks': 0, 'overruns': 0, 'rejected': 0,
-                       'accepted': 0, 'cancelled': 0}
+                       'accepted': 0, 'cancelled': 0, 'ignored_joint_states': 0,
+                       'nonfinite_commands': 0}
         self.last_reason = ''
         self._serial = 0
 
@@ -99,9 +121,19 @@ class PlannerSession:
         return GoalEvent('accepted', gid, '', goal)
 
     # ------------------------------------------------------------------ periods
-    def tick(self, q) -> Tick:
-        """Plan from the measured q; returns the (always finite, bounded) command."""
-        res = self.planner.step(q, self.deadline)
+    def ignore_sample(self) -> None:
+        """Count a joint_states sample that was not used (non-finite or malformed)."""
+        self.counts['ignored_joint_states'] += 1
+
+    def tick(self, q, velocity=None) -> Tick:
+        """Plan from the measured q (and joint velocity [rad/s], used only by the first
+        commanded tick); returns the (always finite, bounded) command and whether to send
+        it (module docstring)."""
+        if not self.commanding and self.planner.goal is None:
+            res = self.planner.observe(q)
+            return Tick(res.u0, res, self.state, self._values(res), '', publish=False)
+        self.commanding = True
+        res = self.planner.step(q, self.deadline, velocity=velocity)
         self.counts['solves'] += 1
         warn = ''
         if res.status == 'overrun':
@@ -116,7 +148,27 @@ class PlannerSession:
             self.state = 'reached' if dist <= self.reach_tolerance else 'moving'
         elif self.state not in ('rejected',):
             self.state = 'idle'
-        return Tick(res.u0, res, self.state, self._values(res), warn)
+        u0 = self._finite(res)
+        return Tick(u0, res, self.state, self._values(res), warn)
+
+    def stale(self, q) -> Tick:
+        """The joint state is too old to plan from: the planner's safe command (nothing
+        before the first commanded tick)."""
+        if not self.commanding:
+            res = self.planner.observe(q)
+            return Tick(res.u0, res, self.state, self._values(res), '', publish=False)
+        res = self.planner.fallback(q, 'stale joint_states')
+        return Tick(self._finite(res), res, self.state, self._values(res),
+                    'stale joint_states: decelerating')
+
+    def _finite(self, res: MpcResult) -> np.ndarray:
+        """res.u0, with any non-finite entry (never expected) replaced by 0 and counted."""
+        u0 = np.asarray(res.u0, float)
+        if not np.all(np.isfinite(u0)):
+            self.counts['nonfinite_commands'] += 1
+            u0 = np.where(np.isfinite(u0), u0, 0.0)
+            res.u0 = u0
+        return u0
 
     def _values(self, res: MpcResult) -> dict[str, str]:
         F = res.controllability
@@ -125,6 +177,7 @@ class PlannerSession:
         values = {
             'state': self.state,
             'goal_id': self.goal_id,
+            'instance': self.instance,
             'goal': '' if goal is None else ' '.join(f'{v:.6g}' for v in goal),
             'solve_time_ms': f'{res.solve_time * 1e3:.3f}',
             'iterations': str(res.iterations),

@@ -133,3 +133,147 @@ def test_single_joint_robot_needs_its_own_box_and_then_plans():
                       0.01, 0.0)
     assert s.on_goal((), [1.0], 'a').kind == 'accepted'
     assert 0.0 < s.tick([0.0]).u0[0] <= 0.25 + 1e-9
+
+
+# ---------------------------------------------------------------- commanding and restarts
+REST = [-1.5708, -0.7854, 1.5708]              # the reported plant's initial_q
+SADDLE = [-1.5708, -np.pi / 2, 1.5708]         # q2 = −π/2: f11 = 0, the tie-break's case
+
+
+def _noisy(rng, q, size):
+    return np.asarray(q) + rng.normal(0.0, size, 3)
+
+
+@pytest.mark.parametrize('q', [REST, SADDLE], ids=['rest', 'q2 saddle'])
+def test_before_the_first_goal_nothing_is_commanded(planner, q):
+    """Report 1 (timer mode): no velocity_reference at all until a goal, whatever the
+    measured state (noise, the saddle, β > 0); the planner's state is left untouched."""
+    planner.clear_goal()
+    planner.reset()
+    s = PlannerSession(planner, NAMES)
+    assert planner.beta > 0
+    rng = np.random.default_rng(1)
+    for _ in range(40):
+        tick = s.tick(_noisy(rng, q, 1e-3), rng.normal(0.0, 0.02, 3))
+        assert not tick.publish and np.all(tick.u0 == 0.0) and tick.state == 'idle'
+    assert s.counts['solves'] == 0 and tick.values['solver_status'] == 'no_goal'
+    assert s.on_goal((), [], 'c').kind == 'cancelled'       # a cancel commands nothing
+    assert not s.tick(q).publish
+
+
+@pytest.mark.parametrize('q', [REST, SADDLE], ids=['rest', 'q2 saddle'])
+def test_lockstep_idle_commands_exact_zero_at_rest_with_noise(planner, q):
+    """Report 1 (lockstep answers every tick): an arm at rest with joint_states noise below
+    Δt·a_max gets exactly zero, also at the saddle with β > 0 (no solve without a goal)."""
+    planner.clear_goal()
+    planner.reset()
+    s = PlannerSession(planner, NAMES, quiet_until_goal=False)
+    rng = np.random.default_rng(2)
+    for _ in range(40):
+        tick = s.tick(_noisy(rng, q, 1e-3), rng.normal(0.0, 0.01, 3))
+        assert tick.publish and np.all(tick.u0 == 0.0)
+
+
+@pytest.mark.parametrize('q', [REST, SADDLE], ids=['rest', 'q2 saddle'])
+def test_goal_at_the_current_position_does_not_move_the_arm(planner, q):
+    """A goal where the arm already is, with β > 0 and the cold-start tie-break: the cost
+    c_Q(α + βc_C) vanishes there, so the plan stays put."""
+    planner.clear_goal()
+    planner.reset()
+    s = PlannerSession(planner, NAMES)
+    s.on_goal((), q, 'here')
+    x = np.array(q)
+    for _ in range(40):
+        tick = s.tick(x, np.zeros(3))
+        x = x + 0.05 * tick.u0
+    assert np.max(np.abs(x - q)) < 1e-3 and tick.state == 'reached'
+
+
+def test_first_command_continues_the_measured_motion_within_a_max(planner):
+    planner.clear_goal()
+    planner.reset()
+    s = PlannerSession(planner, NAMES)
+    s.on_goal((), [1.5708, -0.7854, 1.5708], 'g')
+    v = np.array([0.4, -0.3, 0.0])                 # the arm is moving when the planner joins
+    tick = s.tick([0.0, -0.7854, 1.5708], v)
+    assert tick.publish and tick.result.ok
+    assert np.all(np.abs(tick.u0 - v) <= 0.05 + 1e-12)
+    # later ticks plan from the previous command, not from the (noisy) measurement
+    again = s.tick([0.02, -0.8, 1.5708], np.array([5.0, 5.0, 5.0]))
+    assert np.all(np.abs(again.u0 - tick.u0) <= 0.05 + 1e-12)
+
+
+@pytest.mark.parametrize('v', [[6.8, -6.8, 0.0], [float('nan'), 0.2, float('inf')]],
+                         ids=['beyond u_max', 'non-finite'])
+def test_first_command_from_an_unusable_velocity_stays_bounded(planner, v):
+    planner.clear_goal()
+    planner.reset()
+    s = PlannerSession(planner, NAMES)
+    s.on_goal((), [1.5708, -0.7854, 1.5708], 'g')
+    tick = s.tick([0.0, -0.7854, 1.5708], v)
+    u_prev = np.clip(np.nan_to_num(v, nan=0.0, posinf=0.0), -0.5, 0.5)
+    assert np.all(np.isfinite(tick.u0)) and np.all(np.abs(tick.u0) <= 0.5)
+    assert np.all(np.abs(tick.u0 - u_prev) <= 0.05 + 1e-12)
+
+
+def test_reached_and_cancelled_goals_decelerate_within_a_max(planner):
+    planner.clear_goal()
+    planner.reset()
+    s = PlannerSession(planner, NAMES)
+    s.on_goal((), [0.6, -0.7854, 1.5708], 'g')
+    q, us = np.array([0.0, -0.7854, 1.5708]), [np.zeros(3)]
+    states = []
+    for k in range(120):
+        if k == 90:
+            s.on_goal((), [-0.5, -0.7854, 1.5708], 'h')   # back: then cancelled mid-move
+        if k == 100:
+            s.on_goal((), [], 'c')
+        tick = s.tick(q, us[-1])
+        states.append(tick.state)
+        us.append(tick.u0)
+        q = q + 0.05 * tick.u0
+    assert 'reached' in states[:90] and states[-1] == 'idle'
+    du = np.diff(np.array(us), axis=0)
+    assert np.all(np.abs(du) <= 0.05 + 1e-9)
+    np.testing.assert_allclose(us[-1], 0.0)
+
+
+def test_stale_joint_states_command_nothing_before_the_first_goal(planner):
+    planner.clear_goal()
+    planner.reset()
+    s = PlannerSession(planner, NAMES)
+    assert not s.stale(REST).publish
+    s.on_goal((), [0.0, -0.7854, 1.5708], 'g')
+    s.tick(REST, np.zeros(3))
+    tick = s.stale(REST)
+    assert tick.publish and tick.result.safe and np.all(np.isfinite(tick.u0))
+
+
+def test_status_names_the_instance_and_counts_ignored_samples(planner):
+    planner.clear_goal()
+    s = PlannerSession(planner, NAMES, instance='abc')
+    s.ignore_sample()
+    values = s.tick(REST).values
+    assert values['instance'] == 'abc' and values['ignored_joint_states'] == '1'
+    assert PlannerSession(planner, NAMES).instance != PlannerSession(planner, NAMES).instance
+
+
+def test_progress_resends_after_a_planner_restart():
+    p = GoalProgress('me')
+    p.on_status({'event': 'accepted', 'goal_id': 'me', 'instance': 'A'})
+    p.on_status({'state': 'moving', 'goal_id': 'me', 'instance': 'A'})
+    assert p.outcome == 'accepted'
+    p.on_status({'state': 'idle', 'goal_id': '', 'instance': 'B'})      # restarted, no goal
+    assert p.outcome == 'pending' and p.restarts == 1
+    p.on_status({'state': 'idle', 'goal_id': '', 'instance': 'B'})
+    assert p.restarts == 1
+    p.on_status({'event': 'accepted', 'goal_id': 'me', 'instance': 'B'})
+    p.on_status({'state': 'reached', 'goal_id': 'me', 'instance': 'B'})
+    assert p.outcome == 'reached'
+
+
+def test_progress_restarted_planner_with_another_goal_preempts():
+    p = GoalProgress('me')
+    p.on_status({'event': 'accepted', 'goal_id': 'me', 'instance': 'A'})
+    p.on_status({'state': 'moving', 'goal_id': 'other', 'instance': 'B'})
+    assert p.outcome == 'preempted' and 'other' in p.reason
