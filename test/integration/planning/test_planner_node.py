@@ -1,7 +1,9 @@
 """mpc_planner over real DDS: lockstep loop with an ideal velocity-tracking arm in the test.
 
-The test process plays the plant + inner cascade of seed 002's assumption (q ← q + Δt μ): it
-publishes joint_states stamped t_k = kΔt, waits for velocity_reference stamped t_k, integrates.
+The test process plays the plant + inner cascade of the planner's assumption (q ← q + Δt μ,
+joint velocity = μ): it publishes joint_states stamped t_k = kΔt, waits for
+velocity_reference stamped t_k (resending t_k meanwhile, as plant_sim does for a late
+joiner), integrates.
 """
 from __future__ import annotations
 
@@ -32,6 +34,7 @@ class IdealArm:
         self.node = Node('ideal_arm', namespace='/flexarm', context=ctx)
         self.ex = EventsExecutor(context=ctx)
         self.q = np.asarray(q0, float)
+        self.v = np.zeros(3)
         self.k = 0
         self.refs: dict[int, np.ndarray] = {}
         self.status: list[dict] = []
@@ -69,16 +72,20 @@ class IdealArm:
                              self.goal_pub.get_subscription_count() > 0, 30.0)
         assert ok, 'planner did not subscribe'
 
-    def step(self) -> np.ndarray:
+    def step(self, timeout: float = 10.0) -> np.ndarray:
         from flexarm_msgs_py.convert import make_joint_state
 
         stamp = int(round(self.k * DT * 1e9))
-        msg = make_joint_state(NAMES, stamp, position=self.q, velocity=np.zeros(3))
-        self.js_pub.publish(msg)
-        assert self.spin_until(lambda: stamp in self.refs, 10.0), f'no reference for {stamp}'
+        msg = make_joint_state(NAMES, stamp, position=self.q, velocity=self.v)
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline and stamp not in self.refs:
+            self.js_pub.publish(msg)
+            self.spin_until(lambda: stamp in self.refs, 0.5)
+        assert stamp in self.refs, f'no reference for {stamp}'
         u = self.refs[stamp]
         assert np.all(np.isfinite(u)) and np.all(np.abs(u) <= 0.5 + 1e-9)
         self.q = self.q + DT * u
+        self.v = u
         self.k += 1
         return u
 
@@ -159,3 +166,47 @@ def test_cli_goal_wait_reports_reached(arm, procs):
     assert cli.proc.wait(timeout=30) == 0, procs.log_text('cli')
     assert 'goal reached' in procs.log_text('cli')
     np.testing.assert_allclose(arm.q, np.radians([10, -30, 35]), atol=0.011)
+
+
+def test_goal_survives_a_killed_planner_and_is_reached(procs, ros_context):
+    """SIGKILL of mpc_planner mid-move, a new one started: `flexarm goal --wait` resends
+    its goal to the new instance, which continues from the measured velocity (no bump:
+    every command within Δt·a_max of the previous one, none above u_max) to the goal."""
+    goal = [0.9, -0.6, 0.9]
+    first = procs.start('mpc_planner', node_argv('mpc_planner', params={'lockstep': True}))
+    arm = IdealArm(ros_context, [0.0, -0.5, 0.5])
+    try:
+        arm.wait_for_planner()
+        us = [arm.step()]
+        cli = procs.start('cli', [sys.executable, '-m', 'flexarm_nodes.cli.main', 'goal',
+                                  *map(str, goal), '--wait', '--timeout', '180'])
+        assert arm.spin_until(lambda: any(e['event'] == 'accepted' for e in arm.events)
+                              or cli.proc.poll() is not None, 90), 'no goal from the CLI'
+        for _ in range(30):                               # 1.5 s into the move
+            us.append(arm.step())
+        assert np.max(np.abs(us[-1])) > 0.3
+        first.proc.kill()
+        first.proc.wait(timeout=30)
+        n_events = len(arm.events)
+        procs.start('mpc_planner_2', node_argv('mpc_planner', params={'lockstep': True}))
+        old = arm.status[-1]['instance']
+        us.append(arm.step(timeout=120))                   # the new planner's first tick
+        assert arm.spin_until(lambda: any(st['instance'] != old for st in arm.status), 30)
+        new = [st for st in arm.status if st['instance'] != old]
+        assert new[0]['goal_id'] == '' and new[0]['state'] == 'idle'
+        assert arm.spin_until(lambda: any(e['event'] == 'accepted'
+                                          for e in arm.events[n_events:]), 60), \
+            'the CLI did not resend its goal'
+        for _ in range(600):
+            if cli.proc.poll() is not None:
+                break
+            us.append(arm.step())
+        assert cli.proc.wait(timeout=30) == 0, procs.log_text('cli')
+    finally:
+        arm.close()
+    log = procs.log_text('cli')
+    assert 'resending' in log and 'goal reached' in log
+    np.testing.assert_allclose(arm.q, goal, atol=0.011)
+    u = np.array(us)
+    assert np.all(np.abs(u) <= 0.5 + 1e-9)                      # u_max
+    assert np.all(np.abs(np.diff(u, axis=0)) <= DT * 1.0 + 1e-9)  # a_max, across the restart
