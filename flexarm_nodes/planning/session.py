@@ -162,12 +162,18 @@ class PlannerSession:
                     'stale joint_states: decelerating')
 
     def _finite(self, res: MpcResult) -> np.ndarray:
-        """res.u0, with any non-finite entry (never expected) replaced by 0 and counted."""
+        """res.u0, with any non-finite entry (never expected: the planner already guards its
+        paths) replaced by 0 and counted; a non-finite plan becomes x_0 held at rest."""
         u0 = np.asarray(res.u0, float)
         if not np.all(np.isfinite(u0)):
             self.counts['nonfinite_commands'] += 1
             u0 = np.where(np.isfinite(u0), u0, 0.0)
             res.u0 = u0
+        if not (np.all(np.isfinite(res.x)) and np.all(np.isfinite(res.u))):
+            self.counts['nonfinite_commands'] += 1
+            x0 = np.where(np.isfinite(res.x[0]), res.x[0], 0.0)
+            res.x = np.repeat(x0[None, :], res.x.shape[0], axis=0)
+            res.u = np.zeros_like(res.u)
         return u0
 
     def _values(self, res: MpcResult) -> dict[str, str]:

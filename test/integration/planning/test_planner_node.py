@@ -153,6 +153,23 @@ def test_cancel_brings_the_arm_to_rest_smoothly(arm):
     assert arm.status[-1]['state'] == 'idle'
 
 
+def test_non_finite_joint_states_are_ignored_and_counted(arm):
+    """NaN/Inf samples never reach the QP: they are counted on status, and the tick is
+    planned from the next good sample."""
+    from flexarm_msgs_py.convert import make_joint_state
+
+    arm.send_goal([0.4, -0.7, 0.8])
+    assert arm.spin_until(lambda: any(e['event'] == 'accepted' for e in arm.events))
+    stamp = int(round(arm.k * DT * 1e9))
+    for q, v in (([np.nan, -0.5, 0.5], [0.0] * 3), ([0.0, -0.5, 0.5], [0.0, np.inf, 0.0])):
+        arm.js_pub.publish(make_joint_state(NAMES, stamp, position=q, velocity=v))
+    u = arm.step()                                  # the good sample of the same tick
+    assert np.all(np.isfinite(u))
+    assert arm.spin_until(lambda: arm.status and
+                          arm.status[-1]['ignored_joint_states'] == '2', 10), arm.status[-1]
+    assert arm.status[-1]['state'] == 'moving'
+
+
 def test_cli_goal_wait_reports_reached(arm, procs):
     cli = procs.start('cli', [sys.executable, '-m', 'flexarm_nodes.cli.main', 'goal',
                               '--deg', '10', '-30', '35', '--wait', '--timeout', '60'])

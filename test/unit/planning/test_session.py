@@ -277,3 +277,32 @@ def test_progress_restarted_planner_with_another_goal_preempts():
     p.on_status({'event': 'accepted', 'goal_id': 'me', 'instance': 'A'})
     p.on_status({'state': 'moving', 'goal_id': 'other', 'instance': 'B'})
     assert p.outcome == 'preempted' and 'other' in p.reason
+
+
+def test_a_non_finite_result_is_never_passed_on(planner, monkeypatch):
+    """Belt and braces behind the planner's own guards: a non-finite command or plan from
+    the planner is replaced (zero command, plan held at x_0) and counted."""
+    from flexarm_nodes.planning.mpc import MpcResult
+
+    planner.clear_goal()
+    s = PlannerSession(planner, NAMES)
+    s.on_goal((), [0.5, -0.7854, 1.5708], 'g')
+    K = planner.settings.horizon
+    bad = MpcResult('ok', np.array([np.nan, 0.1, 0.0]), np.full((K + 1, 3), np.inf),
+                    np.full((K, 3), np.nan))
+    monkeypatch.setattr(planner, 'step', lambda *a, **k: bad)
+    tick = s.tick(REST)
+    assert np.all(np.isfinite(tick.u0)) and tick.u0[1] == 0.1
+    assert np.all(np.isfinite(tick.result.x)) and np.all(tick.result.u == 0.0)
+    assert s.counts['nonfinite_commands'] == 2
+
+
+@pytest.mark.parametrize('q', [[np.nan, 0.0, 0.0], [0.0, np.inf, 0.0], [0.0, 0.0]])
+def test_a_bad_measured_q_is_refused_before_the_solver(planner, q):
+    from flexarm_nodes.planning.errors import GoalRejected
+
+    planner.clear_goal()
+    planner.reset()
+    planner.set_goal([0.5, -0.7854, 1.5708])
+    with pytest.raises(GoalRejected, match='measured q'):
+        planner.step(q)
