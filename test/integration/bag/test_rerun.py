@@ -12,7 +12,8 @@ SECONDS = 3.0
 
 
 def _recorded_run(path):
-    """3 s of tudora3 joint_states + /clock + an old velocity_reference, a goal at 0.2 s."""
+    """3 s of tudora3 joint_states + /clock + an old velocity_reference, a goal at the start
+    (the planner commands nothing before its first goal)."""
     from rclpy.serialization import serialize_message
 
     from flexarm_msgs_py.convert import make_clock, make_joint_state
@@ -35,7 +36,7 @@ def _recorded_run(path):
             if k % (RATE // 20) == 0:
                 w.write('/flexarm/velocity_reference', serialize_message(make_joint_state(
                     names, ns, velocity=[9.0, 9.0, 9.0])), ns)
-            if k == RATE // 5:
+            if k == 0:
                 w.write('/flexarm/goal', serialize_message(make_joint_state(
                     names, ns, position=[0.4, -0.3, 0.2])), ns)
     return path
