@@ -227,3 +227,32 @@ def test_goal_survives_a_killed_planner_and_is_reached(procs, ros_context):
     u = np.array(us)
     assert np.all(np.abs(u) <= 0.5 + 1e-9)                      # u_max
     assert np.all(np.abs(np.diff(u, axis=0)) <= DT * 1.0 + 1e-9)  # a_max, across the restart
+
+
+def test_timer_mode_commands_nothing_before_the_first_goal(procs, ros_context):
+    """Report 1 over DDS: a planner on its timer (the realtime setup) with an arm at rest
+    publishes status but no velocity_reference until a goal arrives; then it commands."""
+    from flexarm_msgs_py.convert import make_joint_state
+
+    procs.start('mpc_planner', node_argv('mpc_planner'))
+    arm = IdealArm(ros_context, [-1.5708, -0.7854, 1.5708])
+    try:
+        arm.wait_for_planner()
+        rng = np.random.default_rng(0)
+
+        def streaming(cond, timeout):
+            def tick():
+                q = arm.q + rng.normal(0.0, 1e-4, 3)      # sensor noise, arm at rest
+                arm.js_pub.publish(make_joint_state(NAMES, time.time_ns(), position=q,
+                                                    velocity=rng.normal(0.0, 1e-3, 3)))
+                return cond()
+            return arm.spin_until(tick, timeout)
+
+        assert streaming(lambda: len(arm.status) >= 40, 60), 'no planner status'
+        assert arm.refs == {} and all(st['state'] == 'idle' for st in arm.status)
+        arm.send_goal([-1.2, -0.7854, 1.5708])
+        assert streaming(lambda: len(arm.refs) >= 5, 60), 'no command after the goal'
+        first = arm.refs[min(arm.refs)]
+        assert np.all(np.abs(first) <= 0.05 + 1e-9) and first[0] > 0.0
+    finally:
+        arm.close()
