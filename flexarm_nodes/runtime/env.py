@@ -1,7 +1,7 @@
 """ROS environment defaults applied by every flexarm entry point.
 
 - ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` unless the user set it: no DDS traffic leaves
-  loopback.
+  loopback, except to the hosts the user names in ``ROS_STATIC_PEERS`` (docs/multihost.md).
 - ``AMENT_PREFIX_PATH`` includes the interpreter prefix, so ament_index finds the message
   definitions of a pip-installed ROS (needed for bag schemas) and flexarm's own share folder.
 - ``FASTRTPS_DEFAULT_PROFILES_FILE`` (and Fast DDS 3's ``FASTDDS_DEFAULT_PROFILES_FILE``) =
@@ -51,7 +51,7 @@ def child_env(extra: dict[str, str] | None = None) -> dict[str, str]:
 
     Children must be started with ``sys.executable`` (the venv's python): the ROS wheels'
     bootstrap re-executes with LD_LIBRARY_PATH set, and a child that inherits the bootstrap
-    marker without that variable cannot import rclpy (DESIGN §8).
+    marker without that variable cannot import rclpy (docs/architecture.md, Layers: processes).
     """
     env = dict(os.environ)
     apply_ros_defaults(env)

@@ -1,4 +1,4 @@
-"""Trajectory mode over DDS (seed 000's move): a quintic 0 → π/2 rad in 0.5 s sent on
+"""Trajectory mode over DDS ([OptPZT]'s move): a quintic 0 → π/2 rad in 0.5 s sent on
 trajectory_command is executed by velocity_controller (feed-forward + position correction)
 on piezo_link in lockstep; the hub ends at π/2."""
 from __future__ import annotations
@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from flexarm_msgs_py import convert as cv
-from flexarm_nodes.control.paper_runs import quintic
 from flexarm_nodes.models.registry import build_plant
+from flexarm_studies.paper_runs import quintic
 
 from .conftest import Extra, run_until, series
 

@@ -1,6 +1,6 @@
 """mpc_planner over real DDS: lockstep loop with an ideal velocity-tracking arm in the test.
 
-The test process plays the plant + inner cascade of the planner's assumption (q ← q + Δt μ,
+The test process plays the plant + inner cascade of [EAMPC]'s assumption (q ← q + Δt μ,
 joint velocity = μ): it publishes joint_states stamped t_k = kΔt, waits for
 velocity_reference stamped t_k (resending t_k meanwhile, as plant_sim does for a late
 joiner), integrates.

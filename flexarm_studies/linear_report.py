@@ -1,12 +1,12 @@
 """Print the measured figures of the linear single-link robots (piezo_link, fem_link).
 
-    python -m flexarm_nodes.models.linear_report [--robot piezo_link|fem_link] [--no-speed]
+    python -m flexarm_studies.linear_report [--robot piezo_link|fem_link] [--no-speed]
 
 - natural frequencies measured by flexarm (hub clamped, and hub free) next to the
   Euler–Bernoulli closed form of the same (stepped) cantilever with its tip body;
-- fem_link: seed-001-Table-3-style comparison, full 40-DOF vs IIRS 4-DOF (hub clamped) and
+- fem_link: [DelayKF] Table-3-style comparison, full 40-DOF vs IIRS 4-DOF (hub clamped) and
   41 vs 5 DOF (hub free): eigenvalues ω² [rad²/s²], frequencies [Hz], error [%];
-- piezo_link: the quintic design point (seed 000 experiment 1);
+- piezo_link: the quintic design point ([OptPZT] experiment 1);
 - in-process speed: real-time factor of step_n(dt = 0.5 ms, 4) per 500 Hz sensor period
   (2 kHz internal steps) plus a sensor read (strain, joints, tip accelerometer, torque),
   after a warm-up run (median of 3).
@@ -124,7 +124,7 @@ def report_fem(out) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog='python -m flexarm_nodes.models.linear_report',
+    ap = argparse.ArgumentParser(prog='python -m flexarm_studies.linear_report',
                                  description=__doc__.splitlines()[0])
     ap.add_argument('--robot', choices=('piezo_link', 'fem_link'), action='append')
     ap.add_argument('--no-speed', action='store_true', help='skip the timing loop')
