@@ -1,6 +1,6 @@
 """`flexarm goal Q1 Q2 Q3`: send a goal configuration to the mpc_planner (and follow it).
 
-Validates locally (3 finite values inside the planner's box limits, seed 002 Table 1), waits
+Validates locally (3 finite values inside the planner's box limits, [EAMPC] Table 1), waits
 for the planner to listen on ``<ns>/goal``, publishes (again every 0.5 s until the planner
 answers: a first sample can be lost while it matches this new writer; it acknowledges a
 repeat of the same goal id without restarting), and waits for its accept/reject. With
@@ -35,7 +35,7 @@ GOAL_RESEND_S = 0.5   # resend period until the planner has answered the goal [s
 
 def register(sub) -> None:
     p = sub.add_parser('goal', help='send a goal configuration to the MPC planner',
-                       description='Send a joint-space goal to mpc_planner (seed 002). '
+                       description='Send a joint-space goal to mpc_planner ([EAMPC]). '
                        'An empty goal (--cancel) stops the arm smoothly. Equivalent on a full '
                        'ROS install: ros2 topic pub --once <ns>/goal sensor_msgs/msg/JointState '
                        '"{position: [Q1, Q2, Q3]}"')

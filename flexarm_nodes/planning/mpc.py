@@ -1,4 +1,4 @@
-"""Elasticity-aware online MPC (seed 002 §3): build once, warm-started ``step(x0)``.
+"""Elasticity-aware online MPC ([EAMPC] §3): build once, warm-started ``step(x0)``.
 
 The NLP is the one of :mod:`flexarm_nodes.planning.formulation`. ``setup()`` builds the solver
 once (the real-time SQP of :mod:`flexarm_nodes.planning.sqp` by default, fatrop over the stage
@@ -80,7 +80,7 @@ class MpcResult:
 
 
 class MpcPlanner:
-    """Seed 002 MPC. Configure with settings and a chain (or a c_C Function), ``setup()``
+    """The [EAMPC] MPC. Configure with settings and a chain (or a c_C Function), ``setup()``
     once, ``set_goal(x_f)``, then ``step(q)`` every Δt.
 
     chain: kinematic chain for the geometric metric (eq. 9); required unless `c_C` is given
