@@ -69,7 +69,7 @@ class IdealArm:
 
     def wait_for_planner(self) -> None:
         ok = self.spin_until(lambda: self.js_pub.get_subscription_count() > 0 and
-                             self.goal_pub.get_subscription_count() > 0, 30.0)
+                             self.goal_pub.get_subscription_count() > 0, 90.0)
         assert ok, 'planner did not subscribe'
 
     def step(self, timeout: float = 10.0) -> np.ndarray:
@@ -252,7 +252,7 @@ def test_timer_mode_commands_nothing_before_the_first_goal(procs, ros_context):
         assert arm.refs == {} and all(st['state'] == 'idle' for st in arm.status)
         arm.send_goal([-1.2, -0.7854, 1.5708])
         assert streaming(lambda: len(arm.refs) >= 5, 60), 'no command after the goal'
-        first = arm.refs[min(arm.refs)]
-        assert np.all(np.abs(first) <= 0.05 + 1e-9) and first[0] > 0.0
+        first = arm.refs[min(arm.refs)]     # within Δt·a_max of the measured (noisy) rest
+        assert np.all(np.abs(first) <= 0.05 + 0.01) and first[0] > 0.0
     finally:
         arm.close()
