@@ -45,7 +45,7 @@ def build_planner(robot: str, settings: MpcSettings) -> tuple[MpcPlanner, tuple[
 
 
 def build_session(robot: str, settings_kw: dict, reach_tolerance: float,
-                  deadline: float, quiet_until_goal: bool = True) -> PlannerSession:
+                  deadline: float, quiet_until_goal: bool = False) -> PlannerSession:
     """Planner + goal session for the node."""
     planner, names = build_planner(robot, MpcSettings(**settings_kw))
     return PlannerSession(planner, names, reach_tolerance, deadline,

@@ -23,9 +23,9 @@ its reference timeout, and other command sources (a trajectory and its final-pos
 are not overridden. The first commanded tick takes u_{−1} from the measured joint velocity
 (:meth:`MpcPlanner.step`), so a planner (re)started on a moving arm continues the motion it
 finds within a_max. From then on every tick commands, a cancelled goal decelerating within
-a_max and then holding zero. Without ``quiet_until_goal`` (lockstep, where the velocity
-controller waits for a reference at every planner tick) idle ticks command the deceleration
-from the measured velocity, i.e. zero for an arm at rest.
+a_max and then holding zero. Without ``quiet_until_goal`` (the default; lockstep, where
+the velocity controller waits for a reference at every planner tick) idle ticks command the
+deceleration from the measured velocity, i.e. zero for an arm at rest.
 
 ``instance`` identifies this session on ``status``: a client following a goal sees a
 restarted planner as a new instance without a goal and resends its goal
@@ -71,7 +71,7 @@ class PlannerSession:
 
     def __init__(self, planner: MpcPlanner, joint_names: Sequence[str],
                  reach_tolerance: float = 0.01, deadline: float = 0.0, *,
-                 quiet_until_goal: bool = True, instance: str = '') -> None:
+                 quiet_until_goal: bool = False, instance: str = '') -> None:
         self.planner = planner
         self.joint_names = tuple(joint_names)
         self.reach_tolerance = float(reach_tolerance)

@@ -20,7 +20,7 @@ def planner():
 def session(planner):
     planner.clear_goal()
     planner.reset()
-    return PlannerSession(planner, NAMES)
+    return PlannerSession(planner, NAMES, quiet_until_goal=True)
 
 
 @pytest.mark.parametrize('names, positions, reason', [
@@ -150,7 +150,7 @@ def test_before_the_first_goal_nothing_is_commanded(planner, q):
     measured state (noise, the saddle, β > 0); the planner's state is left untouched."""
     planner.clear_goal()
     planner.reset()
-    s = PlannerSession(planner, NAMES)
+    s = PlannerSession(planner, NAMES, quiet_until_goal=True)
     assert planner.beta > 0
     rng = np.random.default_rng(1)
     for _ in range(40):
@@ -241,7 +241,7 @@ def test_reached_and_cancelled_goals_decelerate_within_a_max(planner):
 def test_stale_joint_states_command_nothing_before_the_first_goal(planner):
     planner.clear_goal()
     planner.reset()
-    s = PlannerSession(planner, NAMES)
+    s = PlannerSession(planner, NAMES, quiet_until_goal=True)
     assert not s.stale(REST).publish
     s.on_goal((), [0.0, -0.7854, 1.5708], 'g')
     s.tick(REST, np.zeros(3))
