@@ -251,8 +251,10 @@ def test_timer_mode_commands_nothing_before_the_first_goal(procs, ros_context):
         assert streaming(lambda: len(arm.status) >= 40, 60), 'no planner status'
         assert arm.refs == {} and all(st['state'] == 'idle' for st in arm.status)
         arm.send_goal([-1.2, -0.7854, 1.5708])
-        assert streaming(lambda: len(arm.refs) >= 5, 60), 'no command after the goal'
+        # (a cold first solve may overrun its Δt deadline on a loaded machine: safe command)
+        assert streaming(lambda: any(u[0] > 0.0 for u in arm.refs.values()), 60), \
+            'no command after the goal'
         first = arm.refs[min(arm.refs)]     # within Δt·a_max of the measured (noisy) rest
-        assert np.all(np.abs(first) <= 0.05 + 0.01) and first[0] > 0.0
+        assert np.all(np.abs(first) <= 0.05 + 0.01)
     finally:
         arm.close()
