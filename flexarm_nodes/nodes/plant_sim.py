@@ -1,4 +1,5 @@
-"""plant_sim: the simulated arm on the wire (DESIGN §2, §4; TEAM.md timing protocol).
+"""plant_sim: the simulated arm on the wire (docs/architecture.md: Layers, Timing and lockstep
+protocol).
 
 Thin node around :class:`flexarm_nodes.sim.loop.SimLoop`: declares and validates parameters,
 converts messages with flexarm_msgs_py, drives the loop in one of three clock modes and
@@ -6,8 +7,10 @@ publishes. Per sensor sample k (stamp t_k): ``/clock`` (lockstep/freerun), then
 ``joint_states``, ``strain``, ``tip_accel`` (robots with an accelerometer).
 
 - realtime: a wall-clock timer; the samples due since the last tick are simulated (catch up by
-  steps, backlog beyond ``max_catchup`` skipped and counted as overruns); stamps are
-  start time (system clock) + t_k; no /clock.
+  steps, backlog beyond ``max_catchup`` skipped and counted as overruns) while the command
+  gate allows (``gate_commands``: integrate only while motor_effort keeps up, else hold sim
+  time; a silent stream is braked; sim/command_gate.py); stamps are start time (system
+  clock) + t_k; no /clock.
 - lockstep: /clock; advance t_k → t_{k+1} only when every topic in ``lockstep_inputs`` has
   delivered a message stamped t_k; republish the t_k set every ``lockstep_resend`` s while
   waiting; after ``lockstep_timeout`` s (0 = never) proceed with the held inputs (a miss).
@@ -21,23 +24,23 @@ from __future__ import annotations
 
 import sys
 import time
+from dataclasses import dataclass, field
 
-from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from flexarm_msgs_py import convert as cv
 from flexarm_msgs_py.cdr import encode_imu
 from flexarm_msgs_py.errors import ContractError
-from flexarm_msgs_py.qos import topic_qos
 from flexarm_msgs_py.topics import topic
-from flexarm_msgs_py.values import Level, StatusEntry
+from flexarm_msgs_py.values import Level
 from flexarm_nodes.errors import ConfigError, FlexarmError
 from flexarm_nodes.models.registry import build_plant
-from flexarm_nodes.nodes.params import ParamSpec, declare_all, thread_priority_param
-from flexarm_nodes.nodes.streams import subscribe_stream
+from flexarm_nodes.models.robot_facts import accel_noise_variance
+from flexarm_nodes.nodes.base import FlexarmNode, RobotSettings, StatusSettings
+from flexarm_nodes.parameters import param
 from flexarm_nodes.runtime.node_main import run_node
 from flexarm_nodes.sim.command_gate import CommandGate
-from flexarm_nodes.sim.config import STALE_BEHAVIORS, SimConfig
+from flexarm_nodes.sim.config import SimConfig
 from flexarm_nodes.sim.deadlines import CommandDeadlines
 from flexarm_nodes.sim.errors import SimError
 from flexarm_nodes.sim.lockstep import Action, LockstepGate
@@ -51,7 +54,7 @@ FREERUN_BATCH_S = 0.005  # wall time simulated per freerun timer tick before yie
 POLL_S = 0.01            # lockstep resend/timeout poll period [s]
 EVENT_MIN_S = 0.1        # at most 10 event status messages per second
 STOP_LINGER_S = 0.5      # after stop_after: keep the process up so reliable messages arrive
-DEADLINE_WARMUP_NS = 1_000_000_000  # realtime deadlines count from t = 1 s (start-up before)
+DEADLINE_WARMUP_NS = cv.NS_PER_S  # realtime deadlines count from t = 1 s (start-up before)
 GATE_WAIT_S = 0.1        # command gate's wait for an answer when the watchdog is off [s]
 
 
@@ -62,94 +65,75 @@ def _lockstep_inputs_reason(value) -> str | None:
     return None
 
 
-def plant_sim_params() -> tuple[ParamSpec, ...]:
-    """The node's parameters (names match SimConfig fields where they map to it)."""
-    return (
-        ParamSpec('robot', 'piezo_link', 'shipped robot name or path of a robot YAML',
-                  read_only=True),
-        thread_priority_param(),
-        ParamSpec('clock_mode', 'realtime', 'realtime (wall clock), lockstep (step when the '
-                  'commands stamped t_k arrived, publishes /clock), freerun (as fast as '
-                  'possible, publishes /clock)', choices=CLOCK_MODES, read_only=True),
-        ParamSpec('internal_rate', 2000.0, 'minimum fixed integration rate', 'Hz',
-                  2000.0, 1e6, read_only=True),
-        ParamSpec('sensor_rate', 500.0, 'sensor sample rate (joint_states, strain, '
-                  'tip_accel)', 'Hz', 1.0, 10000.0, read_only=True),
-        ParamSpec('marker_rate', 30.0, 'arm_markers rate in wall time (0 = off)', 'Hz',
-                  0.0, 100.0, read_only=True),
-        ParamSpec('status_rate', 2.0, 'periodic status rate in wall time', 'Hz', 0.1, 100.0,
-                  read_only=True),
-        ParamSpec('command_timeout', 0.1, 'a motor_effort/pzt_voltage command older than '
-                  'this is stale (0 = watchdog off)', 's', 0.0, 60.0, read_only=True),
-        ParamSpec('stale_behavior', 'brake', 'safe behaviour on stale torque commands: brake '
-                  '= decelerate the joints to rest within the torque limit, zero_torque',
-                  choices=STALE_BEHAVIORS, read_only=True),
-        ParamSpec('brake_bandwidth', 2.0, 'bandwidth of the velocity-to-zero brake law', 'Hz',
-                  0.1, 50.0, read_only=True),
-        ParamSpec('lockstep_inputs', ['motor_effort'], 'topics that must deliver a message '
-                  'stamped t_k before lockstep advances (subset of motor_effort, pzt_voltage)',
-                  read_only=True, check=_lockstep_inputs_reason, array_type='string'),
-        ParamSpec('lockstep_resend', 0.2, 'while waiting longer than this, republish the t_k '
-                  'sensor set (0 = never)', 's', 0.0, 60.0, read_only=True),
-        ParamSpec('lockstep_timeout', 0.0, 'give up waiting after this and proceed with the '
-                  'held commands, counting a miss (0 = wait forever)', 's', 0.0, 3600.0,
-                  read_only=True),
-        ParamSpec('max_rtf', 0.0, 'freerun: cap the real-time factor, e.g. so recorders keep '
-                  'up (0 = as fast as possible)', '', 0.0, 1e4, read_only=True),
-        ParamSpec('max_catchup', 20, 'realtime: most sensor periods simulated per timer tick; '
-                  'a larger backlog is skipped and counted as an overrun', 'samples', 1, 10000,
-                  read_only=True),
-        ParamSpec('gate_commands', True, 'realtime: integrate only while motor_effort keeps up '
-                  '(hold sim time for a late answer instead of integrating stale commands; a '
-                  'stream silent for command_timeout runs on at wall pace with the brake)',
-                  read_only=True),
-        ParamSpec('max_command_lag', 1, 'realtime, gate_commands: integrate [t_k, t_k+1) only '
-                  'once a motor_effort stamped t_k-L or later has arrived', 'samples', 0, 100,
-                  read_only=True),
-        ParamSpec('seed', 0, 'seed of the sensor noise generators', '', 0, 2**31 - 1,
-                  read_only=True),
-        ParamSpec('initial_q', [], 'start joint positions (empty = zeros)', 'rad',
-                  read_only=True, array_type='double'),
-        ParamSpec('initial_elastic', [], 'start elastic coordinates in the model order '
-                  '(empty = static equilibrium)', 'model units', read_only=True,
-                  array_type='double'),
-        ParamSpec('marker_exaggeration', 1.0, 'deflection scale factor of arm_markers', '',
-                  0.0, 1000.0),
-        ParamSpec('disturbance_duration', 0.05, 'duration of a disturbance pulse', 's',
-                  1e-4, 10.0, read_only=True),
-        ParamSpec('world_frame', 'world', 'frame id of arm_markers', read_only=True),
-        ParamSpec('accel_frame', '', "frame id of tip_accel ('' = the robot's)",
-                  read_only=True),
-        ParamSpec('wait_for_subscribers', 0, 'realtime/freerun: hold t = 0 until joint_states, '
-                  'strain (and tip_accel) each have this many subscribers (0 = start at once)',
-                  '', 0, 1000,
-                  read_only=True),
-        ParamSpec('wait_for_commands', False, 'realtime/freerun: also hold t = 0 until '
-                  'motor_effort (and pzt_voltage on a robot with PZTs) each have a publisher '
-                  '(a controller graph started first is connected before the arm moves)',
-                  read_only=True),
-        ParamSpec('stop_after', 0.0, 'exit (code 0) when sim time reaches this (0 = run '
-                  'until stopped)', 's', 0.0, 1e6, read_only=True),
-    )
+@dataclass(frozen=True)
+class PlantSimSettings(StatusSettings, RobotSettings):
+    """plant_sim's own parameters (the simulation's are SimConfig)."""
+
+    clock_mode: str = field(default='realtime', metadata=param(
+        'realtime (wall clock), lockstep (step when the commands stamped t_k arrived, '
+        'publishes /clock), freerun (as fast as possible, publishes /clock)',
+        choices=CLOCK_MODES, read_only=True))
+    marker_rate: float = field(default=30.0, metadata=param(
+        'arm_markers rate in wall time (0 = off)', 'Hz', low=0.0, high=100.0, read_only=True))
+    lockstep_inputs: tuple[str, ...] = field(default=('motor_effort',), metadata=param(
+        'topics that must deliver a message stamped t_k before lockstep advances (subset of '
+        'motor_effort, pzt_voltage)', read_only=True, check=_lockstep_inputs_reason))
+    lockstep_resend: float = field(default=0.2, metadata=param(
+        'while waiting longer than this, republish the t_k sensor set (0 = never)', 's',
+        low=0.0, high=60.0, read_only=True))
+    lockstep_timeout: float = field(default=0.0, metadata=param(
+        'give up waiting after this and proceed with the held commands, counting a miss '
+        '(0 = wait forever)', 's', low=0.0, high=3600.0, read_only=True))
+    max_rtf: float = field(default=0.0, metadata=param(
+        'freerun: cap the real-time factor, e.g. so recorders keep up (0 = as fast as '
+        'possible)', '', low=0.0, high=1e4, read_only=True))
+    gate_commands: bool = field(default=True, metadata=param(
+        'realtime: integrate only while motor_effort keeps up (hold sim time for a late '
+        'answer instead of integrating stale commands; a stream silent for command_timeout '
+        'is braked at once and the plant runs on at wall pace)', read_only=True))
+    max_command_lag: int = field(default=1, metadata=param(
+        'realtime, gate_commands: integrate [t_k, t_k+1) only once a motor_effort stamped '
+        't_k-L or later has arrived', 'samples', low=0, high=100, read_only=True))
+    max_catchup: int = field(default=20, metadata=param(
+        'realtime: most sensor periods simulated per timer tick; a larger backlog is skipped '
+        'and counted as an overrun', 'samples', low=1, high=10000, read_only=True))
+    initial_q: tuple[float, ...] = field(default=(), metadata=param(
+        'start joint positions (empty = zeros)', 'rad', read_only=True))
+    initial_elastic: tuple[float, ...] = field(default=(), metadata=param(
+        'start elastic coordinates in the model order (empty = static equilibrium)',
+        'model units', read_only=True))
+    marker_exaggeration: float = field(default=1.0, metadata=param(
+        'deflection scale factor of arm_markers', '', low=0.0, high=1000.0))
+    world_frame: str = field(default='world', metadata=param(
+        'frame id of arm_markers', read_only=True))
+    accel_frame: str = field(default='', metadata=param(
+        "frame id of tip_accel ('' = the robot's)", read_only=True))
+    wait_for_subscribers: int = field(default=0, metadata=param(
+        'realtime/freerun: hold t = 0 until joint_states, strain (and tip_accel) each have '
+        'this many subscribers (0 = start at once)', '', low=0, high=1000, read_only=True))
+    wait_for_commands: bool = field(default=False, metadata=param(
+        'realtime/freerun: also hold t = 0 until motor_effort (and pzt_voltage on a robot '
+        'with PZTs) each have a publisher (a controller graph started first is connected '
+        'before the arm moves)', read_only=True))
+    stop_after: float = field(default=0.0, metadata=param(
+        'exit (code 0) when sim time reaches this (0 = run until stopped)', 's', low=0.0,
+        high=1e6, read_only=True))
 
 
-class PlantSim(Node):
+class PlantSim(FlexarmNode):
     """The plant_sim node (see module docstring)."""
 
-    def __init__(self) -> None:
-        super().__init__('plant_sim')
-        self.exit_code: int | None = None
+    node_settings = PlantSimSettings
+    core_settings = (SimConfig,)
+
+    def __init__(self, parameter_overrides=None, **node_kwargs) -> None:
+        super().__init__('plant_sim', parameter_overrides, **node_kwargs)
         self._own_time()
-        self.p = declare_all(self, plant_sim_params(), self._on_change)
-        p = self.p
-        self.mode = p['clock_mode']
-        config = SimConfig(internal_rate=p['internal_rate'], sensor_rate=p['sensor_rate'],
-                           command_timeout=p['command_timeout'],
-                           stale_behavior=p['stale_behavior'],
-                           brake_bandwidth=p['brake_bandwidth'],
-                           disturbance_duration=p['disturbance_duration'], seed=p['seed'])
-        plant = _build(p['robot'], p['seed'])
-        q0, el0 = p['initial_q'] or None, p['initial_elastic'] or None
+        p, config = self.settings, self.config[SimConfig]
+        self.mode = p.clock_mode
+        plant = _build(p.robot, config.seed)
+        q0 = list(p.initial_q) or None
+        el0 = list(p.initial_elastic) or None
         if q0 is not None and len(q0) != plant.n_joints:
             raise ConfigError(f'initial_q = {q0}: expected {plant.n_joints} values '
                               f'({", ".join(plant.joint_names)}) [rad]')
@@ -160,14 +144,14 @@ class PlantSim(Node):
         self.loop = SimLoop(plant, config)
         self.loop.reset(q0, el0)
         self.plant = plant
-        self.accel_frame = p['accel_frame'] or plant.accel_frame
+        self.accel_frame = p.accel_frame or plant.accel_frame
         self._pubs()
         self._subs()
         self._msgs = _SampleMessages(plant.joint_names, plant.gauge_names, self.accel_frame,
                                      self._accel_variance(plant))
         self.rtf = RtfMeter()
         self._event_gate = RateGate(EVENT_MIN_S)
-        self._marker_gate = RateGate(1.0 / p['marker_rate']) if p['marker_rate'] > 0 else None
+        self._marker_gate = RateGate(1.0 / p.marker_rate) if p.marker_rate > 0 else None
         self._events: list[str] = []
         self._stale_seen = 0
         self._last: SensorSample | None = None
@@ -178,18 +162,16 @@ class PlantSim(Node):
         self.deadlines = CommandDeadlines(('motor_effort', 'pzt_voltage') if plant.pzt_names
                                           else ('motor_effort',), config.period,
                                           count_from_ns=self.stamp_base_ns + DEADLINE_WARMUP_NS)
-        self._started = p['wait_for_subscribers'] == 0 and not p['wait_for_commands']
+        self._started = p.wait_for_subscribers == 0 and not p.wait_for_commands
         self._stopped_at: float | None = None
-        self.pacer = RealtimePacer(config.period, time.monotonic(), p['max_catchup'])
+        self.pacer = RealtimePacer(config.period, time.monotonic(), p.max_catchup)
         # freerun with max_rtf > 0: paced at max_rtf × real time, never skipping samples
-        self.rtf_cap = RealtimePacer(config.period / p['max_rtf'], time.monotonic(),
-                                     2**62) if p['max_rtf'] > 0 else None
-        self.gate = LockstepGate(p['lockstep_inputs'], p['lockstep_resend'],
-                                 p['lockstep_timeout'])
-        self.cmd_gate = CommandGate(config.period_ns, p['max_command_lag'],
-                                    p['command_timeout'] or GATE_WAIT_S) \
-            if self.mode == 'realtime' and p['gate_commands'] else None
-        self.create_timer(1.0 / p['status_rate'], self._quiet(self._status_tick))
+        self.rtf_cap = RealtimePacer(config.period / p.max_rtf, time.monotonic(),
+                                     2**62) if p.max_rtf > 0 else None
+        self.gate = LockstepGate(p.lockstep_inputs, p.lockstep_resend, p.lockstep_timeout)
+        self.cmd_gate = CommandGate(config.period_ns, p.max_command_lag,
+                                    config.command_timeout or GATE_WAIT_S) \
+            if self.mode == 'realtime' and p.gate_commands else None
         self._publish_sample(self.loop.sample())
         if self.mode == 'realtime':
             self.pacer.start = time.monotonic()
@@ -212,14 +194,10 @@ class PlantSim(Node):
             self.set_parameters([Parameter('use_sim_time', Parameter.Type.BOOL, False)])
 
     def _pubs(self) -> None:
-        def pub(key):
-            spec = topic(key)
-            return self.create_publisher(spec.msg_class(), spec.name, topic_qos(key))
-
+        pub = self.publisher
         self.pub_joints = pub('joint_states')
         self.pub_strain = pub('strain')
         self.pub_accel = pub('tip_accel') if self.accel_frame else None
-        self.pub_status = pub('status')
         self.pub_markers = pub('arm_markers')
         self.pub_clock = pub('clock') if self.mode != 'realtime' else None
         pub_desc = pub('robot_description')
@@ -235,12 +213,11 @@ class PlantSim(Node):
 
         for key, cb in (('motor_effort', self._on_torque), ('pzt_voltage', self._on_pzt),
                         ('disturbance', self._on_disturbance)):
-            subscribe_stream(self, key, self._quiet(cb), malformed)
+            self.subscribe(key, self._quiet(cb), on_bad=malformed)
 
     @staticmethod
     def _accel_variance(plant) -> float:
-        chans = getattr(plant, 'accel_channels', ()) or ()
-        return float(max((c.noise_std for c in chans), default=0.0)) ** 2
+        return accel_noise_variance(plant)
 
     def _quiet(self, fn):
         """Callback wrapper: Ctrl-C or the context shutting down mid-callback ends the node
@@ -249,16 +226,12 @@ class PlantSim(Node):
             try:
                 fn(*args)
             except KeyboardInterrupt:
-                self.exit_code = 0 if self.exit_code is None else self.exit_code
+                self.request_exit(0)
             except Exception:
                 if self.context.ok():
                     raise
-                self.exit_code = 0 if self.exit_code is None else self.exit_code
+                self.request_exit(0)
         return wrapped
-
-    def _on_change(self, changed: dict) -> None:
-        if 'marker_exaggeration' in changed:
-            self.p['marker_exaggeration'] = changed['marker_exaggeration']
 
     # ------------------------------------------------------------ inputs
     def _cmd_now(self) -> float:
@@ -306,10 +279,10 @@ class PlantSim(Node):
             sample = self.loop.advance(now)
         except (SimError, FlexarmError, ValueError) as err:
             self.get_logger().error(f'simulation stopped: {err}')
-            self.exit_code = 1
+            self.request_exit(1)
             return
         self._publish_sample(sample)
-        stop = self.p['stop_after']
+        stop = self.settings.stop_after
         if stop > 0 and self.loop.t >= stop - 1e-12 and self._stopped_at is None:
             self._status(force=True)
             self._stopped_at = time.monotonic()
@@ -317,7 +290,7 @@ class PlantSim(Node):
 
     def _finish(self) -> None:
         """Exit after stop_after once the last messages had time to be delivered."""
-        self.exit_code = 0
+        self.request_exit(0)
 
     @property
     def _running(self) -> bool:
@@ -342,10 +315,10 @@ class PlantSim(Node):
         out = []
         sensors = [('joint_states', self.pub_joints), ('strain', self.pub_strain)] + (
             [('tip_accel', self.pub_accel)] if self.pub_accel is not None else [])
-        need = self.p['wait_for_subscribers']
+        need = self.settings.wait_for_subscribers
         out += [f'{need} subscribers of {key}' for key, pub in sensors
                 if pub.get_subscription_count() < need]
-        if self.p['wait_for_commands']:
+        if self.settings.wait_for_commands:
             keys = ('motor_effort', 'pzt_voltage') if self.plant.pzt_names else ('motor_effort',)
             out += [f'a publisher of {key}' for key in keys
                     if self.count_publishers(topic(key).name) == 0]
@@ -369,8 +342,11 @@ class PlantSim(Node):
         """Simulate up to n due periods while the command gate allows; returns how many."""
         gate, done = self.cmd_gate, 0
         while done < n and self._running:
-            if gate is not None and not gate.may_step(self.loop.t_ns, time.monotonic()):
-                break
+            if gate is not None:
+                if not gate.may_step(self.loop.t_ns, time.monotonic()):
+                    break
+                # a silent stream is stale now: brake at once, never coast on its last torque
+                self.loop.commands_absent = gate.absent
             self._advance(self.loop.t)
             self.pacer.advanced(1)
             done += 1
@@ -435,8 +411,9 @@ class PlantSim(Node):
             self.deadlines.published(stamp, wall)
         self.rtf.add(wall, s.t)
         if self._marker_gate is not None and self._marker_gate.due(wall):
-            lines = self.plant.arm_polylines(self.p['marker_exaggeration'])
-            self.pub_markers.publish(cv.make_arm_markers(stamp, self.p['world_frame'], lines))
+            lines = self.plant.arm_polylines(self.settings.marker_exaggeration)
+            self.pub_markers.publish(cv.make_arm_markers(stamp, self.settings.world_frame,
+                                                         lines))
         self._watch_events()
 
     def _watch_events(self) -> None:
@@ -452,8 +429,8 @@ class PlantSim(Node):
         if self._event_gate.due(time.monotonic()):
             self._status(force=True)
 
-    def _status_tick(self) -> None:
-        self._status(force=True)
+    def periodic_status(self) -> None:
+        self._quiet(self._status)(True)
 
     def _status(self, force: bool = False) -> None:
         loop = self.loop
@@ -485,9 +462,8 @@ class PlantSim(Node):
         message = '; '.join(events[-3:]) if events else (
             'stale commands: braking' if loop.stale else
             f'holding t = 0 for {values["waiting_for"]}' if waiting else 'running')
-        entry = StatusEntry('plant_sim', level, message, self.plant.name,
-                            {k: str(v) for k, v in values.items()})
-        self.pub_status.publish(cv.make_status(self.stamp_base_ns + loop.t_ns, [entry]))
+        self.publish_status(self.stamp_base_ns + loop.t_ns, level, message, values,
+                            self.plant.name)
 
 
 class _SampleMessages:
