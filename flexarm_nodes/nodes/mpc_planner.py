@@ -36,6 +36,7 @@ from flexarm_msgs_py.values import Level, Trajectory
 from flexarm_nodes.errors import ConfigError
 from flexarm_nodes.nodes.base import FlexarmNode, LockstepSettings, NodeSettings, RobotSettings
 from flexarm_nodes.parameters import param
+from flexarm_nodes.planning.session import REPEAT
 from flexarm_nodes.planning.settings import MpcSettings
 from flexarm_nodes.runtime.node_main import run_node
 
@@ -141,7 +142,8 @@ class MpcPlannerNode(FlexarmNode):
             level, text = Level.OK, 'goal cancelled: decelerating to rest'
         else:
             goal_text = ', '.join(f'{v:.4g}' for v in event.goal)
-            self.get_logger().info(f'goal {event.goal_id} accepted: [{goal_text}] rad')
+            log = self.get_logger().debug if event.reason == REPEAT else self.get_logger().info
+            log(f'goal {event.goal_id} accepted: [{goal_text}] rad')
             level, text = Level.OK, f'goal {event.goal_id} accepted'
         values = {'event': event.kind, 'goal_id': event.goal_id, 'reason': event.reason,
                   'state': self.session.state, 'instance': self.session.instance}

@@ -44,6 +44,9 @@ from flexarm_nodes.planning.goal import order_goal, validate_goal
 from flexarm_nodes.planning.mpc import MpcPlanner, MpcResult
 from flexarm_nodes.planning.settings import MpcSettings
 
+#: GoalEvent.reason of a sender's resend of the active goal (acknowledged, nothing restarts)
+REPEAT = 'repeat of the active goal'
+
 
 @dataclass(frozen=True)
 class GoalEvent:
@@ -128,7 +131,7 @@ class PlannerSession:
                 goal == tuple(float(v) for v in self.planner.goal):
             # a sender's resend of the active goal (it had not heard the acceptance yet):
             # acknowledged again, nothing restarts
-            return GoalEvent('accepted', gid, 'repeat of the active goal', goal)
+            return GoalEvent('accepted', gid, REPEAT, goal)
         self.planner.set_goal(x)
         self.goal_id = gid
         self.state = 'moving'
