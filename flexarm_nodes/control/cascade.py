@@ -75,6 +75,9 @@ class LawSettings:
     highpass_hz: float = field(default=0.2, metadata=param(
         'strain_feedback high-pass cutoff (removes the static strain offset)', 'Hz', low=0.0,
         high=50.0))
+    static_strain: bool = field(default=True, metadata=param(
+        "strain_feedback: subtract the model's static strain at the measured configuration "
+        'before the high-pass (robots whose model gives it)'))
     pzt_gains: tuple[float, ...] = field(default=(), metadata=param(
         'pzt_velocity gains k, row-major n_pzt x n_gauges (V = −k·strain rate; empty = '
         'zeros)', 'V·s/µε'))
@@ -152,8 +155,10 @@ def build_controller(joint_names, inertia, actuator_limits, pi: PiSettings,
                               damping_timeout=damping_timeout, k_pos=k_pos)
 
 
-def build_law(s: LawSettings, lm: LinearModel, n_gauges: int) -> DampingLaw:
-    """The damping law named by s.law for a robot with this linear model."""
+def build_law(s: LawSettings, lm: LinearModel, n_gauges: int,
+              static_strain=None) -> DampingLaw:
+    """The damping law named by s.law for a robot with this linear model; `static_strain`
+    (q -> ε_s(q) [µε], optional) is what strain_feedback removes before its high-pass."""
     nj = lm.n_joints
     npzt = lm.B.shape[1] - nj
     if s.law not in LAWS:
@@ -162,7 +167,8 @@ def build_law(s: LawSettings, lm: LinearModel, n_gauges: int) -> DampingLaw:
         return OffLaw(nj, npzt)
     if s.law == 'strain_feedback':
         gains = s.strain_gains if len(s.strain_gains) else np.zeros(nj * n_gauges)
-        return StrainFeedback(gains, nj, n_gauges, npzt, s.highpass_hz)
+        return StrainFeedback(gains, nj, n_gauges, npzt, s.highpass_hz,
+                              static_strain if s.static_strain else None)
     if s.law == 'pzt_velocity':
         if npzt == 0:
             raise ControlConfigError('law pzt_velocity: this robot has no PZT actuator')

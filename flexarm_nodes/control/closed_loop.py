@@ -22,6 +22,7 @@ from flexarm_nodes.control.cascade import (
     build_controller,
     build_law,
 )
+from flexarm_nodes.control.configuration_model import static_strain_model
 from flexarm_nodes.control.damping import DampingInput
 from flexarm_nodes.estimation.estimator import ModalEstimator
 from flexarm_nodes.estimation.modal import modal_coordinates
@@ -93,7 +94,7 @@ def run_closed_loop(plant: Plant, spec: RunSpec) -> RunResult:
     T = sim.period
     lm = plant.linearize(spec.q0)
     n_gauges = len(plant.gauge_names)
-    law = build_law(spec.law, lm, n_gauges)
+    law = build_law(spec.law, lm, n_gauges, static_strain_model(plant))
     estimator = None
     if law.trigger == 'estimate':
         estimator = ModalEstimator(lm, spec.law.estimator)
@@ -124,7 +125,7 @@ def run_closed_loop(plant: Plant, spec: RunSpec) -> RunResult:
         if true_state is not None:
             x_law = true_state()
         out = law.step(t, T, DampingInput(strain=s.strain, modal_state=x_law,
-                                          disturbance=dist))
+                                          disturbance=dist, joints=s.position))
         if law.uses_xi:
             ctl.set_damping(t, out.xi)
         if spec.reference is not None and t >= next_ref - 1e-9:

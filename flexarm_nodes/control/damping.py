@@ -16,11 +16,12 @@ LAWS = ('off', 'strain_feedback', 'pzt_velocity', 'lqr_hybrid')
 @dataclass(frozen=True)
 class DampingInput:
     """What a law may use at step k: measured strain [µε] (gauge order), the estimator's
-    modal state x̂ = [p; ṗ] and disturbance f̂ [N·m]."""
+    modal state x̂ = [p; ṗ] and disturbance f̂ [N·m], the joint positions q [rad]."""
 
     strain: np.ndarray | None = None
     modal_state: np.ndarray | None = None
     disturbance: np.ndarray | None = None
+    joints: np.ndarray | None = None
 
 
 @dataclass(frozen=True)

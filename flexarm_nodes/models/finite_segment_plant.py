@@ -85,7 +85,7 @@ class FiniteSegmentPlant(Plant):
     """A serial arm with finite-segment elastic links (e.g. ``tudora3``, DESIGN §3.1)."""
 
     capabilities = frozenset({Capability.GRAVITY_TORQUE, Capability.CLOSED_FORM_FREQUENCIES,
-                              Capability.ELASTIC_REST})
+                              Capability.ELASTIC_REST, Capability.STATIC_STRAIN})
 
     def __init__(self, spec: ArmSpec, seed: int = 0) -> None:
         super().__init__()
@@ -509,6 +509,10 @@ class FiniteSegmentPlant(Plant):
                                           pin_inertia(lk.tip), e.bending_axis)
             out.extend(tip_body_frequencies(n, e.length, e.EI, e.density * e.area, m, s, J))
         return np.sort(np.array(out))[:n]
+
+    def static_strain(self, q: Sequence[float] | None = None) -> np.ndarray:
+        """Gauge strain [µε] with the arm at rest at q (static η(q): gravity bending)."""
+        return self._C @ self._full(q)
 
     def gravity_torque(self, q: Sequence[float] | None = None) -> np.ndarray:
         """Joint torques [N·m] holding the arm at rest at q (static η(q))."""

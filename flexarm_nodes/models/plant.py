@@ -79,6 +79,9 @@ class Capability(str, enum.Enum):
     #: ``reduced_model(clamped=False) -> (LinearModel, Reduction)``: a reduced-order model
     #: for design (e.g. IIRS onto master DOFs)
     REDUCED_MODEL = 'reduced_model'
+    #: ``static_strain(q=None) -> (len(gauge_names),)`` [µε]: the true strain at each gauge
+    #: with the arm at rest at q (e.g. gravity bending), what strain feedback removes
+    STATIC_STRAIN = 'static_strain'
 
 
 class CapabilityError(ModelError, NotImplementedError):
@@ -151,6 +154,10 @@ class Plant(abc.ABC):
     def gravity_torque(self, q: Sequence[float] | None = None) -> np.ndarray:
         """Capability GRAVITY_TORQUE: joint torques [N·m] holding the arm at rest at q."""
         raise self._missing(Capability.GRAVITY_TORQUE)
+
+    def static_strain(self, q: Sequence[float] | None = None) -> np.ndarray:
+        """Capability STATIC_STRAIN: true gauge strain [µε] with the arm at rest at q."""
+        raise self._missing(Capability.STATIC_STRAIN)
 
     def closed_form_frequencies(self, n: int = 3) -> np.ndarray:
         """Capability CLOSED_FORM_FREQUENCIES: continuum reference frequencies [Hz]."""

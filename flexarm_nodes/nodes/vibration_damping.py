@@ -25,8 +25,10 @@ from flexarm_msgs_py.convert import (
 )
 from flexarm_msgs_py.errors import ContractError
 from flexarm_nodes.control.cascade import LawSettings, build_law
+from flexarm_nodes.control.configuration_model import static_strain_model
 from flexarm_nodes.control.damping import DampingInput
 from flexarm_nodes.control.errors import ControlConfigError, DesignError
+from flexarm_nodes.control.strain_feedback import StrainFeedback
 from flexarm_nodes.errors import ConfigError
 from flexarm_nodes.estimation.errors import EstimationError
 from flexarm_nodes.estimation.estimator import EstimatorSettings
@@ -51,6 +53,7 @@ class VibrationDampingNode(FlexarmNode):
     def __init__(self, parameter_overrides=None, **node_kwargs) -> None:
         super().__init__('vibration_damping', parameter_overrides, **node_kwargs)
         self.robot = load_robot(self.settings.robot)
+        self.q: np.ndarray | None = None    # latest joint positions (static strain model)
         self.law = self._build(self.config)
         self.steps = 0
         self.now_ns = 0
@@ -60,11 +63,15 @@ class VibrationDampingNode(FlexarmNode):
         for key, cb in (('strain', self._on_strain), ('estimate', self._on_estimate)):
             # samples of the input the present law does not read are dropped undecoded
             self.subscribe(key, cb, wanted=lambda key=key: self.law.trigger == key)
+        self.subscribe('joint_states', self._on_joint_states,
+                       wanted=lambda: isinstance(self.law, StrainFeedback)
+                       and self.law.static_strain is not None)
 
     def _build(self, config):
         s = replace(config[LawSettings], estimator=config[EstimatorSettings])
         try:
-            return build_law(s, self.robot.lm, len(self.robot.gauge_names))
+            return build_law(s, self.robot.lm, len(self.robot.gauge_names),
+                             static_strain_model(self.robot.plant))
         except (ControlConfigError, DesignError, EstimationError) as err:
             raise ConfigError(str(err)) from None
 
@@ -78,6 +85,13 @@ class VibrationDampingNode(FlexarmNode):
         self.prev_ns = stamp
         return dt
 
+    def _on_joint_states(self, msg) -> None:
+        try:
+            self.q = read_joint_field(msg, 'position', self.robot.joint_names,
+                                      what='joint_states.position')
+        except ContractError as err:
+            self.reject('joint_states', err)
+
     def _on_strain(self, msg) -> None:
         # only called while the present law triggers on strain (subscribe's `wanted`)
         try:
@@ -87,7 +101,7 @@ class VibrationDampingNode(FlexarmNode):
             self.reject('strain', err)
             return
         self.counters.ok('strain')
-        self._run(stamp_to_ns(msg.header.stamp), DampingInput(strain=strain))
+        self._run(stamp_to_ns(msg.header.stamp), DampingInput(strain=strain, joints=self.q))
 
     def _on_estimate(self, msg) -> None:
         # only called while the present law triggers on estimate (subscribe's `wanted`)

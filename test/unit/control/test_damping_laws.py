@@ -73,3 +73,24 @@ def test_pzt_law_damps_the_reference_beam():
 def test_off_law_outputs_zero():
     out = OffLaw(3, 0).step(0.0, 0.002, DampingInput(strain=np.ones(2)))
     assert np.all(out.xi == 0) and out.pzt.size == 0
+
+
+def test_strain_feedback_removes_the_models_static_strain_before_its_high_pass():
+    """A slow move whose strain is purely the static (gravity) strain gives ξ = 0 with the
+    static model; the high-pass alone lets the configuration-dependent strain through."""
+    from flexarm_nodes.control.damping import DampingInput
+    from flexarm_nodes.control.strain_feedback import StrainFeedback
+
+    def eps_s(q):
+        return np.array([0.0, 400.0 * np.cos(q[1] + q[2])])
+
+    gains = (0.0022, 0.0, 0.0, 0.0, 0.0, -0.0075)
+    with_model = StrainFeedback(gains, 3, 2, highpass_hz=0.2, static_strain=eps_s)
+    high_pass_only = StrainFeedback(gains, 3, 2, highpass_hz=0.2)
+    dt, peak = 0.002, [0.0, 0.0]
+    for k in range(1500):                       # joint 3 through 1.5 rad in 3 s
+        q = np.array([0.0, -0.8, 1.6 - 0.5 * k * dt])
+        inp = DampingInput(strain=eps_s(q), joints=q)
+        peak[0] = max(peak[0], np.max(np.abs(with_model.step(k * dt, dt, inp).xi)))
+        peak[1] = max(peak[1], np.max(np.abs(high_pass_only.step(k * dt, dt, inp).xi)))
+    assert peak[0] < 1e-9 and peak[1] > 0.3
