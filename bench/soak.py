@@ -27,7 +27,10 @@ Last line: ``goals=<n> reached=<r> max_speed_ratio=<peak |q̇| / limit> faults=<
 rss_growth_mb=<m>``.
 
     .venv/bin/python bench/soak.py [--goals 20] [--seed 1] [--fault-every 3]
-        [--time-limit 900] [--out DIR]
+        [--time-limit 1200] [--start-timeout 300] [--goal-timeout 60] [--out DIR]
+
+The planner builds its MPC before it answers (about 25 s of CPU; minutes of wall time on a
+loaded machine), hence --start-timeout, which also bounds the wait for a restarted planner.
 """
 from __future__ import annotations
 
@@ -78,6 +81,8 @@ class GoalResult:
     reached: bool = False
     time_s: float = float('nan')
     peak_speed: float = 0.0
+    peak_t: float = 0.0
+    plant: dict = field(default_factory=dict)     # plant status counters' change over the goal
     resends: int = 0
     note: str = ''
     events: list[str] = field(default_factory=list)
@@ -129,7 +134,9 @@ class Soak:
     def run_goal(self, r: GoalResult, fault: str) -> None:
         a, obs = self.args, self.obs
         start_q = list(obs.q)
-        obs.window_peak = 0.0
+        obs.window_peak = (0.0, obs.t_sim)
+        obs.phase = f'goal {r.index}'
+        before = dict(obs.plant_status)
         t0 = time.monotonic()
         gid = obs.send_goal(r.goal, f'g{r.index}', timeout=min(60.0, a.goal_timeout))
         if gid is None:
@@ -139,7 +146,7 @@ class Soak:
         t_ack = time.monotonic()
         end = t_ack + a.goal_timeout
         if fault:
-            self.inject(r, fault, start_q, end)
+            end = self.inject(r, fault, start_q, end)
         left = max(0.0, end - time.monotonic())
         r.reached = obs.wait(lambda: obs.distance(r.goal) <= a.tol, left)
         if r.reached:
@@ -148,16 +155,18 @@ class Soak:
             r.note = (r.note + '; ' if r.note else '') + \
                 f'not reached in {a.goal_timeout:g} s: max |q-goal| {obs.distance(r.goal):.3f}'
         obs.wait(obs.resting, 5.0)
-        r.peak_speed = obs.window_peak
+        r.peak_speed, r.peak_t = obs.window_peak
+        r.plant = counter_change(before, obs.plant_status)
 
-    def inject(self, r: GoalResult, fault: str, start_q, end: float) -> None:
+    def inject(self, r: GoalResult, fault: str, start_q, end: float) -> float:
+        """Inject `fault` once the move is under way; returns the goal's (new) deadline."""
         a, obs, graph = self.args, self.obs, self.graph
         move = np.abs(np.asarray(r.goal) - np.asarray(start_q))
         j = int(np.argmax(move))
         if not obs.wait(lambda: abs(obs.q[j] - start_q[j]) >= MID_MOVE * move[j],
                         max(0.0, end - time.monotonic())):
             r.note = 'the move never got under way; fault not injected'
-            return
+            return end
         r.fault = fault
         self.faults += 1
         t_f = time.monotonic()
@@ -171,10 +180,11 @@ class Soak:
                                 else 'not at rest in 10 s')
             graph.start(name)
             if name == 'mpc_planner':               # a restarted planner has no goal
-                gid = obs.send_goal(r.goal, f'g{r.index}r', timeout=60.0)
+                gid = obs.send_goal(r.goal, f'g{r.index}r', timeout=a.start_timeout)
                 r.resends += 1
-                r.events.append(f'resent, ack {time.monotonic() - t_f:.2f}s' if gid
+                r.events.append(f'resent, ack {time.monotonic() - t_f:.1f}s' if gid
                                 else 'the restarted planner never acknowledged the goal')
+                end = time.monotonic() + a.goal_timeout
         elif fault == 'cpu hog':
             hogs = graph.start_hogs(2)
             try:
@@ -184,6 +194,7 @@ class Soak:
         elif fault == 'disturbance pulse':
             if not obs.pulse(PULSE_LINK, (0.0, 0.0, a.pulse_n)):
                 r.events.append('no plant subscribed to disturbance')
+        return end
 
     # ------------------------------------------------------------ the run
     def run(self, goals: list[list[float]]) -> None:
@@ -202,37 +213,55 @@ class Soak:
             print(row(r), flush=True)
 
 
+COUNTERS = ('stale_events', 'overruns', 'skipped_samples', 'command_waits')
+
+
+def counter_change(before: dict, after: dict) -> dict:
+    """Change of the plant's status counters (COUNTERS) between two status samples."""
+    out = {}
+    for k in COUNTERS:
+        try:
+            out[k] = int(after[k]) - int(before.get(k, 0))
+        except (KeyError, ValueError):
+            pass
+    return out
+
+
 def row(r: GoalResult) -> str:
     goal = '[' + ', '.join(f'{v:+.3f}' for v in r.goal) + ']'
     t = f'{r.time_s:6.1f}' if r.reached else '     -'
+    plant = '/'.join(str(r.plant.get(k, '?')) for k in COUNTERS)
     extra = '; '.join(x for x in (', '.join(r.events), r.note) if x)
     return (f'{r.index:3d}  {goal:26s} {"yes" if r.reached else "NO ":3s}  {t}  '
-            f'{r.peak_speed:6.3f}  {r.fault or "-":24s} {extra}')
+            f'{r.peak_speed:6.3f} {r.peak_t:8.2f}  {plant:15s} {r.fault or "-":24s} {extra}')
 
 
-HEADER = (f'{"#":>3s}  {"goal [rad]":26s} {"ok":3s}  {"t [s]":>6s}  {"|q̇|max":>6s}  '
-          f'{"fault":24s} notes')
+HEADER = (f'{"#":>3s}  {"goal [rad]":26s} {"ok":3s}  {"t [s]":>6s}  {"|q̇|max":>6s} '
+          f'{"at t_sim":>8s}  {"plant st/ov/sk/cw":15s} {"fault":24s} notes')
 
 
-def start_graph(graph: Graph, obs: Observer) -> None:
+def start_graph(graph: Graph, obs: Observer, timeout: float) -> None:
     for name in NODES:
         graph.start(name)
-    if not obs.wait(lambda: obs.n > 500 and bool(obs.plant_status), 120.0):
-        raise RuntimeError('no joint_states from plant_sim within 120 s')
+    if not obs.wait(lambda: obs.n > 500 and bool(obs.plant_status), timeout):
+        raise RuntimeError(f'no joint_states from plant_sim within {timeout:g} s')
     # the planner is ready when it answers: a first goal at the start configuration
-    if obs.send_goal(Q0, 'warmup', timeout=120.0) is None:
-        raise RuntimeError('mpc_planner did not acknowledge a goal within 120 s')
+    t0 = time.monotonic()
+    if obs.send_goal(Q0, 'warmup', timeout=timeout) is None:
+        raise RuntimeError(f'mpc_planner did not acknowledge a goal within {timeout:g} s')
+    print(f'graph up; the planner answered after {time.monotonic() - t0:.0f} s more',
+          flush=True)
     obs.wait(obs.resting, 10.0)
 
 
 def summary(soak: Soak, results: list[GoalResult], obs: Observer, limits) -> list[str]:
-    peak, joint, t = obs.run_peak
+    peak, joint, t, phase = obs.run_peak
     lim = limits[joint] if joint >= 0 else max(limits)
     ratio = peak / lim
     reached = sum(r.reached for r in results)
     ps = obs.plant_status
     lines = [
-        f'peak |q̇| over the run {peak:.3f} rad/s (joint{joint + 1}, t_sim {t:.2f} s); '
+        f'peak |q̇| over the run {peak:.3f} rad/s (joint{joint + 1}, t_sim {t:.2f} s, {phase}); '
         f'physical limit {lim:g} rad/s (robot file limits.velocity)',
         f'observer: {obs.n} joint_states received of the plant\'s {ps.get("samples", "?")} '
         f'samples; plant: real_time_factor {ps.get("real_time_factor", "?")}, overruns '
@@ -256,8 +285,11 @@ def parse(argv=None) -> argparse.Namespace:
     ap.add_argument('--seed', type=int, default=1, help='goal generator seed (default 1)')
     ap.add_argument('--fault-every', type=int, default=3, metavar='K',
                     help='inject a fault during every K-th goal (0: none; default 3)')
-    ap.add_argument('--time-limit', type=float, default=900.0, metavar='S',
-                    help='stop everything after S wall seconds (default 900)')
+    ap.add_argument('--time-limit', type=float, default=1200.0, metavar='S',
+                    help='stop everything after S wall seconds (default 1200)')
+    ap.add_argument('--start-timeout', type=float, default=300.0, metavar='S',
+                    help='wait this long for the graph, and for a (re)started planner, to '
+                    'answer (default 300: the planner builds its MPC first)')
     ap.add_argument('--goal-timeout', type=float, default=60.0, metavar='S',
                     help='give up on a goal after S s from its acknowledgement (default 60)')
     ap.add_argument('--tol', type=float, default=0.02, metavar='RAD',
@@ -270,7 +302,7 @@ def parse(argv=None) -> argparse.Namespace:
     for name, low in (('goals', 1), ('fault_every', 0)):
         if getattr(args, name) < low:
             ap.error(f'--{name.replace("_", "-")} {getattr(args, name)}: must be >= {low}')
-    for name in ('time_limit', 'goal_timeout', 'tol', 'hog_s'):
+    for name in ('time_limit', 'start_timeout', 'goal_timeout', 'tol', 'hog_s'):
         v = getattr(args, name)
         if not (v > 0 and np.isfinite(v)):
             ap.error(f'--{name.replace("_", "-")} {v}: must be a positive number')
@@ -308,7 +340,7 @@ def main(argv=None) -> int:
     try:
         obs = Observer(ctx, deadline, out / 'joint_trace.csv')
         soak = Soak(args, graph, obs, max(limits))
-        start_graph(graph, obs)
+        start_graph(graph, obs, args.start_timeout)
         print(HEADER)
         soak.run(goals)
         code = 0
@@ -319,7 +351,8 @@ def main(argv=None) -> int:
     except RuntimeError as err:
         print(f'soak: {err}', flush=True)
     finally:
-        graph.stop()
+        codes = graph.stop()
+        (out / 'exit_codes.json').write_text(json.dumps(codes, indent=1))
         if obs is not None:
             (out / 'planner_events.json').write_text(json.dumps(obs.planner_events, indent=1))
             obs.close()

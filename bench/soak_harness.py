@@ -110,8 +110,9 @@ class Graph:
             except subprocess.TimeoutExpired:
                 pass
 
-    def stop(self) -> None:
-        self.group.stop()
+    def stop(self) -> dict[str, int]:
+        """Stop every process started here; returns their exit codes by log name."""
+        return self.group.stop()
 
 
 class Observer:
@@ -130,8 +131,10 @@ class Observer:
         self.n = 0
         self.t_sim = 0.0
         self.q: list[float] = []
-        self.run_peak = (0.0, -1, 0.0)          # (|q̇| [rad/s], joint index, sim time [s])
-        self.window_peak = 0.0
+        self.t0_sim: float | None = None        # first joint_states stamp [s]
+        self.phase = 'start-up'                 # what the bench is doing (set by the bench)
+        self.run_peak = (0.0, -1, 0.0, '')      # (|q̇| [rad/s], joint index, t_sim [s], phase)
+        self.window_peak = (0.0, 0.0)           # (|q̇| [rad/s], t_sim [s])
         self.recent: deque[tuple[float, float]] = deque(maxlen=2000)  # (t_sim, max |q̇|)
         self.acked: set[str] = set()
         self.planner_events: list[dict] = []
@@ -155,6 +158,9 @@ class Observer:
     def _on_joint_states(self, msg) -> None:
         st = msg.header.stamp
         t = st.sec + st.nanosec * 1e-9
+        if self.t0_sim is None:
+            self.t0_sim = t
+        t -= self.t0_sim
         v = msg.velocity
         speeds = [abs(x) for x in v]
         peak = max(speeds) if speeds else 0.0
@@ -162,10 +168,10 @@ class Observer:
         self.t_sim = t
         self.q = list(msg.position)
         self.recent.append((t, peak))
-        if peak > self.window_peak:
-            self.window_peak = peak
+        if peak > self.window_peak[0]:
+            self.window_peak = (peak, t)
         if peak > self.run_peak[0]:
-            self.run_peak = (peak, speeds.index(peak), t)
+            self.run_peak = (peak, speeds.index(peak), t, self.phase)
         if self._trace:
             self._trace.write(f'{t:.4f},' + ','.join(f'{x:.5f}' for x in (*self.q, *v))
                               + '\n')
