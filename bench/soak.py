@@ -28,6 +28,11 @@ rss_growth_mb=<m>``.
 
     .venv/bin/python bench/soak.py [--goals 20] [--seed 1] [--fault-every 3]
         [--time-limit 1200] [--start-timeout 300] [--goal-timeout 60] [--out DIR]
+        [--damping-law strain_feedback|off] [--record damping_velocity ...]
+
+--record adds streams (damping_velocity ξ, velocity_reference μ, motor_effort, strain) to
+<out>/streams.csv for diagnosis; --damping-law off runs the same goals without vibration
+damping, for comparison.
 
 The planner builds its MPC before it answers (about 25 s of CPU; minutes of wall time on a
 loaded machine), hence --start-timeout, which also bounds the wait for a restarted planner.
@@ -35,6 +40,7 @@ loaded machine), hence --start-timeout, which also bounds the wait for a restart
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import signal
@@ -82,6 +88,7 @@ class GoalResult:
     time_s: float = float('nan')
     peak_speed: float = 0.0
     peak_t: float = 0.0
+    t_sim: tuple[float, float] = (0.0, 0.0)      # the goal's window [s, observer sim time]
     plant: dict = field(default_factory=dict)     # plant status counters' change over the goal
     resends: int = 0
     note: str = ''
@@ -135,6 +142,7 @@ class Soak:
         a, obs = self.args, self.obs
         start_q = list(obs.q)
         obs.window_peak = (0.0, obs.t_sim)
+        t_start = obs.t_sim
         obs.phase = f'goal {r.index}'
         before = dict(obs.plant_status)
         t0 = time.monotonic()
@@ -156,6 +164,7 @@ class Soak:
                 f'not reached in {a.goal_timeout:g} s: max |q-goal| {obs.distance(r.goal):.3f}'
         obs.wait(obs.resting, 5.0)
         r.peak_speed, r.peak_t = obs.window_peak
+        r.t_sim = (t_start, obs.t_sim)
         r.plant = counter_change(before, obs.plant_status)
 
     def inject(self, r: GoalResult, fault: str, start_q, end: float) -> float:
@@ -296,6 +305,13 @@ def parse(argv=None) -> argparse.Namespace:
                     help='reached when max |q - goal| <= RAD (default 0.02)')
     ap.add_argument('--hog-s', type=float, default=4.0, help='CPU hog duration [s] (4)')
     ap.add_argument('--pulse-n', type=float, default=5.0, help='disturbance force [N] (5)')
+    ap.add_argument('--damping-law', choices=('strain_feedback', 'off'),
+                    default='strain_feedback', help="vibration_damping's law (default "
+                    "strain_feedback with the [EAMPC] Table 1 gains; 'off' for a comparison)")
+    ap.add_argument('--record', action='append', default=[],
+                    choices=tuple(Observer.RECORDABLE),
+                    help='also write this stream to <out>/streams.csv (repeatable; for '
+                    'diagnosis: it loads the observer)')
     ap.add_argument('--out', type=Path, default=None, metavar='DIR',
                     help='logs, planner events, joint trace (default: a new temp dir)')
     args = ap.parse_args(argv)
@@ -324,7 +340,8 @@ def main(argv=None) -> int:
     print(f'load average at start: {" ".join(f"{v:.2f}" for v in os.getloadavg())} '
           f'({os.cpu_count()} CPUs); logs in {out}', flush=True)
     print(f'{args.goals} goals (seed {args.seed}), a fault every {args.fault_every}, '
-          f'time limit {args.time_limit:g} s; physical velocity limits {limits} rad/s')
+          f'time limit {args.time_limit:g} s, damping law {args.damping_law}; physical '
+          f'velocity limits {limits} rad/s')
 
     apply_ros_defaults()
     domain = acquire_domain_id()
@@ -334,11 +351,11 @@ def main(argv=None) -> int:
 
     ctx = rclpy.Context()
     rclpy.init(context=ctx)
-    graph = Graph(out / 'logs', node_params())
+    graph = Graph(out / 'logs', node_params(damping_law=args.damping_law))
     obs = soak = None
     code = 1
     try:
-        obs = Observer(ctx, deadline, out / 'joint_trace.csv')
+        obs = Observer(ctx, deadline, out, tuple(args.record))
         soak = Soak(args, graph, obs, max(limits))
         start_graph(graph, obs, args.start_timeout)
         print(HEADER)
@@ -353,6 +370,9 @@ def main(argv=None) -> int:
     finally:
         codes = graph.stop()
         (out / 'exit_codes.json').write_text(json.dumps(codes, indent=1))
+        if soak is not None:
+            (out / 'goals.json').write_text(json.dumps(
+                [dataclasses.asdict(r) for r in soak.results], indent=1))
         if obs is not None:
             (out / 'planner_events.json').write_text(json.dumps(obs.planner_events, indent=1))
             obs.close()

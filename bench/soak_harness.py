@@ -30,13 +30,15 @@ class TimeLimit(Exception):
     """The bench's own --time-limit passed."""
 
 
-def node_params(q0=Q0) -> dict[str, dict]:
+def node_params(q0=Q0, damping_law: str = 'strain_feedback') -> dict[str, dict]:
+    damping = dict(robot=ROBOT, law=damping_law)
+    if damping_law == 'strain_feedback':
+        damping['strain_gains'] = [float(g) for g in GAINS]
     return {
         'plant_sim': dict(robot=ROBOT, clock_mode='realtime', initial_q=[float(v) for v in q0],
                           marker_rate=0.0),
         'velocity_controller': dict(robot=ROBOT),
-        'vibration_damping': dict(robot=ROBOT, law='strain_feedback',
-                                  strain_gains=[float(g) for g in GAINS]),
+        'vibration_damping': damping,
         'mpc_planner': dict(robot=ROBOT),
     }
 
@@ -119,7 +121,12 @@ class Observer:
     """The bench's own ROS participant (module docstring). `deadline` (monotonic) bounds every
     wait; past it a wait raises TimeLimit."""
 
-    def __init__(self, ctx, deadline: float, trace: Path | None = None) -> None:
+    # streams `record` can add to the trace (key -> JointState field)
+    RECORDABLE = {'motor_effort': 'effort', 'velocity_reference': 'velocity',
+                  'damping_velocity': 'velocity', 'strain': 'position'}
+
+    def __init__(self, ctx, deadline: float, out: Path | None = None,
+                 record: tuple[str, ...] = ()) -> None:
         import rclpy
         from rclpy.experimental import EventsExecutor
 
@@ -139,12 +146,18 @@ class Observer:
         self.acked: set[str] = set()
         self.planner_events: list[dict] = []
         self.plant_status: dict[str, str] = {}
-        self._trace = open(trace, 'w') if trace else None  # noqa: SIM115 - closed in close()
-        if self._trace:
-            self._trace.write('t_sim,q1,q2,q3,v1,v2,v3\n')
+        self._files = []
+        self._trace = self._open(out, 'joint_trace.csv', 't_sim,q1,q2,q3,v1,v2,v3')
+        self._status_log = self._open(out, 'status.jsonl', None)
+        self._streams = self._open(out, 'streams.csv', 'wall,t_sim,topic,values') \
+            if record else None
         for key, cb in (('joint_states', self._on_joint_states), ('status', self._on_status)):
             spec = topic(key)
             self.node.create_subscription(spec.msg_class(), spec.name, cb, topic_qos(key))
+        for key in record:
+            spec = topic(key)
+            self.node.create_subscription(spec.msg_class(), spec.name,
+                                          self._stream_writer(key), topic_qos(key))
         self.goal_pub = self.node.create_publisher(topic('goal').msg_class(),
                                                    topic('goal').name, topic_qos('goal'))
         self.wrench_pub = self.node.create_publisher(topic('disturbance').msg_class(),
@@ -153,6 +166,25 @@ class Observer:
         self.executor = EventsExecutor(context=ctx)
         self.executor.add_node(self.node)
         self._serial = 0
+
+    def _open(self, out: Path | None, name: str, header: str | None):
+        if out is None:
+            return None
+        f = open(out / name, 'w')  # noqa: SIM115 - closed in close()
+        if header:
+            f.write(header + '\n')
+        self._files.append(f)
+        return f
+
+    def _stream_writer(self, key: str):
+        fld = self.RECORDABLE[key]
+
+        def write(msg) -> None:
+            st = msg.header.stamp
+            t = st.sec + st.nanosec * 1e-9 - (self.t0_sim or 0.0)
+            vals = ' '.join(f'{x:.5g}' for x in getattr(msg, fld))
+            self._streams.write(f'{time.monotonic():.4f},{t:.4f},{key},{vals}\n')
+        return write
 
     # ------------------------------------------------------------ callbacks (keep lean)
     def _on_joint_states(self, msg) -> None:
@@ -179,7 +211,16 @@ class Observer:
     def _on_status(self, msg) -> None:
         from flexarm_msgs_py.convert import read_status
 
-        for e in read_status(msg):
+        entries = read_status(msg)
+        if self._status_log:
+            import json
+
+            for e in entries:
+                self._status_log.write(json.dumps({
+                    'wall': round(time.monotonic(), 4), 't_sim': round(self.t_sim, 4),
+                    'name': e.name, 'level': int(e.level), 'message': e.message,
+                    **e.values}) + '\n')
+        for e in entries:
             if e.name == 'mpc_planner':
                 gid = e.values.get('goal_id')
                 if gid:
@@ -192,8 +233,8 @@ class Observer:
     def close(self) -> None:
         self.executor.shutdown()
         self.node.destroy_node()
-        if self._trace:
-            self._trace.close()
+        for f in self._files:
+            f.close()
 
     # ------------------------------------------------------------ waiting
     def wait(self, cond, timeout: float) -> bool:
