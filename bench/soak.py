@@ -69,6 +69,7 @@ from soak_harness import (  # noqa: E402  (bench/ sibling)
     physical_velocity_limits,
     rss_mb,
 )
+from timing import BenchTimeout, arm_time_limit  # noqa: E402  (bench/ sibling)
 
 JOINTS = ('joint1', 'joint2', 'joint3')
 WORKSPACE = ((-2.6, 2.6), (-2.4, 0.0), (-2.2, 2.2))   # rad, inside MpcSettings' x_min/x_max
@@ -77,6 +78,7 @@ FAULTS = ('kill velocity_controller', 'kill vibration_damping', 'kill mpc_planne
           'cpu hog', 'disturbance pulse')
 PULSE_LINK = 'forearm'
 MID_MOVE = 0.3                 # inject once this fraction of the largest joint move is done
+STOP_S = 15.0                  # stopping every process takes at most this (3 x 5 s grace)
 
 
 @dataclass
@@ -115,8 +117,8 @@ def random_goals(n: int, seed: int, q0=Q0) -> list[list[float]]:
 
 
 class Soak:
-    def __init__(self, args, graph: Graph, obs: Observer, limit: float) -> None:
-        self.args, self.graph, self.obs, self.limit = args, graph, obs, limit
+    def __init__(self, args, graph: Graph, obs: Observer) -> None:
+        self.args, self.graph, self.obs = args, graph, obs
         self.rss_first: dict[str, tuple[int, float]] = {}   # name -> (pid, MB) at its first
         self.rss_last: dict[str, tuple[int, float]] = {}
         self.restarted: set[str] = set()
@@ -331,7 +333,10 @@ def _terminated(signum, frame):
 
 def main(argv=None) -> int:
     args = parse(argv)
-    deadline = time.monotonic() + args.time_limit
+    # waits end at `deadline`; SIGALRM is the backstop for anything else that hangs; both
+    # leave time to stop every process before --time-limit
+    deadline = time.monotonic() + max(1.0, args.time_limit - 2 * STOP_S)
+    arm_time_limit(max(1.0, args.time_limit - STOP_S), Path(__file__).name)
     out = args.out or Path(tempfile.mkdtemp(prefix='flexarm_soak_'))
     out.mkdir(parents=True, exist_ok=True)
     signal.signal(signal.SIGTERM, _terminated)
@@ -356,18 +361,19 @@ def main(argv=None) -> int:
     code = 1
     try:
         obs = Observer(ctx, deadline, out, tuple(args.record))
-        soak = Soak(args, graph, obs, max(limits))
+        soak = Soak(args, graph, obs)
         start_graph(graph, obs, args.start_timeout)
         print(HEADER)
         soak.run(goals)
         code = 0
-    except TimeLimit:
+    except (TimeLimit, BenchTimeout):
         print(f'time limit {args.time_limit:g} s reached: stopping', flush=True)
     except KeyboardInterrupt as err:
         print(f'interrupted ({err or "Ctrl-C"}): stopping', flush=True)
     except RuntimeError as err:
         print(f'soak: {err}', flush=True)
     finally:
+        signal.alarm(0)
         codes = graph.stop()
         (out / 'exit_codes.json').write_text(json.dumps(codes, indent=1))
         if soak is not None:
