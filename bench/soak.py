@@ -190,6 +190,12 @@ class Soak:
                 r.events.append(f'rest {time.monotonic() - t_f:.2f}s' if obs.resting()
                                 else 'not at rest in 10 s')
             graph.start(name)
+            if name == 'velocity_controller':        # answering again = the plant's gate
+                t_r = time.monotonic()
+                back = obs.wait(lambda: obs.plant_status.get('commands_absent') == 'false',
+                                max(0.0, end - time.monotonic()))
+                r.events.append(f'answering {time.monotonic() - t_r:.1f}s after restart'
+                                if back else 'the restarted controller never answered')
             if name == 'mpc_planner':               # a restarted planner has no goal
                 gid = obs.send_goal(r.goal, f'g{r.index}r', timeout=a.start_timeout)
                 r.resends += 1
@@ -216,7 +222,12 @@ class Soak:
                 if self.args.fault_every > 0 and i % self.args.fault_every == 0 else ''
             r = GoalResult(i, g)
             self.results.append(r)
-            self.run_goal(r, fault)
+            try:
+                self.run_goal(r, fault)
+            except BaseException:
+                r.note = (r.note + '; ' if r.note else '') + 'interrupted'
+                print(row(r), flush=True)
+                raise
             self.sample_rss()
             dead = self.graph.dead()
             if dead:
