@@ -20,8 +20,11 @@ reached?, wall time from acknowledgement to reached, peak |q̇|, the fault; over
 |q̇| against the physical joint velocity limit (the robot file's `limits.velocity`), and the
 growth of the summed RSS of the node processes that ran the whole time (first vs last sample;
 a restarted node is excluded from the sum, its own growth since its restart is listed).
-Everything the bench starts is stopped at the end, past --time-limit, on Ctrl-C/SIGTERM and on
-an error. Node logs, the planner's events and a joint trace go to --out.
+Everything the bench starts is stopped at the end, on Ctrl-C/SIGTERM, on an error and before
+--time-limit (waits end 30 s before it, a SIGALRM backstop fires 15 s before it; stopping takes
+at most 15 s). Node logs, every status message, the planner's events, per-goal results
+(goals.json), exit codes and a joint trace go to --out. Exit code 0 when every goal was
+reached and the peak stayed below the limit, else 1.
 
 Last line: ``goals=<n> reached=<r> max_speed_ratio=<peak |q̇| / limit> faults=<f>
 rss_growth_mb=<m>``.
