@@ -32,6 +32,7 @@ from flexarm_msgs_py.topics import topic
 from flexarm_msgs_py.values import Level, StatusEntry, Trajectory
 from flexarm_nodes.errors import ConfigError
 from flexarm_nodes.nodes.params import ParamSpec, declare_all
+from flexarm_nodes.nodes.streams import subscribe_latest
 from flexarm_nodes.planning.settings import METRICS, SOLVERS, TERMINALS, MpcSettings
 from flexarm_nodes.runtime.node_main import run_node
 
@@ -114,9 +115,11 @@ class MpcPlannerNode(Node):
         self._ref_pub = pub('velocity_reference')
         self._traj_pub = pub('planned_trajectory')
         self._status_pub = pub('status')
-        js, goal = topic('joint_states'), topic('goal')
-        self.create_subscription(js.msg_class(), js.name, self._on_joint_states,
-                                 topic_qos('joint_states'))
+        goal = topic('goal')
+        # joint_states (500 Hz) kept serialized, decoded only when a plan needs it (20 Hz)
+        self._js = subscribe_latest(self, 'joint_states', self.get_clock(),
+                                    self._on_joint_states)
+        self._js_decoded = None
         self.create_subscription(goal.msg_class(), goal.name, self._on_goal, topic_qos('goal'))
         if not p['lockstep']:
             self.create_timer(p['dt'], self._on_timer)
@@ -134,8 +137,15 @@ class MpcPlannerNode(Node):
         if 'deadline' in changed:
             self.session.deadline = 0.0 if self._p['lockstep'] else changed['deadline']
 
-    def _on_joint_states(self, msg) -> None:
+    def _read_joint_states(self) -> None:
+        """Decode the latest joint_states sample into _q (once per sample; a sample that does
+        not decode or lacks a joint is ignored: _q stays the last good one)."""
+        js = self._js
+        if js.data is None or js.data is self._js_decoded:
+            return
+        self._js_decoded = js.data
         try:
+            msg = js.latest()
             q = read_joint_field(msg, 'position', self.joint_names, what='joint_states.position')
         except ContractError as err:
             self.get_logger().warn(f'ignoring joint_states: {err}',
@@ -143,19 +153,32 @@ class MpcPlannerNode(Node):
             return
         self._q = q
         self._q_stamp_ns = stamp_to_ns(msg.header.stamp)
-        self._q_received_ns = self.get_clock().now().nanoseconds
-        if self._p['lockstep']:
-            dt_ns = int(round(self._p['dt'] * 1e9))
-            k = int(round(self._q_stamp_ns / dt_ns))
-            if abs(self._q_stamp_ns - k * dt_ns) <= self._p['tick_tolerance'] * 1e9:
-                if k != self._last_tick:
-                    self._last_tick = k
-                    self._plan(self._q_stamp_ns)
-                elif self._last_ref is not None and self._last_ref[0] == self._q_stamp_ns:
-                    # plant_sim resends t_k for late joiners: answer again, no re-solve
-                    self._ref_pub.publish(self._last_ref[1])
+        self._q_received_ns = js.received_ns
+
+    def _on_joint_states(self, js) -> None:
+        if not self._p['lockstep']:
+            return                  # timer mode: _on_timer reads the latest sample
+        try:
+            stamp = js.stamp_ns
+        except ContractError as err:
+            self.get_logger().warn(f'ignoring joint_states: {err}',
+                                   throttle_duration_sec=2.0)
+            return
+        dt_ns = int(round(self._p['dt'] * 1e9))
+        k = int(round(stamp / dt_ns))
+        if abs(stamp - k * dt_ns) <= self._p['tick_tolerance'] * 1e9:
+            if k != self._last_tick:
+                self._read_joint_states()
+                if self._q is None or self._q_stamp_ns != stamp:
+                    return          # this tick's sample did not decode
+                self._last_tick = k
+                self._plan(stamp)
+            elif self._last_ref is not None and self._last_ref[0] == stamp:
+                # plant_sim resends t_k for late joiners: answer again, no re-solve
+                self._ref_pub.publish(self._last_ref[1])
 
     def _on_timer(self) -> None:
+        self._read_joint_states()
         if self._q is None:
             return
         timeout = self._p['state_timeout']
@@ -190,11 +213,12 @@ class MpcPlannerNode(Node):
         tick = self.session.tick(self._q)
         self._publish_reference(stamp_ns, tick.u0)
         res = tick.result
-        dt = self.session.planner.settings.dt
-        K = res.u.shape[0]
-        velocities = np.vstack([res.u, np.zeros((1, res.u.shape[1]))])
-        traj = Trajectory(self.joint_names, np.arange(K + 1) * dt, res.x, velocities)
-        self._traj_pub.publish(make_joint_trajectory(traj, stamp_ns))
+        if self._traj_pub.get_subscription_count() > 0:   # built only for a listener
+            dt = self.session.planner.settings.dt
+            K = res.u.shape[0]
+            velocities = np.vstack([res.u, np.zeros((1, res.u.shape[1]))])
+            traj = Trajectory(self.joint_names, np.arange(K + 1) * dt, res.x, velocities)
+            self._traj_pub.publish(make_joint_trajectory(traj, stamp_ns))
         if tick.warn:
             self.get_logger().warn(tick.warn, throttle_duration_sec=1.0)
         level = Level.WARN if tick.warn else Level.OK

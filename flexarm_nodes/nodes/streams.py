@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from flexarm_msgs_py.cdr import CDR_LE, DECODERS
+from flexarm_msgs_py.cdr import CDR_LE, DECODERS, decode_joint_state, header_stamp_ns
 from flexarm_msgs_py.errors import ContractError, MalformedMessageError
 from flexarm_msgs_py.qos import topic_qos
 from flexarm_msgs_py.topics import topic
@@ -49,3 +49,74 @@ def decode_sample(data: bytes, what: str, decode: Callable, msg_class):
     except Exception as err:       # rclpy raises its RMWError for undecodable bytes
         raise MalformedMessageError(f'{what}: {len(data)} bytes rclpy cannot deserialize '
                                     f'either: {err}') from None
+
+
+class LatestSample:
+    """The latest sample of a JointState stream, kept serialized and decoded only when read.
+
+    For a node that samples a 500 Hz stream at its own, lower rate (mpc_planner plans at
+    20 Hz): each arriving sample costs a reference swap and, with `clock`, one clock reading
+    (no message object, no decoding). :meth:`latest` decodes the newest sample once and
+    returns the cached view until another arrives; :attr:`stamp_ns` reads only its header.
+    """
+
+    __slots__ = ('key', 'data', 'received_ns', 'count', '_clock', '_decode', '_msg_class',
+                 '_view', '_view_of')
+
+    def __init__(self, key: str, decode: Callable, msg_class, clock=None) -> None:
+        self.key = key
+        self.data: bytes | None = None
+        self.received_ns = 0
+        self.count = 0
+        self._clock = clock
+        self._decode = decode
+        self._msg_class = msg_class
+        self._view = None
+        self._view_of: bytes | None = None
+
+    def offer(self, data: bytes) -> None:
+        """A sample arrived (the subscription callback)."""
+        self.data = data
+        self.count += 1
+        if self._clock is not None:
+            self.received_ns = self._clock.now().nanoseconds
+
+    @property
+    def stamp_ns(self) -> int:
+        """Header stamp of the latest sample [ns] (MalformedMessageError if unreadable)."""
+        if self.data is None:
+            raise MalformedMessageError(f'{self.key}: no sample yet')
+        if self.data[:4] == CDR_LE:
+            return header_stamp_ns(self.data, self.key)
+        msg = self.latest()
+        return int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)
+
+    def latest(self):
+        """The latest sample decoded (a JointStateView, or a message object for a non-LE
+        encoding); None before the first. MalformedMessageError if it does not decode."""
+        data = self.data
+        if data is None:
+            return None
+        if data is not self._view_of:
+            self._view = decode_sample(data, self.key, self._decode, self._msg_class)
+            self._view_of = data
+        return self._view
+
+
+def subscribe_latest(node, key: str, clock=None,
+                     on_sample: Callable[[LatestSample], None] | None = None) -> LatestSample:
+    """Subscribe to JointState contract topic `key` serialized, keeping only the latest
+    sample (:class:`LatestSample`; `clock` stamps its arrival, e.g. the node's clock).
+    `on_sample(latest)` (optional) runs after each arrival, before any decoding."""
+    spec = topic(key)
+    decode = DECODERS.get(spec.type)
+    if decode is not decode_joint_state:
+        raise ContractError(f'{key}: subscribe_latest takes JointState topics, not {spec.type}')
+    latest = LatestSample(key, decode, spec.msg_class(), clock)
+
+    def on_bytes(data: bytes) -> None:
+        latest.offer(data)
+        if on_sample is not None:
+            on_sample(latest)
+    node.create_subscription(spec.msg_class(), spec.name, on_bytes, topic_qos(key), raw=True)
+    return latest
