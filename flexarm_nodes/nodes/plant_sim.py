@@ -434,7 +434,8 @@ class PlantSim(Node):
         if self.mode == 'realtime':
             self.deadlines.published(stamp, wall)
         self.rtf.add(wall, s.t)
-        if self._marker_gate is not None and self._marker_gate.due(wall):
+        if self._marker_gate is not None and self._marker_gate.due(wall) and \
+                self.pub_markers.get_subscription_count() > 0:   # built only for a viewer
             lines = self.plant.arm_polylines(self.p['marker_exaggeration'])
             self.pub_markers.publish(cv.make_arm_markers(stamp, self.p['world_frame'], lines))
         self._watch_events()
