@@ -71,17 +71,26 @@ class VelocityShaper:
         """(v_low, v_high) allowed at positions q."""
         L = self.limits
         q = np.asarray(q, dtype=float)
-        up = np.sqrt(2 * L.acceleration_max * np.clip(L.position_max - q, 0.0, None))
-        down = np.sqrt(2 * L.acceleration_max * np.clip(q - L.position_min, 0.0, None))
+        two_a = 2.0 * L.acceleration_max
+        up = np.sqrt(two_a * np.maximum(L.position_max - q, 0.0))
+        down = np.sqrt(two_a * np.maximum(q - L.position_min, 0.0))
         return np.maximum(-L.velocity_max, -down), np.minimum(L.velocity_max, up)
 
     def shape(self, mu_target, xi, q, dt: float) -> np.ndarray:
         """Velocity command for this step: rate-limited μ plus ξ, inside the envelope."""
+        # np.minimum/np.maximum instead of np.clip: the same result (NaN propagates), a
+        # fraction of np.clip's call overhead on 3-element arrays (bench/hot_paths.py)
         L = self.limits
-        target = np.clip(np.asarray(mu_target, dtype=float), -L.velocity_max, L.velocity_max)
+        vmax = L.velocity_max
+        target = _clip(np.asarray(mu_target, dtype=float), -vmax, vmax)
         step = L.acceleration_max * dt
-        self.mu = self.mu + np.clip(target - self.mu, -step, step)
+        mu = self.mu + _clip(target - self.mu, -step, step)
         lo, hi = self.envelope(q)
         # the shaped reference itself respects the envelope (no wind-up against a limit)
-        self.mu = np.clip(self.mu, lo, hi)
-        return np.clip(self.mu + np.asarray(xi, dtype=float), lo, hi)
+        self.mu = _clip(mu, lo, hi)
+        return _clip(self.mu + np.asarray(xi, dtype=float), lo, hi)
+
+
+def _clip(x: np.ndarray, lo, hi) -> np.ndarray:
+    """np.clip(x, lo, hi) for small arrays (min(max(x, lo), hi), as np.clip defines it)."""
+    return np.minimum(np.maximum(x, lo), hi)

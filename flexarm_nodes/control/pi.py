@@ -85,10 +85,11 @@ class PIVelocityLoop:
             pushing_out = (np.abs(tau_u) > lim) & (np.sign(e) == np.sign(tau_u))
             self.integral = np.where(pushing_out, self.integral, trial)
             tau_u = self.kp * e + self.integral + ff
-            tau = np.clip(tau_u, -lim, lim)
+            tau = np.minimum(np.maximum(tau_u, -lim), lim)      # np.clip, cheaper
         else:
-            tau_u = self.kp * e + self.integral + dt * self.ki * e + ff
-            tau = np.clip(tau_u, -lim, lim)
-            self.integral = self.integral + dt * (self.ki * e + self.k_aw * (tau - tau_u))
+            ki_e = self.ki * e
+            tau_u = self.kp * e + self.integral + dt * ki_e + ff
+            tau = np.minimum(np.maximum(tau_u, -lim), lim)      # np.clip, cheaper
+            self.integral = self.integral + dt * (ki_e + self.k_aw * (tau - tau_u))
         self.saturated = np.abs(tau_u) > lim
         return tau
