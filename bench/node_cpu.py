@@ -151,12 +151,14 @@ def measure(obs: Observer, pids: dict[str, int], window: float, moving: bool) ->
     return out
 
 
-def one_run(args, ctx, workdir: Path, k: int) -> dict[str, dict]:
+def one_run(args, ctx, workdir: Path, k: int, tree: str | None = None) -> dict[str, dict]:
+    """One graph run; `tree`: run the nodes from the source tree there (PYTHONPATH)."""
     from flexarm_nodes.runtime.launcher import ProcessGroup, node_argv
 
     obs = Observer(ctx)
+    env = {'PYTHONPATH': tree} if tree else None
     try:
-        with ProcessGroup(log_dir=workdir / f'logs{k}') as group:
+        with ProcessGroup(env_extra=env, log_dir=workdir / f'logs{k}') as group:
             pids = {}
             for name, params in node_params().items():
                 pids[name] = group.start(name, node_argv(name, params)).proc.pid
@@ -193,6 +195,12 @@ def table(runs: list[dict[str, dict]]) -> dict[str, dict]:
     return med
 
 
+def med_ratio(runs: list, base: list, phase: str, key: str) -> float:
+    """median(this) / median(baseline) of one figure."""
+    return statistics.median(r[phase][key] for r in runs) / max(
+        1e-9, statistics.median(b[phase][key] for b in base))
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--repeats', type=int, default=3, help='graph runs (median) [3]')
@@ -204,6 +212,10 @@ def main() -> int:
     ap.add_argument('--time-limit', type=float, default=600.0,
                     help='stop everything and exit 1 after this many wall seconds [600]')
     ap.add_argument('--keep', default='', metavar='DIR', help='keep node logs in DIR')
+    ap.add_argument('--baseline', default='', metavar='TREE',
+                    help='also run the graph from the source tree TREE (e.g. an export of the '
+                    'commit before a change), interleaved run by run with this one, and '
+                    'print the ratios this/baseline (same machine state)')
     args = ap.parse_args()
     for name, v in (('--repeats', args.repeats), ('--window', args.window),
                     ('--time-limit', args.time_limit)):
@@ -227,21 +239,27 @@ def main() -> int:
     os.environ['ROS_DOMAIN_ID'] = str(did)
     ctx = rclpy.Context()
     rclpy.init(context=ctx, args=['node_cpu'])
-    runs = []
+    runs: list = []
+    base: list = []
     try:
         with tempfile.TemporaryDirectory(prefix='bench_node_cpu_') as tmp_dir:
             work = Path(args.keep or tmp_dir)
             for k in range(args.repeats):
-                r = one_run(args, ctx, work, k)
-                runs.append(r)
-                print(f'run {k}: ' + '  '.join(
-                    f'{ph}: graph {r[ph]["graph_pct"]:.1f} % '
-                    f'({r[ph]["samples_per_s"]:.0f} samples/s; '
-                    + ' '.join(f'{SHORT[n]} {r[ph][n + "_us"]:.0f}' for n in NODES) + ' µs)'
-                    for ph in PHASES), flush=True)
+                order = [('this', None, runs)]
+                if args.baseline:
+                    order.append(('baseline', args.baseline, base))
+                    order = order if k % 2 else order[::-1]
+                for label, tree, into in order:
+                    r = one_run(args, ctx, work, len(runs) + len(base), tree)
+                    into.append(r)
+                    print(f'run {k} {label}: ' + '  '.join(
+                        f'{ph}: graph {r[ph]["graph_pct"]:.1f} % '
+                        f'({r[ph]["samples_per_s"]:.0f} samples/s; '
+                        + ' '.join(f'{SHORT[n]} {r[ph][n + "_us"]:.0f}' for n in NODES)
+                        + ' µs)' for ph in PHASES), flush=True)
     except TimeLimit:
-        print(f'node_cpu: --time-limit {args.time_limit:g} s passed after {len(runs)} runs; '
-              'every node stopped', file=sys.stderr)
+        print(f'node_cpu: --time-limit {args.time_limit:g} s passed after '
+              f'{len(runs) + len(base)} runs; every node stopped', file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         print('node_cpu: interrupted; every node stopped', file=sys.stderr)
@@ -254,6 +272,16 @@ def main() -> int:
         if ctx.ok():
             rclpy.shutdown(context=ctx)
         release_domain_id(did)
+    if base:
+        print(f'\nbaseline ({args.baseline})', end='')
+        bmed = table(base)
+        print('\nratio this/baseline (µs per cycle)')
+        for name in (*NODES, 'graph'):
+            print(f'{name:<22}' + ''.join(
+                f'{med_ratio(runs, base, ph, name + "_us"):>18.2f}' for ph in PHASES))
+        print(f'baseline: graph_core_pct={bmed["idle"]["graph_pct"]:.1f}/'
+              f'{bmed["moving"]["graph_pct"]:.1f}')
+        print('\nthis tree', end='')
     med = table(runs)
     load = os.getloadavg()[0]
     print(f'load average (1 min) at the end: {load:.1f}')
