@@ -9,10 +9,14 @@ path against new, in one process (no DDS, no graph: robust to a loaded host as r
   per 500 Hz cycle; now skipped while nobody subscribes (0).
 - plant_markers: arm_markers (30 Hz) built and serialized, per 500 Hz cycle; now skipped while
   nobody subscribes (0).
-- controller_core: VelocityController.step on tudora3 (shaper, PI, gravity feed-forward).
+- shaper_pi: the velocity shaper + PI loop of velocity_controller (3 joints);
+  controller_core: the whole VelocityController.step on tudora3 (with the gravity
+  feed-forward's occasional Newton solve). With --controller-only these two only, so the
+  same command runs on a tree from before the change (PYTHONPATH=<that tree>) for the ratio.
 
 Median of --repeats. Last line: ``planner_js_us=<old>/<new> planner_traj_us=… plant_markers_us=…
-controller_core_us=<us>``.
+shaper_pi_us=<us> controller_core_us=<us>`` (the last two: this tree's; 'old' and 'new' of
+them are two runs on two trees).
 
     .venv/bin/python bench/hot_paths.py [--repeats 5] [--n 5000]
 """
@@ -66,6 +70,22 @@ def controller_step():
     return ctl_step
 
 
+def shaper_pi_step():
+    """A closure running the velocity shaper + PI loop of 3 joints once (no gravity)."""
+    from flexarm_nodes.control.limits import JointLimits, VelocityShaper
+    from flexarm_nodes.control.pi import PIVelocityLoop
+
+    limits = JointLimits.build(3, [-3.0, -4.0, -2.6], [3.0, 0.8, 2.6], [2.0], [80.0])
+    shaper = VelocityShaper(limits)
+    pi = PIVelocityLoop([5.0, 4.0, 3.0], [50.0, 40.0, 30.0], [30.0, 30.0, 10.0])
+    mu, xi = np.array([0.3, 0.0, 0.1]), np.zeros(3)
+    q, v = np.array([-1.5, -0.7, 1.5]), np.zeros(3)
+
+    def step():
+        pi.update(shaper.shape(mu, xi, q, 0.002), v, 0.002)
+    return step
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--repeats', type=int, default=5)
@@ -78,8 +98,9 @@ def main() -> int:
         print('hot_paths: --repeats must be >= 1 and --n >= 10', file=sys.stderr)
         return 2
     if args.controller_only:
+        sp = per_call_us(shaper_pi_step(), args.n, args.repeats)
         us = per_call_us(controller_step(), args.n, args.repeats)
-        print(f'controller_core_us={us:.1f}')
+        print(f'shaper_pi_us={sp:.1f} controller_core_us={us:.1f}')
         return 0
     from rclpy.serialization import deserialize_message, serialize_message
     from sensor_msgs.msg import JointState
@@ -146,12 +167,15 @@ def main() -> int:
     traj_us = per_call_us(traj, max(10, n // 25), r) * 20.0 / RATE
     markers_us = per_call_us(markers, max(10, n // 17), r) * 30.0 / RATE
     ctl_us = per_call_us(controller_step(), n, r)
+    sp_us = per_call_us(shaper_pi_step(), n, r)
     print(f'{"path":<16}{"old µs/cycle":>14}{"new µs/cycle":>14}')
     for label, a, b in (('planner_js', old_js, new_js), ('planner_traj', traj_us, 0.0),
-                        ('plant_markers', markers_us, 0.0), ('controller_core', ctl_us, ctl_us)):
+                        ('plant_markers', markers_us, 0.0), ('shaper_pi', sp_us, sp_us),
+                        ('controller_core', ctl_us, ctl_us)):
         print(f'{label:<16}{a:>14.1f}{b:>14.1f}')
     print(f'planner_js_us={old_js:.1f}/{new_js:.1f} planner_traj_us={traj_us:.1f}/0 '
-          f'plant_markers_us={markers_us:.1f}/0 controller_core_us={ctl_us:.1f}')
+          f'plant_markers_us={markers_us:.1f}/0 shaper_pi_us={sp_us:.1f} '
+          f'controller_core_us={ctl_us:.1f}')
     return 0
 
 

@@ -1,8 +1,9 @@
 """mpc_planner node: seed 002's elasticity-aware MPC as the outer cascade (DESIGN §4).
 
 Thin wrapper around :class:`flexarm_nodes.planning.session.PlannerSession`:
-- subscribes ``joint_states`` and ``goal``; publishes ``velocity_reference`` (μ = u_0, stamped
-  with the joint_states stamp it was planned from), ``planned_trajectory`` (x_0..x_K, u_k) and
+- subscribes ``joint_states`` (kept serialized, decoded when a plan reads it) and ``goal``;
+  publishes ``velocity_reference`` (μ = u_0, stamped with the joint_states stamp it was planned
+  from), ``planned_trajectory`` (x_0..x_K, u_k; only while it has a subscriber) and
   ``status`` after every solve (state, goal id, solve time, iterations, cost, f11, distance…);
 - timing: every ``dt`` on the node clock (sim time under ``use_sim_time``); with
   ``lockstep: true`` instead triggered by joint_states whose stamp is a multiple of dt (within
