@@ -64,7 +64,7 @@ from flexarm_nodes.runtime.launcher import ProcessGroup, composed_argv, node_arg
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from timer_floor import describe, measure_floor  # noqa: E402  (bench/ sibling module)
-from timing import time_call  # noqa: E402
+from timing import arm_time_limit, time_call  # noqa: E402
 
 ROBOT = 'fem_link'
 MODEL = {'robot': ROBOT, 'n_modes': 6}
@@ -196,7 +196,7 @@ def start_graph(group: ProcessGroup, probe: Probe, rate: float, mode: str,
     est = {**MODEL, 'torque_input': 'known', 'strain_noise_std': 0.05,
            'accel_noise_std': 0.02, 'lockstep': lock, 'sensor_period': 1.0 / rate}
     plant = {'robot': ROBOT, 'clock_mode': mode, 'sensor_rate': rate,
-             'internal_rate': max(2000.0, rate), 'marker_rate': 0.0, 'status_rate': 1.0,
+             'internal_rate': max(2000.0, rate), 'marker_rate': 0.0, 'status_period': 1.0,
              'stop_after': duration, 'command_timeout': 0.0, 'thread_priority': priority}
     if lock:
         plant['lockstep_inputs'] = ['motor_effort', 'pzt_voltage']
@@ -407,7 +407,10 @@ def main() -> int:
     ap.add_argument('--priority', type=int, default=50,
                     help='thread_priority (SCHED_FIFO) of the graph nodes; the probe runs at '
                     'priority - 10 (0: normal scheduling for all; default 50)')
+    ap.add_argument('--time-limit', type=float, default=1800.0, metavar='S',
+                    help='end the bench (and every node it started) after S s (0 = none)')
     args = ap.parse_args()
+    arm_time_limit(args.time_limit, Path(__file__).name)
     args.layout = args.layout or list(LAYOUTS)
 
     print('load average at start: ' + ' '.join(f'{v:.2f}' for v in os.getloadavg())
