@@ -21,6 +21,7 @@ Every process started here is stopped on exit, on error, on Ctrl-C / SIGTERM and
     planner_us=… samples_per_s=<idle>/<moving>
 
     .venv/bin/python bench/node_cpu.py [--repeats 3] [--window 10] [--time-limit 600]
+        [--baseline TREE]   # also run the nodes from TREE, interleaved; ratios this/TREE
 """
 from __future__ import annotations
 
