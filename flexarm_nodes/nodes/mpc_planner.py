@@ -11,7 +11,14 @@ Thin wrapper around :class:`flexarm_nodes.planning.session.PlannerSession`
   ``tick_tolerance``), as plant_sim's lockstep protocol expects (Timing and lockstep protocol);
 - goals: JointState positions (names optional); an **empty** goal message cancels (smooth
   stop); invalid goals are rejected with a one-line reason on ``status`` and in the log, and
-  nothing moves; a new goal preempts the old one.
+  nothing moves; a new goal preempts the old one;
+- commanding: in timer mode no ``velocity_reference`` until the first goal (``status`` is
+  published all the same); the first command continues from the measured joint velocity
+  (see :mod:`flexarm_nodes.planning.session`); in lockstep every tick is answered;
+- joint_states with a non-finite or missing position/velocity are ignored and counted
+  (``ignored_joint_states`` on ``status``: the samples a plan read, i.e. every tick-stamped
+  one in lockstep, the latest at each timer tick otherwise); an empty velocity field counts
+  as unknown.
 """
 from __future__ import annotations
 
@@ -33,6 +40,7 @@ from flexarm_nodes.errors import ConfigError
 from flexarm_nodes.nodes.base import FlexarmNode, LockstepSettings, NodeSettings, RobotSettings
 from flexarm_nodes.nodes.streams import subscribe_latest
 from flexarm_nodes.parameters import param
+from flexarm_nodes.planning.session import REPEAT
 from flexarm_nodes.planning.settings import MpcSettings
 from flexarm_nodes.runtime.node_main import run_node
 
@@ -65,6 +73,7 @@ class MpcPlannerNode(FlexarmNode):
 
     node_settings = PlannerNodeSettings
     core_settings = (MpcSettings,)
+    watched_inputs = ('joint_states',)
 
     def __init__(self, parameter_overrides=None, **node_kwargs) -> None:
         super().__init__('mpc_planner', parameter_overrides, **node_kwargs)
@@ -72,13 +81,15 @@ class MpcPlannerNode(FlexarmNode):
         self.session = _build_session(s, mpc)
         self.joint_names = self.session.joint_names
         self._q = None
+        self._v = None
         self._q_stamp_ns = 0
         self._q_received_ns = 0
         self._ref_pub = self.publisher('velocity_reference')
         self._traj_pub = self.publisher('planned_trajectory')
         # joint_states (500 Hz) kept serialized, decoded only when a plan needs it (20 Hz)
+        # (FlexarmNode.subscribe's input watch kept: _watched notes each arrival)
         self._js = subscribe_latest(self, 'joint_states', self.get_clock(),
-                                    self._on_joint_states)
+                                    self._watched('joint_states', self._on_joint_states))
         self._js_read = None
         self.subscribe('goal', self._on_goal, messages=True)
         if not s.lockstep:
@@ -94,8 +105,8 @@ class MpcPlannerNode(FlexarmNode):
 
     # ------------------------------------------------------------------ callbacks
     def _read_joint_states(self) -> None:
-        """Decode the latest joint_states sample into _q, once per sample; one that does not
-        decode or lacks a joint is rejected (counted, logged) and _q stays the last good one."""
+        """Decode the latest joint_states sample into _q/_v, once per sample; one that does not
+        decode or is non-finite is ignored (counted) and _q stays the last good one."""
         js = self._js
         if js.data is None or js.data is self._js_read:
             return
@@ -103,11 +114,14 @@ class MpcPlannerNode(FlexarmNode):
         try:
             msg = js.latest()
             q = read_joint_field(msg, 'position', self.joint_names, what='joint_states.position')
+            v = read_joint_field(msg, 'velocity', self.joint_names,
+                                 what='joint_states.velocity') if len(msg.velocity) else None
         except ContractError as err:
+            self.session.ignore_sample()
             self.reject('joint_states', err)
             return
         self.counters.ok('joint_states')
-        self._q = q
+        self._q, self._v = q, v
         self._q_stamp_ns = stamp_to_ns(msg.header.stamp)
         self._q_received_ns = js.received_ns
 
@@ -117,6 +131,7 @@ class MpcPlannerNode(FlexarmNode):
         try:
             stamp = js.stamp_ns     # the header only
         except ContractError as err:
+            self.session.ignore_sample()
             self.reject('joint_states', err)
             return
         dt_ns = int(round(self.config[MpcSettings].dt * NS_PER_S))
@@ -137,10 +152,11 @@ class MpcPlannerNode(FlexarmNode):
         timeout = self.settings.state_timeout
         age = (self.get_clock().now().nanoseconds - self._q_received_ns) / NS_PER_S
         if timeout > 0 and age > timeout:
-            self._publish_reference(self._q_stamp_ns, self.session.planner.fallback(
-                self._q, 'stale joint_states').u0)
-            self.get_logger().warning(f'joint_states {age:.2f} s old: decelerating',
-                                      throttle_duration_sec=2.0)
+            tick = self.session.stale(self._q)
+            if tick.publish:
+                self._publish_reference(self._q_stamp_ns, tick.u0)
+                self.get_logger().warning(f'joint_states {age:.2f} s old: decelerating',
+                                          throttle_duration_sec=2.0)
             return
         self._plan(self._q_stamp_ns)
 
@@ -154,19 +170,21 @@ class MpcPlannerNode(FlexarmNode):
             level, text = Level.OK, 'goal cancelled: decelerating to rest'
         else:
             goal_text = ', '.join(f'{v:.4g}' for v in event.goal)
-            self.get_logger().info(f'goal {event.goal_id} accepted: [{goal_text}] rad')
+            log = self.get_logger().debug if event.reason == REPEAT else self.get_logger().info
+            log(f'goal {event.goal_id} accepted: [{goal_text}] rad')
             level, text = Level.OK, f'goal {event.goal_id} accepted'
         values = {'event': event.kind, 'goal_id': event.goal_id, 'reason': event.reason,
-                  'state': self.session.state}
+                  'state': self.session.state, 'instance': self.session.instance}
         self.publish_status(self.get_clock().now().nanoseconds, level, text, values,
                             self.get_fully_qualified_name())
 
     # ------------------------------------------------------------------ planning
     def _plan(self, stamp_ns: int) -> None:
-        tick = self.session.tick(self._q)
-        self._publish_reference(stamp_ns, tick.u0)
+        tick = self.session.tick(self._q, self._v)
         res = tick.result
-        if self._traj_pub.get_subscription_count() > 0:   # built only for a listener
+        if tick.publish:
+            self._publish_reference(stamp_ns, tick.u0)
+        if tick.publish and self._traj_pub.get_subscription_count() > 0:   # only for a listener
             dt = self.session.planner.settings.dt
             K = res.u.shape[0]
             velocities = np.vstack([res.u, np.zeros((1, res.u.shape[1]))])
@@ -194,7 +212,8 @@ def _build_session(s: PlannerNodeSettings, mpc: MpcSettings):
         planner, names = build_planner(s.robot, mpc)
     except (ConfigError, ValueError) as err:
         raise ConfigError(f'mpc_planner: {err}') from None
-    return PlannerSession(planner, names, s.reach_tolerance, s.solve_deadline)
+    return PlannerSession(planner, names, s.reach_tolerance, s.solve_deadline,
+                          quiet_until_goal=not s.lockstep)
 
 
 def main(argv: list[str] | None = None) -> int:
