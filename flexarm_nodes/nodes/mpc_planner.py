@@ -2,8 +2,9 @@
 
 Thin wrapper around :class:`flexarm_nodes.planning.session.PlannerSession`
 (docs/architecture.md, Algorithms):
-- subscribes ``joint_states`` and ``goal``; publishes ``velocity_reference`` (μ = u_0, stamped
-  with the joint_states stamp it was planned from), ``planned_trajectory`` (x_0..x_K, u_k) and
+- subscribes ``joint_states`` (kept serialized, decoded only when a plan reads it) and
+  ``goal``; publishes ``velocity_reference`` (μ = u_0, stamped with the joint_states stamp it
+  was planned from), ``planned_trajectory`` (x_0..x_K, u_k; only while it has a subscriber) and
   ``status`` after every solve (state, goal id, solve time, iterations, cost, f11, distance…);
 - timing: every ``dt`` on the node clock (sim time under ``use_sim_time``); with
   ``lockstep: true`` instead triggered by joint_states whose stamp is a multiple of dt (within
@@ -15,7 +16,9 @@ Thin wrapper around :class:`flexarm_nodes.planning.session.PlannerSession`
   published all the same); the first command continues from the measured joint velocity
   (see :mod:`flexarm_nodes.planning.session`); in lockstep every tick is answered;
 - joint_states with a non-finite or missing position/velocity are ignored and counted
-  (``ignored_joint_states`` on ``status``); an empty velocity field counts as unknown.
+  (``ignored_joint_states`` on ``status``: the samples a plan read, i.e. every tick-stamped
+  one in lockstep, the latest at each timer tick otherwise); an empty velocity field counts
+  as unknown.
 """
 from __future__ import annotations
 
@@ -35,6 +38,7 @@ from flexarm_msgs_py.errors import ContractError
 from flexarm_msgs_py.values import Level, Trajectory
 from flexarm_nodes.errors import ConfigError
 from flexarm_nodes.nodes.base import FlexarmNode, LockstepSettings, NodeSettings, RobotSettings
+from flexarm_nodes.nodes.streams import subscribe_latest
 from flexarm_nodes.parameters import param
 from flexarm_nodes.planning.session import REPEAT
 from flexarm_nodes.planning.settings import MpcSettings
@@ -82,7 +86,11 @@ class MpcPlannerNode(FlexarmNode):
         self._q_received_ns = 0
         self._ref_pub = self.publisher('velocity_reference')
         self._traj_pub = self.publisher('planned_trajectory')
-        self.subscribe('joint_states', self._on_joint_states)
+        # joint_states (500 Hz) kept serialized, decoded only when a plan needs it (20 Hz)
+        # (FlexarmNode.subscribe's input watch kept: _watched notes each arrival)
+        self._js = subscribe_latest(self, 'joint_states', self.get_clock(),
+                                    self._watched('joint_states', self._on_joint_states))
+        self._js_read = None
         self.subscribe('goal', self._on_goal, messages=True)
         if not s.lockstep:
             self.create_timer(mpc.dt, self._on_timer)
@@ -96,8 +104,15 @@ class MpcPlannerNode(FlexarmNode):
         self.session.apply(new[MpcSettings], s.reach_tolerance, s.solve_deadline)
 
     # ------------------------------------------------------------------ callbacks
-    def _on_joint_states(self, msg) -> None:
+    def _read_joint_states(self) -> None:
+        """Decode the latest joint_states sample into _q/_v, once per sample; one that does not
+        decode or is non-finite is ignored (counted) and _q stays the last good one."""
+        js = self._js
+        if js.data is None or js.data is self._js_read:
+            return
+        self._js_read = js.data
         try:
+            msg = js.latest()
             q = read_joint_field(msg, 'position', self.joint_names, what='joint_states.position')
             v = read_joint_field(msg, 'velocity', self.joint_names,
                                  what='joint_states.velocity') if len(msg.velocity) else None
@@ -108,17 +123,30 @@ class MpcPlannerNode(FlexarmNode):
         self.counters.ok('joint_states')
         self._q, self._v = q, v
         self._q_stamp_ns = stamp_to_ns(msg.header.stamp)
-        self._q_received_ns = self.get_clock().now().nanoseconds
+        self._q_received_ns = js.received_ns
+
+    def _on_joint_states(self, js) -> None:
         if not self.settings.lockstep:
+            return                  # timer mode: _on_timer reads the latest sample
+        try:
+            stamp = js.stamp_ns     # the header only
+        except ContractError as err:
+            self.session.ignore_sample()
+            self.reject('joint_states', err)
             return
         dt_ns = int(round(self.config[MpcSettings].dt * NS_PER_S))
-        k = int(round(self._q_stamp_ns / dt_ns))
-        tick = abs(self._q_stamp_ns - k * dt_ns) <= self.settings.tick_tolerance * NS_PER_S
+        k = int(round(stamp / dt_ns))
+        if abs(stamp - k * dt_ns) > self.settings.tick_tolerance * NS_PER_S:
+            return
         # plant_sim resends t_k for late joiners: answered again, never re-solved
-        if tick and not self.answers.answer(self._q_stamp_ns):
-            self._plan(self._q_stamp_ns)
+        if self.answers.answer(stamp):
+            return
+        self._read_joint_states()
+        if self._q is not None and self._q_stamp_ns == stamp:   # this tick's sample decoded
+            self._plan(stamp)
 
     def _on_timer(self) -> None:
+        self._read_joint_states()
         if self._q is None:
             return
         timeout = self.settings.state_timeout
@@ -156,6 +184,7 @@ class MpcPlannerNode(FlexarmNode):
         res = tick.result
         if tick.publish:
             self._publish_reference(stamp_ns, tick.u0)
+        if tick.publish and self._traj_pub.get_subscription_count() > 0:   # only for a listener
             dt = self.session.planner.settings.dt
             K = res.u.shape[0]
             velocities = np.vstack([res.u, np.zeros((1, res.u.shape[1]))])
