@@ -1,4 +1,8 @@
-"""Read flexarm/rosbag2 MCAP bags back (CRC-checked), and summarise them (``bag info``)."""
+"""Read flexarm/rosbag2 MCAP bags back (CRC-checked), and summarise them (``bag info``).
+
+A bag is a rosbag2 directory (metadata.yaml + MCAP files) or a bare ``.mcap`` file of the
+``ros2`` profile, whose metadata is reconstructed from its summary (:mod:`.bare_mcap`).
+"""
 from __future__ import annotations
 
 from collections.abc import Iterable, Iterator
@@ -8,6 +12,7 @@ from pathlib import Path
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
 
+from flexarm_nodes.bag.bare_mcap import metadata_from_summary
 from flexarm_nodes.bag.errors import BagCorruptError, BagFormatError
 from flexarm_nodes.bag.interfaces import BagMessage, TopicInfo
 from flexarm_nodes.bag.metadata import METADATA_FILE, BagMetadata, read_metadata
@@ -15,16 +20,20 @@ from flexarm_nodes.bag.metadata import METADATA_FILE, BagMetadata, read_metadata
 MCAP_MAGIC = b'\x89MCAP0\r\n'
 
 
-def resolve_bag_dir(path: str | Path) -> Path:
-    """The bag directory for `path` (a bag directory, or one of its .mcap files)."""
+def resolve_bag(path: str | Path) -> tuple[Path, Path | None]:
+    """(bag directory, bare file) for `path`.
+
+    A directory, or a file inside a directory with metadata.yaml, is that bag directory
+    (bare file None); any other file is a bare MCAP file (its directory, the file).
+    """
     p = Path(path)
     if not p.exists():
         raise BagFormatError(f'{p}: no such file or directory')
     if p.is_file():
         if (p.parent / METADATA_FILE).is_file():
-            return p.parent
-        raise BagFormatError(f'{p}: a file, not a bag directory with {METADATA_FILE}')
-    return p
+            return p.parent, None
+        return p.parent, p
+    return p, None
 
 
 def _describe(err: BaseException) -> str:
@@ -44,27 +53,48 @@ def check_mcap_file(path: Path) -> None:
 
 
 class BagReader:
-    """Read a bag directory; a context manager.
+    """Read a bag directory or a bare ``.mcap`` file; a context manager.
 
     Opening validates metadata.yaml and every listed file (MCAP magic, ``ros2`` profile,
-    summary present); BagFormatError or BagCorruptError say what is wrong. Iterating
+    summary present); BagFormatError or BagCorruptError say what is wrong. For a bare file
+    (:attr:`bare` set) :attr:`metadata` is reconstructed from the file's summary. Iterating
     :meth:`messages` checks every chunk CRC and raises BagCorruptError on a mismatch.
     """
 
     def __init__(self, path: str | Path) -> None:
-        self.path = resolve_bag_dir(path)
-        self.metadata: BagMetadata = read_metadata(self.path)
+        self.path, self.bare = resolve_bag(path)
+        if self.bare is not None:
+            self.files = [self.bare]
+            self.definitions: dict[str, str] = {}
+            self.summary_counts: dict[str, int] = {}
+            summary = self._scan_summary(self.bare)
+            self.metadata: BagMetadata = metadata_from_summary(
+                self.bare, summary, lambda: self._log_times(self.bare))
+            return
+        self.metadata = read_metadata(self.path)
         self.files = [self.path / Path(f.path).name for f in self.metadata.files]
         missing = [str(f) for f in self.files if not f.is_file()]
         if missing:
             raise BagFormatError(f'{self.path}: files listed in {METADATA_FILE} are missing: '
                                  + ', '.join(missing))
-        self.definitions: dict[str, str] = {}
-        self.summary_counts: dict[str, int] = {}
+        self.definitions = {}
+        self.summary_counts = {}
         for f in self.files:
             self._scan_summary(f)
 
-    def _scan_summary(self, path: Path) -> None:
+    @staticmethod
+    def _log_times(path: Path) -> Iterator[tuple[int, int]]:
+        """(channel id, log time) of every message of `path` (BagCorruptError if bad)."""
+        try:
+            with open(path, 'rb') as fh:
+                for _s, channel, msg in make_reader(fh, validate_crcs=True).iter_messages(
+                        log_time_order=False):
+                    yield channel.id, msg.log_time
+        except Exception as err:  # CRC, zstd, truncation, struct errors
+            raise BagCorruptError(f'{path}: corrupt data ({_describe(err)})') from None
+
+    def _scan_summary(self, path: Path):
+        """Check `path`'s header, profile and schemas; returns its MCAP summary."""
         check_mcap_file(path)
         try:
             with open(path, 'rb') as fh:
@@ -78,6 +108,10 @@ class BagReader:
         if header.profile != 'ros2':
             raise BagFormatError(f'{path}: MCAP profile {header.profile!r}, expected ros2')
         if summary is None:
+            if self.bare is not None:
+                raise BagCorruptError(f'{path}: no summary (not finalised; a bare file cannot '
+                                      'be recovered: put it in a directory as <name>_0.mcap '
+                                      'and run `flexarm bag recover DIR`)')
             raise BagCorruptError(f'{path}: no summary (not finalised; run `flexarm bag '
                                   f'recover {self.path}`)')
         for schema in summary.schemas.values():
@@ -89,6 +123,7 @@ class BagReader:
             for cid, n in summary.statistics.channel_message_counts.items():
                 topic = summary.channels[cid].topic
                 self.summary_counts[topic] = self.summary_counts.get(topic, 0) + n
+        return summary
 
     @property
     def topics(self) -> list[TopicInfo]:
@@ -155,6 +190,7 @@ class BagInfo:
     duration_ns: int
     message_count: int
     topics: tuple[TopicSummary, ...]
+    bare: bool = False  # a bare .mcap file: metadata reconstructed from its summary
 
     @property
     def size_bytes(self) -> int:
@@ -162,7 +198,8 @@ class BagInfo:
 
     def text(self) -> str:
         """A human-readable table."""
-        lines = [f'bag:        {self.path}',
+        lines = [f'bag:        {self.path}'
+                 + (' (bare MCAP file: metadata from its summary)' if self.bare else ''),
                  f'files:      {len(self.files)} ({self.size_bytes / 1e6:.3f} MB)',
                  f'start:      {self.start_ns / 1e9:.9f} s',
                  f'duration:   {self.duration_ns / 1e9:.3f} s',
@@ -204,5 +241,5 @@ def bag_info(path: str | Path, scan: bool = True) -> BagInfo:
         topics.append(TopicSummary(t.name, t.type, n, rate, _qos_text(t)))
     files = tuple((f.path, (reader.path / f.path).stat().st_size, f.message_count)
                   for f in md.files)
-    return BagInfo(reader.path, files, md.starting_time, md.duration, md.message_count,
-                   tuple(topics))
+    return BagInfo(reader.bare or reader.path, files, md.starting_time, md.duration,
+                   md.message_count, tuple(topics), reader.bare is not None)

@@ -13,14 +13,14 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import yaml
 from mcap.reader import make_reader
 from mcap.records import Channel, Message, Schema
 from mcap.stream_reader import StreamReader
 from mcap.writer import CompressionType, Writer
 
+from flexarm_nodes.bag.bare_mcap import topic_info
 from flexarm_nodes.bag.errors import BagFormatError
-from flexarm_nodes.bag.interfaces import QosProfile, TopicInfo
+from flexarm_nodes.bag.interfaces import TopicInfo
 from flexarm_nodes.bag.metadata import (
     MCAP_RECORD_KEY,
     MCAP_RECORD_NAME,
@@ -112,18 +112,6 @@ def _salvage(path: Path) -> _Content:
     return content
 
 
-def _topic_info(channel: Channel, schema: Schema | None) -> TopicInfo:
-    qos: tuple[QosProfile, ...] = ()
-    text = channel.metadata.get('offered_qos_profiles', '')
-    if text:
-        try:
-            qos = tuple(QosProfile.from_dict(q) for q in (yaml.safe_load(text) or []))
-        except (yaml.YAMLError, BagFormatError, TypeError):
-            qos = ()
-    return TopicInfo(channel.topic, schema.name if schema else '',
-                     channel.message_encoding, qos, channel.metadata.get('topic_type_hash', ''))
-
-
 def _rewrite(path: Path, content: _Content, md: BagMetadata) -> None:
     tmp = path.with_name(path.name + '.recovering')
     with open(tmp, 'wb') as fh:
@@ -173,7 +161,7 @@ def recover(directory: str | Path) -> RecoverReport:
             md.counts[topic] = md.counts.get(topic, 0) + 1
         for c in content.channels.values():
             if c.topic not in topics:
-                topics[c.topic] = _topic_info(c, content.schemas.get(c.schema_id))
+                topics[c.topic] = topic_info(c, content.schemas.get(c.schema_id))
                 md.counts.setdefault(c.topic, 0)
         md.files.append(stats)
         md.topics = list(topics.values())

@@ -12,7 +12,7 @@ def register(sub) -> None:
                        description='Inspect (info) or repair (recover) a flexarm/rosbag2 bag.')
     bag_sub = p.add_subparsers(dest='bag_command', metavar='ACTION', parser_class=type(p))
     info = bag_sub.add_parser('info', help='topics, types, counts, rates, duration')
-    info.add_argument('bag', metavar='BAG', help='bag directory')
+    info.add_argument('bag', metavar='BAG', help='bag directory or bare .mcap file')
     info.add_argument('--check', action='store_true',
                       help='also read every message, checking chunk CRCs and counts')
     info.set_defaults(func=run_info)

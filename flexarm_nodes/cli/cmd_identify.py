@@ -14,7 +14,7 @@ def register(sub) -> None:
                        description='Identify natural frequency and damping ratio of every '
                        'strain channel from the free-decay segments of a recorded run (one '
                        'result per resting pose); writes YAML (schema in docs/bags.md).')
-    p.add_argument('bag', metavar='BAG', help='bag directory')
+    p.add_argument('bag', metavar='BAG', help='bag directory or bare .mcap file')
     p.add_argument('--out', metavar='FILE', default='', help='write the YAML here')
     p.add_argument('--rest-speed', type=float, default=1e-3, metavar='RAD_S',
                    help='joints count as resting below this speed (default 1e-3 rad/s)')

@@ -14,7 +14,7 @@ def register(sub) -> None:
                        description='Republish the serialized messages of a bag with the '
                        'recorded timing scaled by --rate. Pause/resume with `ros2 param set '
                        '/flexarm/player paused true|false`.')
-    p.add_argument('bag', metavar='BAG', help='bag directory')
+    p.add_argument('bag', metavar='BAG', help='bag directory or bare .mcap file')
     p.add_argument('--rate', type=float, default=1.0, help='speed factor (default 1)')
     p.add_argument('--loop', action='store_true', help='restart after the last message')
     p.add_argument('--start-offset', type=float, default=0.0, metavar='S',

@@ -14,10 +14,10 @@ def register(sub) -> None:
                        description='Settling time, residual peak and RMS per strain channel, '
                        'RMS ratio against a second run, controllability, MPC solve times, '
                        'watchdog/rejection events; terminal table, report.md and PNG plots.')
-    p.add_argument('bag', metavar='BAG', help='bag directory')
+    p.add_argument('bag', metavar='BAG', help='bag directory or bare .mcap file')
     p.add_argument('--compare', metavar='BAG2', default='', help='second run to compare')
     p.add_argument('--out', metavar='DIR', default='',
-                   help='where report.md and the PNGs go (default <BAG>_report)')
+                   help='where report.md and the PNGs go (default <BAG>_report, without .mcap)')
     p.add_argument('--threshold', type=float, default=1.0, metavar='UE',
                    help='settling threshold in strain units (default 1 µε = 0.1 V)')
     p.set_defaults(func=run)
@@ -83,7 +83,9 @@ def run(args: argparse.Namespace) -> int:
         runs[1] = (runs[1][0] + ' (2)', runs[1][1])
     metrics = [run_metrics(d.strain, d.joints, d.velocity_reference, d.status,
                            args.threshold) for _l, d in runs]
-    out = Path(args.out) if args.out else Path(str(Path(args.bag)).rstrip('/') + '_report')
+    bag = Path(str(args.bag).rstrip('/'))
+    stem = bag.with_suffix('') if bag.suffix == '.mcap' and bag.is_file() else bag
+    out = Path(args.out) if args.out else Path(str(stem) + '_report')
     pngs = write_plots(runs, out)
     md = [f'# flexarm report: {runs[0][0]}' + (f' vs {runs[1][0]}' if len(runs) > 1 else ''),
           '', f'settling threshold {args.threshold:g} µε', '']

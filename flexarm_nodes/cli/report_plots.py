@@ -1,4 +1,9 @@
-"""PNG plots of a run for `flexarm report` (matplotlib, Agg backend)."""
+"""PNG plots of a run for `flexarm report` (matplotlib, Agg backend).
+
+Time axes: the run's time base (header stamps, `cli.bag_series`) from the run's first sample.
+Value axes span at least a floor per quantity (:data:`AXIS_FLOORS`), so that a flat signal
+shows as flat instead of autoscaling to numerical noise.
+"""
 from __future__ import annotations
 
 from pathlib import Path
@@ -9,12 +14,32 @@ from flexarm_nodes.cli.bag_series import RunData
 from flexarm_nodes.metrics.run_metrics import controllability
 from flexarm_nodes.metrics.series import Series
 
+#: Smallest value-axis span per plot (in the plot's unit).
+AXIS_FLOORS = {'joint_angles': 0.02, 'velocity_reference': 0.02, 'strain': 2.0,
+               'pzt_voltage': 2.0}
 
-def _plot_series(ax, s: Series | None, cols, label_prefix: str, style: str = '-') -> bool:
+
+def run_start(run: RunData) -> float:
+    """The first sample time of a run over its streams [s] (0 when it has none)."""
+    starts = [float(s.t[0]) for s in (run.joints, run.strain, run.velocity_reference,
+                                      run.pzt_voltage) if s is not None and len(s)]
+    return min(starts, default=0.0)
+
+
+def apply_floor(ax, floor: float) -> None:
+    """Widen the value axis to at least `floor`, centred on the data."""
+    lo, hi = ax.get_ylim()
+    if hi - lo < floor:
+        mid = 0.5 * (lo + hi)
+        ax.set_ylim(mid - 0.5 * floor, mid + 0.5 * floor)
+
+
+def _plot_series(ax, s: Series | None, cols, label_prefix: str, style: str = '-',
+                 t0: float = 0.0) -> bool:
     if s is None or not len(s):
         return False
     for i in cols(s):
-        ax.plot(s.t - s.t[0], s.values[:, i], style, lw=0.9,
+        ax.plot(s.t - t0, s.values[:, i], style, lw=0.9,
                 label=f'{label_prefix}{s.names[i]}')
     return True
 
@@ -52,9 +77,10 @@ def write_plots(runs: list[tuple[str, RunData]], out: Path) -> list[Path]:
         drawn = False
         for k, (label, run) in enumerate(runs):
             prefix = f'{label}: ' if len(runs) > 1 else ''
-            drawn |= _plot_series(ax, get(run), cols, prefix, styles[k % 3])
+            drawn |= _plot_series(ax, get(run), cols, prefix, styles[k % 3], run_start(run))
         if drawn:
-            ax.set_xlabel('time [s]')
+            apply_floor(ax, AXIS_FLOORS[fname])
+            ax.set_xlabel(f'time [s] ({runs[0][1].time_base})')
             ax.set_ylabel(ylabel)
             ax.grid(alpha=0.3)
             ax.legend(fontsize=7, loc='best')
@@ -68,7 +94,7 @@ def write_plots(runs: list[tuple[str, RunData]], out: Path) -> list[Path]:
     for k, (label, run) in enumerate(runs):
         if run.joints is not None and len(run.joints):
             t, f = controllability(run.joints)
-            ax.plot(t - t[0], f, styles[k % 3], label=label)
+            ax.plot(t - run_start(run), f, styles[k % 3], label=label)
             drawn = True
     if drawn:
         ax.set_xlabel('time [s]')

@@ -101,7 +101,7 @@ def test_path_that_does_not_exist_or_is_a_plain_file(tmp_path):
     with pytest.raises(BagError, match='no such file'):
         BagReader(tmp_path / 'nope')
     (tmp_path / 'x.bag').write_bytes(b'#ROSBAG V2.0\n')
-    with pytest.raises(BagError, match='not a bag directory'):
+    with pytest.raises(BagError, match='not an MCAP file'):  # a file is read as a bare .mcap
         BagReader(tmp_path / 'x.bag')
 
 
