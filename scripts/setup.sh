@@ -17,5 +17,9 @@ if [ ! -f "$stamp" ]; then
   .venv/bin/python -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
   touch "$stamp"
 fi
+# tf2_msgs, control_msgs (FollowJointTrajectory) and flexarm_interfaces: no pip wheels exist, so
+# they are generated and compiled against the ROS wheels into .venv (cmake + C++ compiler; about
+# 1.5 min of a free machine the first time, cached on the interface files' hash afterwards)
+scripts/build_interfaces.sh .venv
 # compile the MPC's QP kernel once (numba caches it beside the source; ~20 s cold, 0.5 s after)
 .venv/bin/python -m flexarm_nodes.planning.banded_ipm
