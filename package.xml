@@ -18,11 +18,19 @@
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
+  <!-- every Python runtime dependency of requirements.txt, by its rosdep key -->
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-numba</exec_depend>
+  <exec_depend>pinocchio</exec_depend>
+  <exec_depend>casadi-pip</exec_depend>
+  <exec_depend>python3-filterpy-pip</exec_depend>
+  <!-- mcap (with zstandard, for its zstd chunks) has no rosdep key: pip install -r requirements.txt -->
 
   <test_depend>python3-pytest</test_depend>
+  <test_depend>mcap-ros2-support</test_depend>
 
   <export>
     <build_type>ament_python</build_type>
