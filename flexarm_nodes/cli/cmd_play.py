@@ -12,7 +12,7 @@ from flexarm_nodes.errors import ConfigError
 def register(sub) -> None:
     p = sub.add_parser('play', help='play a bag back (serialized, recorded timing)',
                        description='Republish the serialized messages of a bag with the '
-                       'recorded timing scaled by --rate. Pause/resume with `ros2 param set '
+                       'recorded timing scaled by --rate. Pause/resume with `flexarm param set '
                        '/flexarm/player paused true|false`.')
     p.add_argument('bag', metavar='BAG', help='bag directory or bare .mcap file')
     p.add_argument('--rate', type=float, default=1.0, help='speed factor (default 1)')
