@@ -242,13 +242,18 @@ def read_joint_trajectory(msg, expected: Sequence[str]) -> Trajectory:
 
 
 # ---------------------------------------------------------------- WrenchStamped
+#: WrenchStamped frame ids that mean world-frame components (at the last link's tip).
+WORLD_FRAMES = ('', 'world')
+
+
 def make_wrench(w: Wrench):
-    """geometry_msgs/WrenchStamped; frame_id = link name."""
+    """geometry_msgs/WrenchStamped expressed in frame_id = w.frame or, for a world-frame
+    wrench, w.link (components are then read in that link's frame, see `read_wrench`)."""
     from geometry_msgs.msg import WrenchStamped
 
     msg = WrenchStamped()
     msg.header.stamp = ns_to_stamp(w.stamp_ns)
-    msg.header.frame_id = w.link
+    msg.header.frame_id = w.frame or w.link
     f = check_vector(w.force, 3, 'force')
     m = check_vector(w.torque, 3, 'torque')
     msg.wrench.force.x, msg.wrench.force.y, msg.wrench.force.z = map(float, f)
@@ -257,16 +262,29 @@ def make_wrench(w: Wrench):
 
 
 def read_wrench(msg, links: Sequence[str] | None = None) -> Wrench:
-    """Wrench from WrenchStamped; link must be one of `links` if given; finite."""
-    link = msg.header.frame_id
-    if links is not None and link not in links:
-        raise UnknownJointError(
-            f'WrenchStamped.header.frame_id: unknown link {link!r}; expected one of '
-            f'{", ".join(links)}')
+    """Wrench from WrenchStamped, expressed in its header.frame_id (ROS convention).
+
+    frame_id = a link name: force and torque in that link's frame, acting at its tip
+    (Wrench.frame = link); 'world' or empty: world-frame components acting at the tip of the
+    last of `links` (Wrench.frame = ''; needs `links`). The link must be one of `links` if
+    given; values finite.
+    """
+    frame = msg.header.frame_id
+    if frame in WORLD_FRAMES:
+        if not links:
+            raise UnknownJointError(f'WrenchStamped.header.frame_id = {frame!r} (world): no '
+                                    'link to apply it to')
+        link, frame = links[-1], ''
+    else:
+        link = frame
+        if links is not None and link not in links:
+            raise UnknownJointError(
+                f'WrenchStamped.header.frame_id: unknown link {link!r}; expected world or one '
+                f'of {", ".join(links)}')
     f, m = msg.wrench.force, msg.wrench.torque
     return Wrench(link, check_vector([f.x, f.y, f.z], 3, 'wrench.force'),
                   check_vector([m.x, m.y, m.z], 3, 'wrench.torque'),
-                  stamp_to_ns(msg.header.stamp))
+                  stamp_to_ns(msg.header.stamp), frame)
 
 
 # ---------------------------------------------------------------- DiagnosticArray

@@ -44,9 +44,14 @@ class Trajectory:
 
 @dataclass(frozen=True)
 class Wrench:
-    """An external force [N] and torque [N·m] on a link, in the world frame."""
+    """An external force [N] and torque [N·m] acting at the tip of `link`.
+
+    frame: the frame the components are expressed in: '' = world, else a link name (a
+    WrenchStamped's header.frame_id; the sim rotates it to world, sim/wrench_frames.py).
+    """
 
     link: str
     force: np.ndarray
     torque: np.ndarray
     stamp_ns: int = 0
+    frame: str = ''

@@ -16,7 +16,8 @@ nodes:                               # processes, started in this order
     remaps: {}                       # optional topic remaps
 goals:                               # optional: goal configurations sent on `goal`
   - {at: 1.0, q: [1.5708]}           #   at = wall seconds after start
-disturbances:                        # optional: wrench pulses sent on `disturbance`
+disturbances:                        # optional: wrench pulses sent on `disturbance`,
+                                     #   force/torque in the link's frame, at its tip
   - {at: 2.0, link: link, force: [0, 1.0, 0], torque: [0, 0, 0]}
 metrics: []                          # optional: names for `flexarm report` (free list)
 ```

@@ -30,6 +30,7 @@ from flexarm_nodes.sim.config import NS_PER_S, SimConfig
 from flexarm_nodes.sim.disturbances import PulseQueue
 from flexarm_nodes.sim.errors import SimError
 from flexarm_nodes.sim.safety import BrakeLaw
+from flexarm_nodes.sim.wrench_frames import to_world
 
 ACCEL_AXES = ('x', 'y', 'z')
 FINITE_CHECK_EVERY = 25  # samples between divergence checks of the joint state
@@ -126,6 +127,7 @@ class SimLoop:
         gravity = getattr(plant, 'gravity_torque', None)
         self._gravity = gravity if callable(gravity) else None
         self._zero_v = np.zeros(len(plant.pzt_names)) if plant.pzt_names else None
+        self._chain = plant.kinematics()  # link frames of link-frame wrenches
 
     # ------------------------------------------------------------ time
     @property
@@ -230,6 +232,9 @@ class SimLoop:
         for m in [*cuts, n]:
             if m > done:
                 wrenches = self.pulses.active(t0 + (done + 0.5) * dt)
+                if wrenches:  # link-frame components → world (sim/wrench_frames.py)
+                    wrenches = to_world(wrenches, self._chain, self.plant.link_names,
+                                        self.plant.joint_positions())
                 self.plant.step_n(dt, m - done, tau, volts, wrenches)
                 done = m
         self.pulses.prune(t0 + self.period)

@@ -113,3 +113,16 @@ def test_topic_lookup():
     assert topic('velocity_commands').name == 'velocity_controller/commands'
     with pytest.raises(UnknownTopicError, match='unknown topic key'):
         topic('jointstates')
+
+
+@pytest.mark.parametrize('frame_id, link, frame', [
+    ('link1', 'link1', 'link1'), ('world', 'link2', ''), ('', 'link2', '')])
+def test_wrench_is_read_in_its_header_frame(frame_id, link, frame):
+    from geometry_msgs.msg import WrenchStamped
+
+    msg = WrenchStamped()
+    msg.header.frame_id = frame_id
+    msg.wrench.force.y = 2.0
+    w = cv.read_wrench(msg, ('link1', 'link2'))
+    assert (w.link, w.frame) == (link, frame)
+    assert w.force.tolist() == [0.0, 2.0, 0.0]
