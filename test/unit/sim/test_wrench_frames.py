@@ -49,3 +49,33 @@ def test_tudora3_forearm_frame_follows_joints_2_and_3():
     expect = axis_angle(axes['joint1'], q[0]) @ axis_angle(axes['joint2'], q[1]) @ \
         axis_angle(axes['joint3'], q[2])
     assert rots['forearm'] == pytest.approx(expect)
+
+
+def _response(wrench: Wrench, q0: float) -> np.ndarray:
+    from flexarm_nodes.models.registry import build_plant
+    from flexarm_nodes.sim.config import SimConfig
+    from flexarm_nodes.sim.loop import SimLoop
+
+    plant = build_plant('piezo_link')
+    plant.reset([q0])
+    loop = SimLoop(plant, SimConfig(command_timeout=0.0))
+    loop.disturb(wrench, start=0.0)
+    return np.array([loop.advance().strain for _ in range(30)])
+
+
+def test_sim_applies_a_link_frame_push_as_the_rotated_world_push():
+    q0 = 1.2
+    R = link_rotations(build_chain(), LINKS, [q0])['link']
+    local = np.array([0.0, 0.5, 0.0])
+    in_link = _response(Wrench('link', local, np.zeros(3), frame='link'), q0)
+    in_world = _response(Wrench('link', R @ local, np.zeros(3)), q0)
+    assert np.abs(in_link).max() > 0
+    assert in_link == pytest.approx(in_world, rel=1e-9, abs=1e-12)
+    # the same components read in the world frame push another way
+    assert not np.allclose(_response(Wrench('link', local, np.zeros(3)), q0), in_link)
+
+
+def build_chain() -> Chain:
+    from flexarm_nodes.models.registry import build_plant
+
+    return build_plant('piezo_link').kinematics()
