@@ -1,6 +1,6 @@
 """Goal-run figures of a recorded [EAMPC] run and the aware-vs-conventional comparison.
 
-From a bag decoded by `cli/bag_series.load_run` (log times = sim time in lockstep):
+From a bag decoded by `cli/bag_series.load_run` (times = header stamps, sim time):
 - time to reach T_r = t(first mpc_planner status with state `reached` for the goal) −
   t(the goal's `accepted` event) [s];
 - f11 peak: max of the planner's f_11 = |z_1ᵀn_1| ([EAMPC] eq. 9) over the run;
