@@ -1,7 +1,9 @@
 """mpc_planner over real DDS: lockstep loop with an ideal velocity-tracking arm in the test.
 
-The test process plays the plant + inner cascade of [EAMPC]'s assumption (q ← q + Δt μ): it
-publishes joint_states stamped t_k = kΔt, waits for velocity_reference stamped t_k, integrates.
+The test process plays the plant + inner cascade of [EAMPC]'s assumption (q ← q + Δt μ,
+joint velocity = μ): it publishes joint_states stamped t_k = kΔt, waits for
+velocity_reference stamped t_k (resending t_k meanwhile, as plant_sim does for a late
+joiner), integrates.
 """
 from __future__ import annotations
 
@@ -32,6 +34,7 @@ class IdealArm:
         self.node = Node('ideal_arm', namespace='/flexarm', context=ctx)
         self.ex = EventsExecutor(context=ctx)
         self.q = np.asarray(q0, float)
+        self.v = np.zeros(3)
         self.k = 0
         self.refs: dict[int, np.ndarray] = {}
         self.status: list[dict] = []
@@ -66,19 +69,23 @@ class IdealArm:
 
     def wait_for_planner(self) -> None:
         ok = self.spin_until(lambda: self.js_pub.get_subscription_count() > 0 and
-                             self.goal_pub.get_subscription_count() > 0, 30.0)
+                             self.goal_pub.get_subscription_count() > 0, 90.0)
         assert ok, 'planner did not subscribe'
 
-    def step(self) -> np.ndarray:
+    def step(self, timeout: float = 10.0) -> np.ndarray:
         from flexarm_msgs_py.convert import make_joint_state
 
         stamp = int(round(self.k * DT * 1e9))
-        msg = make_joint_state(NAMES, stamp, position=self.q, velocity=np.zeros(3))
-        self.js_pub.publish(msg)
-        assert self.spin_until(lambda: stamp in self.refs, 10.0), f'no reference for {stamp}'
+        msg = make_joint_state(NAMES, stamp, position=self.q, velocity=self.v)
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline and stamp not in self.refs:
+            self.js_pub.publish(msg)
+            self.spin_until(lambda: stamp in self.refs, 0.5)
+        assert stamp in self.refs, f'no reference for {stamp}'
         u = self.refs[stamp]
         assert np.all(np.isfinite(u)) and np.all(np.abs(u) <= 0.5 + 1e-9)
         self.q = self.q + DT * u
+        self.v = u
         self.k += 1
         return u
 
@@ -146,6 +153,23 @@ def test_cancel_brings_the_arm_to_rest_smoothly(arm):
     assert arm.status[-1]['state'] == 'idle'
 
 
+def test_non_finite_joint_states_are_ignored_and_counted(arm):
+    """NaN/Inf samples never reach the QP: they are counted on status, and the tick is
+    planned from the next good sample."""
+    from flexarm_msgs_py.convert import make_joint_state
+
+    arm.send_goal([0.4, -0.7, 0.8])
+    assert arm.spin_until(lambda: any(e['event'] == 'accepted' for e in arm.events))
+    stamp = int(round(arm.k * DT * 1e9))
+    for q, v in (([np.nan, -0.5, 0.5], [0.0] * 3), ([0.0, -0.5, 0.5], [0.0, np.inf, 0.0])):
+        arm.js_pub.publish(make_joint_state(NAMES, stamp, position=q, velocity=v))
+    u = arm.step()                                  # the good sample of the same tick
+    assert np.all(np.isfinite(u))
+    assert arm.spin_until(lambda: arm.status and
+                          arm.status[-1]['ignored_joint_states'] == '2', 10), arm.status[-1]
+    assert arm.status[-1]['state'] == 'moving'
+
+
 def test_cli_goal_wait_reports_reached(arm, procs):
     cli = procs.start('cli', [sys.executable, '-m', 'flexarm_nodes.cli.main', 'goal',
                               '--deg', '10', '-30', '35', '--wait', '--timeout', '60'])
@@ -159,3 +183,78 @@ def test_cli_goal_wait_reports_reached(arm, procs):
     assert cli.proc.wait(timeout=30) == 0, procs.log_text('cli')
     assert 'goal reached' in procs.log_text('cli')
     np.testing.assert_allclose(arm.q, np.radians([10, -30, 35]), atol=0.011)
+
+
+def test_goal_survives_a_killed_planner_and_is_reached(procs, ros_context):
+    """SIGKILL of mpc_planner mid-move, a new one started: `flexarm goal --wait` resends
+    its goal to the new instance, which continues from the measured velocity (no bump:
+    every command within Δt·a_max of the previous one, none above u_max) to the goal."""
+    goal = [0.9, -0.6, 0.9]
+    first = procs.start('mpc_planner', node_argv('mpc_planner', params={'lockstep': True}))
+    arm = IdealArm(ros_context, [0.0, -0.5, 0.5])
+    try:
+        arm.wait_for_planner()
+        us = [arm.step()]
+        cli = procs.start('cli', [sys.executable, '-m', 'flexarm_nodes.cli.main', 'goal',
+                                  *map(str, goal), '--wait', '--timeout', '180'])
+        assert arm.spin_until(lambda: any(e['event'] == 'accepted' for e in arm.events)
+                              or cli.proc.poll() is not None, 90), 'no goal from the CLI'
+        for _ in range(30):                               # 1.5 s into the move
+            us.append(arm.step())
+        assert np.max(np.abs(us[-1])) > 0.3
+        first.proc.kill()
+        first.proc.wait(timeout=30)
+        n_events = len(arm.events)
+        procs.start('mpc_planner_2', node_argv('mpc_planner', params={'lockstep': True}))
+        old = arm.status[-1]['instance']
+        us.append(arm.step(timeout=120))                   # the new planner's first tick
+        assert arm.spin_until(lambda: any(st['instance'] != old for st in arm.status), 30)
+        new = [st for st in arm.status if st['instance'] != old]
+        assert new[0]['goal_id'] == '' and new[0]['state'] == 'idle'
+        assert arm.spin_until(lambda: any(e['event'] == 'accepted'
+                                          for e in arm.events[n_events:]), 60), \
+            'the CLI did not resend its goal'
+        for _ in range(600):
+            if cli.proc.poll() is not None:
+                break
+            us.append(arm.step())
+        assert cli.proc.wait(timeout=30) == 0, procs.log_text('cli')
+    finally:
+        arm.close()
+    log = procs.log_text('cli')
+    assert 'resending' in log and 'goal reached' in log
+    np.testing.assert_allclose(arm.q, goal, atol=0.011)
+    u = np.array(us)
+    assert np.all(np.abs(u) <= 0.5 + 1e-9)                      # u_max
+    assert np.all(np.abs(np.diff(u, axis=0)) <= DT * 1.0 + 1e-9)  # a_max, across the restart
+
+
+def test_timer_mode_commands_nothing_before_the_first_goal(procs, ros_context):
+    """Report 1 over DDS: a planner on its timer (the realtime setup) with an arm at rest
+    publishes status but no velocity_reference until a goal arrives; then it commands."""
+    from flexarm_msgs_py.convert import make_joint_state
+
+    procs.start('mpc_planner', node_argv('mpc_planner'))
+    arm = IdealArm(ros_context, [-1.5708, -0.7854, 1.5708])
+    try:
+        arm.wait_for_planner()
+        rng = np.random.default_rng(0)
+
+        def streaming(cond, timeout):
+            def tick():
+                q = arm.q + rng.normal(0.0, 1e-4, 3)      # sensor noise, arm at rest
+                arm.js_pub.publish(make_joint_state(NAMES, time.time_ns(), position=q,
+                                                    velocity=rng.normal(0.0, 1e-3, 3)))
+                return cond()
+            return arm.spin_until(tick, timeout)
+
+        assert streaming(lambda: len(arm.status) >= 40, 60), 'no planner status'
+        assert arm.refs == {} and all(st['state'] == 'idle' for st in arm.status)
+        arm.send_goal([-1.2, -0.7854, 1.5708])
+        # (a cold first solve may overrun its Δt deadline on a loaded machine: safe command)
+        assert streaming(lambda: any(u[0] > 0.0 for u in arm.refs.values()), 60), \
+            'no command after the goal'
+        first = arm.refs[min(arm.refs)]     # within Δt·a_max of the measured (noisy) rest
+        assert np.all(np.abs(first) <= 0.05 + 0.01)
+    finally:
+        arm.close()
