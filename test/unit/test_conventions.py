@@ -18,7 +18,8 @@ CORES = ('models', 'sim', 'control', 'estimation', 'planning', 'bag', 'metrics',
 ROS_MODULES = ('rclpy', 'rcl_interfaces', 'rosidl_runtime_py')
 # topics that are not contract topics: a bag's recorded topics, discovered ones
 FREE_TOPICS = {('nodes/player.py', '__init__'): "a bag's recorded topic names",
-               ('nodes/recorder.py', '_subscribe'): 'topics discovered in the graph'}
+               ('nodes/recorder.py', '_subscribe'): 'topics discovered in the graph',
+               ('cli/cmd_topic.py', 'run'): 'the topic a user names on the command line'}
 
 
 def _node_classes():
