@@ -37,6 +37,7 @@ from flexarm_nodes.sim.config import NS_PER_S, SimConfig
 from flexarm_nodes.sim.disturbances import PulseQueue
 from flexarm_nodes.sim.errors import SimError
 from flexarm_nodes.sim.safety import BrakeLaw
+from flexarm_nodes.sim.wrench_frames import to_world
 
 
 class SensorSample:
@@ -93,6 +94,7 @@ class SimLoop:
         self._gravity = (plant.gravity_torque
                          if Capability.GRAVITY_TORQUE in plant.capabilities else None)
         self._zero_v = np.zeros(len(plant.pzt_names)) if plant.pzt_names else None
+        self._chain = plant.kinematics()  # link frames of link-frame wrenches
         #: set by the caller when the torque stream is known to be gone (the realtime command
         #: gate found it silent): the safe behaviour applies at once, not after the timeout
         self.commands_absent = False
@@ -201,6 +203,9 @@ class SimLoop:
         for m in [*cuts, n]:
             if m > done:
                 wrenches = self.pulses.active(t0 + (done + 0.5) * dt)
+                if wrenches:  # link-frame components → world (sim/wrench_frames.py)
+                    wrenches = to_world(wrenches, self._chain, self.plant.link_names,
+                                        self.plant.joint_positions())
                 self.plant.step_n(dt, m - done, tau, volts, wrenches)
                 done = m
         self.pulses.prune(t0 + self.period)
