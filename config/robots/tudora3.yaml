@@ -18,7 +18,11 @@ joints:
     axis: [0.0, 0.0, 1.0]
     limits: {position: [-3.0, 3.0], velocity: 2.0}            # rad, rad/s (physical)
     planner_limits: {velocity: 0.5, acceleration: 1.0}       # seed 002 Table 1
-    actuator: {gear: 100.0, rotor_inertia: 3.0e-5, torque_limit: 60.0, viscous_friction: 0.0}
+    # hard stops at limits.position: contact at 50 Hz on the 0.307 kg·m² the joint shows at
+    # high frequency (ζ ≈ 0.5); 2 mrad penetration at the full 60 N·m
+    stops: {stiffness: 30000.0, damping: 100.0}              # N·m/rad, N·m·s/rad
+    actuator: {gear: 100.0, rotor_inertia: 3.0e-5, torque_limit: 60.0, viscous_friction: 0.0,
+               no_load_speed: 2.0}                           # rad/s = limits.velocity
     link:
       name: turret                  # rigid column carrying the shoulder motor
       type: rigid
@@ -28,7 +32,9 @@ joints:
     axis: [0.0, 1.0, 0.0]
     limits: {position: [-4.0, 0.8], velocity: 2.0}
     planner_limits: {velocity: 0.5, acceleration: 1.0}
-    actuator: {gear: 100.0, rotor_inertia: 3.0e-5, torque_limit: 60.0, viscous_friction: 0.0}
+    stops: {stiffness: 50000.0, damping: 160.0}              # 50 Hz on 0.541 kg·m², ζ ≈ 0.5
+    actuator: {gear: 100.0, rotor_inertia: 3.0e-5, torque_limit: 60.0, viscous_friction: 0.0,
+               no_load_speed: 2.0}
     link:
       name: upper_arm               # elastic link 1: bends sideways (about local z)
       type: elastic
@@ -48,7 +54,9 @@ joints:
     axis: [0.0, 1.0, 0.0]
     limits: {position: [-2.6, 2.6], velocity: 2.0}
     planner_limits: {velocity: 0.5, acceleration: 1.0}
-    actuator: {gear: 100.0, rotor_inertia: 1.0e-5, torque_limit: 20.0, viscous_friction: 0.0}
+    stops: {stiffness: 10000.0, damping: 30.0}               # 50 Hz on 0.100 kg·m², ζ ≈ 0.5
+    actuator: {gear: 100.0, rotor_inertia: 1.0e-5, torque_limit: 20.0, viscous_friction: 0.0,
+               no_load_speed: 2.0}
     link:
       name: forearm                 # elastic link 2: bends in the pitch plane (about local y)
       type: elastic

@@ -10,18 +10,34 @@ actuated joints), K = diag(EI/Δ) and D = diag(β EI/Δ) on the passive joints (
 the joints' viscous friction), S the actuated-joint selector and f_l external wrenches
 (pinocchio fext).
 
-Integrator: trapezoidal rule (Newmark β = ¼, γ = ½, "average acceleration") with one
-Newton correction per internal step h and one RNEA call:
+Integrator: trapezoidal rule (Newmark β = ¼, γ = ½, "average acceleration"), Newton's method
+on the step's acceleration with a held Newton matrix:
 
     x_p = x + h v + h²/2 a,  v_p = v + h a,
     r = RNEA(x_p, v_p, a) + K x_p + D v_p − S τ,   δ = −(M + h/2 D + h²/4 K)⁻¹ r,
-    a⁺ = a + δ,  x⁺ = x_p + h²/4 δ,  v⁺ = v_p + h/2 δ.
+    a⁺ = a + δ,  x⁺ = x_p + h²/4 δ,  v⁺ = v_p + h/2 δ,
 
-It is second order, unconditionally stable and energy-conserving for the linear spring-damper
-part (the segment modes reach ≈ 600 Hz and, through the joint damping, ζ ≈ 2 — beyond what an
-explicit method with one ABA per 0.5 ms step tolerates); the Newton matrix comes from
-pinocchio's computeMinverse on a model copy whose armature carries h/2 D + h²/4 K, refreshed
-every S_REFRESH steps. docs/tudora.md gives the measured drift and cost.
+and further corrections δ_k from the residual at (x⁺, v⁺, a⁺) where needed (below). It is
+second order, unconditionally stable and energy-conserving for the linear spring-damper part
+(the segment modes reach ≈ 600 Hz and, through the joint damping, ζ ≈ 2 — beyond what an
+explicit method with one ABA per 0.5 ms step tolerates) *provided the corrections converge*:
+a single correction leaves the fraction ε = I − J(x) J(x_ref)⁻¹ of the residual, and a Newton
+matrix J(x_ref) built at a configuration the arm has since left (M(x) smaller than M(x_ref))
+turns that remainder into a growth of the stiff segment modes by a factor per step
+(docs/tudora.md, "Integration stability"). Hence:
+
+- the Newton matrix (pinocchio's computeMinverse on a model copy whose armature carries
+  h/2 D + h²/4 K) is rebuilt every 16 steps at most, sooner once the actuated joints may have
+  moved 0.02 rad (bound from |v| and |a| at the rebuild), and whenever the set of active
+  stop contacts changes;
+- every 4th step takes a second correction and compares it with the first: if the iteration
+  does not contract by 0.25, the plant rebuilds the matrix every step and iterates (at most
+  8 corrections) until a step contracts again (:class:`NewtonSettings`);
+- hard stops enter the residual as spring–dampers about the stop and their stiffness and
+  damping enter the Newton matrix (models/finite_segment_limits.py), the motor torque follows
+  the torque–speed line at the predicted speed (models/physical_limits.py);
+- a non-finite state or a mechanical energy above `energy_bound` raises
+  PlantDivergedError (one line with t and the quantity); the plant never returns NaN.
 
 Damping: for each elastic link β = 2ζ/ω₁, with ω₁ the lowest clamped mode (joints fixed) whose
 spring energy lies mostly in that link, at the robot file's ``damping_reference``; stiffness-
@@ -31,19 +47,25 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
 from flexarm_msgs_py.values import Wrench
-from flexarm_nodes.errors import ModelError, PlantInputError
+from flexarm_nodes.errors import ModelError, PlantDivergedError, PlantInputError
 from flexarm_nodes.models.finite_segment import (
     ArmModel,
     build_model,
     gauge_row,
     kinematic_chain,
     pin_inertia,
+)
+from flexarm_nodes.models.finite_segment_limits import (
+    JointLimitTerms,
+    arm_limits,
+    check_contacts,
 )
 from flexarm_nodes.models.finite_segment_reference import (
     downstream_tip_body,
@@ -53,11 +75,73 @@ from flexarm_nodes.models.finite_segment_spec import ArmSpec, parse_arm
 from flexarm_nodes.models.finite_segment_urdf import arm_urdf
 from flexarm_nodes.models.kinematics import Chain
 from flexarm_nodes.models.linear import LinearModel
+from flexarm_nodes.models.physical_limits import (
+    PhysicalLimits,
+    motor_torque,
+    stop_energy,
+    stop_torque,
+)
 from flexarm_nodes.models.plant import Capability, Plant
 from flexarm_nodes.models.spec import Fields
 
-#: internal steps between refreshes of the trapezoidal step's Newton matrix and M⁻¹
-S_REFRESH = 16
+#: PlantDivergedError above this multiple of the reference energy (kinetic energy at the
+#: joints' velocity limits plus twice the arm's weight times its reach)
+ENERGY_BOUND_FACTOR = 100.0
+#: PlantDivergedError once a state entry (rad, rad/s, rad/s²) exceeds this in magnitude
+STATE_BOUND = 1e100
+
+
+@dataclass(frozen=True)
+class NewtonSettings:
+    """How the trapezoidal step solves for its acceleration (module docstring)."""
+
+    #: internal steps a Newton matrix is used at most [-] (>= 1)
+    refresh_steps: int = 16
+    #: rebuild before the actuated joints may have moved this far since the last rebuild
+    #: [rad] (bound from the largest |v| and |a| at the rebuild; inf: by age only). The
+    #: stale-matrix growth of tudora3 sets in between 0.05 and 0.1 rad (docs/tudora.md).
+    refresh_motion: float = 0.02
+    #: every probe_every-th internal step takes a second correction to check that the
+    #: iteration contracts [-] (0: never; the single-correction scheme)
+    probe_every: int = 4
+    #: healthy if the second correction is at most this fraction of the first [-]; the
+    #: ratio stays below 0.15 in tudora3's free falls and stop impacts with a fresh enough
+    #: matrix, and exceeds 0.3 where a stale one makes the segment modes grow
+    contraction: float = 0.25
+    #: corrections below this 2-norm count as converged [rad/s², over all coordinates]
+    atol: float = 1e-6
+    #: Newton corrections per internal step, at most [-] (>= 1)
+    max_corrections: int = 8
+
+    def __post_init__(self) -> None:
+        for name, low in (('refresh_steps', 1), ('probe_every', 0), ('max_corrections', 2)):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < low:
+                raise ValueError(f'NewtonSettings.{name} = {v!r}: expected an integer >= {low}')
+        for name in ('refresh_motion', 'contraction', 'atol'):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and v > 0):
+                raise ValueError(f'NewtonSettings.{name} = {v!r}: expected a number > 0')
+
+    @classmethod
+    def single_correction(cls) -> NewtonSettings:
+        """The scheme before docs/tudora.md's "Integration stability" fix: one correction
+        per step, the Newton matrix rebuilt every 16 steps whatever the arm does."""
+        return cls(refresh_motion=math.inf, probe_every=0)
+
+
+@dataclass
+class NewtonStats:
+    """Counters of the trapezoidal step's Newton iteration since the plant was built:
+    Newton-matrix rebuilds, probe steps (a second correction), corrections beyond the first,
+    probes that found the iteration not contracting (converging mode entered) and steps that
+    reached max_corrections."""
+
+    rebuilds: int = 0
+    probes: int = 0
+    corrections: int = 0
+    unhealthy: int = 0
+    unconverged: int = 0
 
 
 def _skew(w: np.ndarray) -> np.ndarray:
@@ -82,15 +166,18 @@ def _vector(name: str, value, n: int) -> np.ndarray:
 
 
 class FiniteSegmentPlant(Plant):
-    """A serial arm with finite-segment elastic links (e.g. ``tudora3``, DESIGN §3.1)."""
+    """A serial arm with finite-segment elastic links (e.g. ``tudora3``;
+    docs/architecture.md#robots)."""
 
     capabilities = frozenset({Capability.GRAVITY_TORQUE, Capability.CLOSED_FORM_FREQUENCIES,
                               Capability.ELASTIC_REST})
 
-    def __init__(self, spec: ArmSpec, seed: int = 0) -> None:
+    def __init__(self, spec: ArmSpec, seed: int = 0,
+                 newton: NewtonSettings | None = None) -> None:
         super().__init__()
         self.spec = spec
         self.seed = seed
+        self.newton = newton or NewtonSettings()
         arm: ArmModel = build_model(spec)
         self._arm = arm
         self.model = arm.model
@@ -107,6 +194,7 @@ class FiniteSegmentPlant(Plant):
         self.gauge_channels = tuple(g.channel for g in spec.gauges)
         self.accel_channels = spec.accel.channels if spec.accel is not None else ()
         self.torque_limits = np.array([j.actuator.torque_limit for j in spec.joints])
+        self._limits = arm_limits(spec)
         self.position_limits = np.array([j.position_limits for j in spec.joints])
         self.velocity_limits = np.array([j.velocity_limit for j in spec.joints])
         self.planner_velocity_limits = np.array([j.planner_velocity for j in spec.joints])
@@ -127,42 +215,65 @@ class FiniteSegmentPlant(Plant):
         self._tip_fid = {lk: arm.link_tip[lk] for lk in self.link_names}
         # state and preallocated work buffers
         nv = self.nv
-        # state rows a, x, v (views below); predictor Y = [a_p, x_p, v_p, 1] (flat)
-        self._X = np.zeros((3, nv))
+        # state X = [a, x, v, 1] (flat; rows a, x, v as views), predictor Y likewise
+        self._Xf = np.zeros(3 * nv + 1)
+        self._Xf[-1] = 1.0
+        self._X = self._Xf[:3 * nv].reshape(3, nv)
         self._a, self._q, self._v = self._X[0], self._X[1], self._X[2]
         self._Y = np.zeros(3 * nv + 1)
         self._Y[-1] = 1.0
         self._T = np.eye(3)
-        self._r = np.zeros(nv)
         self._corr = np.zeros(3 * nv)     # [δ, h²/4 δ, h/2 δ]
+        self._delta = self._corr[:nv]
         self._Sc = np.zeros((3 * nv, nv))     # [−A; −h²/4 A; −h/2 A], A = (M + ..)⁻¹
         self._Sc3 = self._Sc.reshape(3, nv, nv)
         self._S_coef = np.zeros(3)
         self._newton_model = pin.Model(m)
         self._newton_data = self._newton_model.createData()
-        self._KDU = np.zeros((nv, 2 * nv + 1))   # r = [K D −Sτ] [x_p; v_p; 1] + RNEA
+        # r = [K D −Sτ−k x_stop] [x; v; 1] + RNEA; the rows below nv are the limit guards
+        self._terms = JointLimitTerms(self._limits, self._act, nv)
+        n_guard = self._terms.G.shape[0]
+        self._KDU = np.zeros((nv + n_guard, 2 * nv + 1))
+        self._terms.attach(self._KDU[nv:])
+        self._rg = np.zeros(nv + n_guard)
+        self._r = self._rg[:nv]
+        self._guard = self._rg[nv:]
+        self._limited = self._terms.active
+        self._lim_on = False             # a limit acted in the last step
+        self._stop_code = np.zeros(self.n_joints, dtype=int)
+        self._k_stop = np.zeros(nv)      # active stop stiffness / damping per coordinate
+        self._d_stop = np.zeros(nv)
         self._S_dt = -1.0
         self._S_age = 0
+        self._S_allow = self.newton.refresh_steps
+        self._n_steps = 0                # internal steps since reset (probe schedule)
+        self._converging = False
+        self._failure = ''
+        self.newton_stats = NewtonStats()
         self._lower = np.tril_indices(nv, -1)
         self._Minv_act = np.zeros((nv, len(self._act)))
         self._minv_valid = False
         self._u = np.zeros(nv)          # S τ (applied torques at the actuated dofs)
         self._f = np.zeros(nv)
         self._tmp = np.zeros(nv)
-        self._tau = np.zeros(self.n_joints)
+        self._tau = np.zeros(self.n_joints)       # held command, clipped [N·m]
+        self._tau_in = np.zeros(self.n_joints)
+        self._stop_off = np.zeros(nv)              # k_stop x_stop of the active contacts
         self._fext = pin.StdVec_Force()
         for _ in range(m.njoints):
             self._fext.append(pin.Force.Zero())
         self._fext_on = False
         self._zero_torque = np.zeros(self.n_joints)
         self.damping_coefficients = self._calibrate_damping()
-        self._KDU[:, :nv] = np.diag(self._K)
-        self._KDU[:, nv:2 * nv] = np.diag(self._D)
-        self._KDU_u = self._KDU[:, 2 * nv]
+        self._KDU[:nv, :nv] = np.diag(self._K)
+        self._KDU[:nv, nv:2 * nv] = np.diag(self._D)
+        self._KDU_u = self._KDU[:nv, 2 * nv]
         Y = self._Y
         self._views = (Y[:3 * nv].reshape(3, nv), Y[:nv], Y[nv:2 * nv], Y[2 * nv:3 * nv],
                        Y[nv:], self._corr.reshape(3, nv))
         self._record_max_mode()
+        check_contacts(spec, self._contact_inertia(), self.h)
+        self.energy_bound = ENERGY_BOUND_FACTOR * self._reference_energy()
         self.reset()
 
     # ------------------------------------------------------------ set-up
@@ -216,16 +327,25 @@ class FiniteSegmentPlant(Plant):
         self._u[:] = 0.0
         self._fext_on = False
         self.t = 0.0
-        self._S_age = S_REFRESH
-        self._minv_valid = False
-        self._update_accel()
+        self._n_steps = 0
+        self._failure = ''
+        self._converging = False
+        self._terms.set_command(self._tau)
+        self._set_stops(np.zeros(n, dtype=int), np.zeros(n), rebuild=False)
+        self._lim_on = self._limited
+        self._restart()
 
     def set_elastic_state(self, displacement: Sequence[float],
                           velocity: Sequence[float] | None = None) -> None:
         n = len(self._pas)
         self._q[self._pas] = _vector('displacement', displacement, n)
         self._v[self._pas] = 0.0 if velocity is None else _vector('velocity', velocity, n)
-        self._S_age = S_REFRESH
+        self._restart()
+
+    def _restart(self) -> None:
+        """After a state change: the Newton matrix and M⁻¹ are rebuilt before the next step,
+        the acceleration is evaluated afresh."""
+        self._S_age = self._S_allow = self.newton.refresh_steps
         self._minv_valid = False
         self._update_accel()
 
@@ -281,12 +401,15 @@ class FiniteSegmentPlant(Plant):
             self._fext[frame.parentJoint] = self._fext[frame.parentJoint] + local
 
     def _update_accel(self) -> None:
-        """a = ABA(x, v, Sτ − K x − D v) at the current state and inputs."""
+        """a = ABA(x, v, Sτ + τ_stop − K x − D v) at the current state and inputs, with
+        τ_stop the stop contacts at the current state (physical_limits.stop_torque)."""
         f = self._f
         np.multiply(self._K, self._q, out=f)
         np.multiply(self._D, self._v, out=self._tmp)
         f += self._tmp
         np.subtract(self._u, f, out=f)
+        if self._limits.has_stops:
+            f[self._act] += stop_torque(self._q[self._act], self._v[self._act], self._limits)
         if self._fext_on:
             a = pin.aba(self.model, self._data, self._q, self._v, f, self._fext)
         else:
@@ -294,6 +417,8 @@ class FiniteSegmentPlant(Plant):
         np.copyto(self._a, a)
 
     def _inputs(self, torque, pzt_voltage, wrenches) -> None:
+        if self._failure:
+            raise PlantDivergedError(self._failure)
         tau = _vector('torque', torque, self.n_joints)
         if pzt_voltage is not None and np.asarray(pzt_voltage).size != 0:
             raise PlantInputError(f'pzt_voltage = {np.asarray(pzt_voltage).tolist()}: '
@@ -301,15 +426,33 @@ class FiniteSegmentPlant(Plant):
         for w in wrenches:
             _vector(f'wrench[{w.link}].force', w.force, 3)
             _vector(f'wrench[{w.link}].torque', w.torque, 3)
-        np.clip(tau, -self.torque_limits, self.torque_limits, out=self._tau)
-        if wrenches or self._fext_on or not self._minv_valid:
-            self._u[self._act] = self._tau
+        new = self._tau_in
+        np.clip(tau, -self.torque_limits, self.torque_limits, out=new)
+        changed = not np.array_equal(new, self._tau)
+        if changed:
+            np.copyto(self._tau, new)
+            if self._limited:
+                self._terms.set_command(self._tau)
+                self._lim_on = True          # the next step re-evaluates the limits
+        if not (changed or wrenches or self._fext_on):
+            return
+        # the motor torque the new command gives at the current speeds (torque–speed line)
+        tau_m = self._tau
+        if self._limited and self._terms.G[self._terms.motor_rows].dot(
+                self._Xf[self.nv:]).max(initial=0.0) > 0.0:
+            tau_m = motor_torque(self._tau, self._v[self._act], self._limits)
+        if wrenches or self._fext_on:
+            self._u[self._act] = tau_m
             self._set_wrenches(wrenches)
             self._update_accel()
-        elif not np.array_equal(self._u[self._act], self._tau):
-            # same state, new torque: Δa = M⁻¹ S Δτ (M⁻¹ from the last Newton-matrix refresh)
-            d_tau = self._tau - self._u[self._act]
-            self._u[self._act] = self._tau
+        else:
+            # same state, new torque: Δa = M⁻¹ S Δτ (M⁻¹ at the current configuration)
+            if not self._minv_valid:
+                Mi = self._sym(pin.computeMinverse(self.model, self._odata, self._q))
+                np.copyto(self._Minv_act, Mi[:, self._act])
+                self._minv_valid = True
+            d_tau = tau_m - self._u[self._act]
+            self._u[self._act] = tau_m
             self._a += self._Minv_act @ d_tau
 
     def _mass_matrix(self, x: np.ndarray) -> np.ndarray:
@@ -324,55 +467,209 @@ class FiniteSegmentPlant(Plant):
         return A
 
     def _iteration_matrix(self, dt: float) -> None:
-        """S = −(M(x) + h/2 D + h²/4 K)⁻¹, the Newton matrix of the trapezoidal step, and the
-        actuated columns of M⁻¹ (for torque changes). Both come from pinocchio's O(n²)
-        computeMinverse; the diagonal h/2 D + h²/4 K enters as extra armature of a copy of
-        the model, so no dense factorisation is needed."""
-        if self._S_dt != dt:
-            self._newton_model.armature[:] = (self.model.armature + 0.5 * dt * self._D
-                                              + 0.25 * dt * dt * self._K)
-            self._S_coef[:] = (-1.0, -0.25 * dt * dt, -0.5 * dt)
-            self._S_dt = dt
-        A = self._sym(pin.computeMinverse(self._newton_model, self._newton_data, self._q))
-        np.multiply.outer(self._S_coef, A, out=self._Sc3)
-        Mi = self._sym(pin.computeMinverse(self.model, self._odata, self._q))
-        np.copyto(self._Minv_act, Mi[:, self._act])
-        self._minv_valid = True
-        self._S_age = 0
-
-    def _integrate(self, dt: float, n: int) -> None:
-        """n trapezoidal (Newmark β = ¼, γ = ½) steps of dt with the inputs held.
-
-        Predictor x_p = x + h v + h²/2 a, v_p = v + h a; one Newton correction
-        δ = S r, r = RNEA(x_p, v_p, a) + K x_p + D v_p − Sτ; then a⁺ = a + δ,
-        x⁺ = x_p + h²/4 δ, v⁺ = v_p + h/2 δ. S is refreshed every `S_REFRESH` steps."""
-        model, data = self.model, self._data
-        X, r, corr = self._X, self._r, self._corr
-        Y3, a_p, x_p, v_p, y_aug, corr3 = self._views
-        KDU = self._KDU
-        np.negative(self._u, out=self._KDU_u)
+        """S = −(M(x) + h/2 (D + d_stop) + h²/4 (K + k_stop))⁻¹, the Newton matrix of the
+        trapezoidal step, from pinocchio's O(n²) computeMinverse: the diagonal enters as
+        extra armature of a copy of the model, so no dense factorisation is needed. Also
+        sets how many steps it may be used (`_rebuild_interval`) and checks the energy."""
         if self._S_dt != dt:
             # rows (a, x, v) ← (a, x, v): a_p = a, x_p = x + h v + h²/2 a, v_p = v + h a
             self._T[:] = [[1.0, 0.0, 0.0], [0.5 * dt * dt, 1.0, dt], [dt, 0.0, 1.0]]
+            self._S_coef[:] = (-1.0, -0.25 * dt * dt, -0.5 * dt)
+            self._S_dt = dt
+        self._newton_model.armature[:] = (self.model.armature
+                                          + 0.5 * dt * (self._D + self._d_stop)
+                                          + 0.25 * dt * dt * (self._K + self._k_stop))
+        A = self._sym(pin.computeMinverse(self._newton_model, self._newton_data, self._q))
+        np.multiply.outer(self._S_coef, A, out=self._Sc3)
+        self._minv_valid = False
+        self._S_age = 0
+        self._S_allow = 1 if self._converging else self._rebuild_interval(dt)
+        self.newton_stats.rebuilds += 1
+        self._check_energy()
+
+    def _rebuild_interval(self, dt: float) -> int:
+        """Steps n ≤ refresh_steps until the actuated joints may have moved refresh_motion
+        Δ: n h |v| + (n h)²/2 |a| ≤ Δ with the largest |v|, |a| of the joints now."""
+        cfg = self.newton
+        dq = cfg.refresh_motion
+        if not math.isfinite(dq):
+            return cfg.refresh_steps
+        va = float(np.max(np.abs(self._v[self._act])))
+        aa = float(np.max(np.abs(self._a[self._act])))
+        disc = va * va + 2.0 * aa * dq
+        if not disc > 0.0:
+            return cfg.refresh_steps
+        t = 2.0 * dq / (va + math.sqrt(disc))
+        return max(1, min(cfg.refresh_steps, int(t / dt)))
+
+    # ------------------------------------------------------------ limits
+    def _set_stops(self, code: np.ndarray, x_stop: np.ndarray, rebuild: bool,
+                   dt: float = 0.0) -> None:
+        """Make the stop contacts `code` (+1 upper, −1 lower, 0 none per joint) the linear
+        spring–dampers of the step: stiffness and damping on the residual's diagonal, the
+        stop position in its constant column, and (rebuild) in the Newton matrix."""
+        act, nv = self._act, self.nv
+        self._stop_code[:] = code
+        on = code != 0
+        k = np.where(on, self._terms.k, 0.0)
+        d = np.where(on, self._terms.d, 0.0)
+        self._k_stop[act] = k
+        self._d_stop[act] = d
+        self._stop_off[act] = k * x_stop
+        self._KDU[act, act] = self._K[act] + k
+        self._KDU[act, nv + act] = self._D[act] + d
+        if rebuild:
+            self._iteration_matrix(dt)
+
+    def _sync_u(self) -> None:
+        """The residual's constant column: −(S τ_m + k_stop x_stop)."""
+        np.add(self._u, self._stop_off, out=self._KDU_u)
+        np.negative(self._KDU_u, out=self._KDU_u)
+
+    def _apply_limits(self, dt: float) -> bool:
+        """Motor torque and stop contacts at the predicted state of this step
+        (finite_segment_limits.JointLimitTerms); True if the residual changed."""
+        _, _, x_p, v_p, _, _ = self._views
+        tau_m, code, x_stop = self._terms.evaluate(x_p, v_p, self._tau)
+        act = self._act
+        changed = not np.array_equal(tau_m, self._u[act])
+        if changed:
+            self._u[act] = tau_m
+        if not np.array_equal(code, self._stop_code):
+            self._set_stops(code, x_stop, True, dt)
+            changed = True
+        self._lim_on = bool(code.any()) or not np.array_equal(tau_m, self._tau)
+        if changed:
+            self._sync_u()
+        return changed
+
+    # ------------------------------------------------------------ checks
+    def _diverged(self, what: str) -> PlantDivergedError:
+        self._failure = f'{self.name}: integration diverged at t = {self.t:.6g} s: {what}'
+        return PlantDivergedError(self._failure)
+
+    def _check_finite(self) -> None:
+        """PlantDivergedError if a state entry is not finite or beyond STATE_BOUND (an
+        overflow on its way)."""
+        X = self._Xf
+        if X.max() < STATE_BOUND and X.min() > -STATE_BOUND:      # False for NaN
+            return
+        bad = int(np.count_nonzero(~np.isfinite(self._X)))
+        big = float(np.nanmax(np.abs(self._X))) if bad < self._X.size else math.nan
+        raise self._diverged(f'{bad} of {self._X.size} state entries (accelerations, angles, '
+                             f'rates) not finite, largest |entry| {big:.3g}')
+
+    def _check_energy(self) -> None:
+        """Kinetic + elastic (springs and stops) energy against `energy_bound` [J]."""
+        self._check_finite()
+        kin = pin.computeKineticEnergy(self.model, self._odata, self._q, self._v)
+        e = kin + 0.5 * float(np.dot(self._K * self._q, self._q))
+        if e > self.energy_bound:
+            vmax = float(np.max(np.abs(self._v[self._act])))
+            raise self._diverged(f'kinetic + elastic energy {e:.3g} J exceeds the bound '
+                                 f'{self.energy_bound:.3g} J (fastest joint {vmax:.3g} rad/s)')
+
+    def _contact_inertia(self) -> np.ndarray:
+        """1 / (M⁻¹)_ii per joint at the damping reference [kg·m²]: the inertia a joint
+        shows at high frequency (a stop contact), elastic coordinates free."""
+        x = np.zeros(self.nv)
+        x[self._act] = self.spec.damping_reference
+        Mi = self._sym(pin.computeMinverse(self.model, self._odata, x))
+        return 1.0 / np.diag(Mi)[self._act]
+
+    def _reference_energy(self) -> float:
+        """Kinetic energy with each joint at its velocity limit (M at the damping reference)
+        plus twice the arm's weight times its reach from the base [J]."""
+        x = np.zeros(self.nv)
+        x[self._act] = self.spec.damping_reference
+        kin = 0.5 * float(np.sum(np.diag(self._mass_matrix(x))[self._act]
+                                 * self.velocity_limits ** 2))
+        d = self._odata
+        pin.framesForwardKinematics(self.model, d, np.zeros(self.nv))
+        reach = max(float(np.linalg.norm(f.translation)) for f in d.oMf)
+        weight = pin.computeTotalMass(self.model) * float(np.linalg.norm(self._g))
+        return kin + 2.0 * weight * reach
+
+    # ------------------------------------------------------------ integration
+    def _integrate(self, dt: float, n: int) -> None:
+        """n trapezoidal (Newmark β = ¼, γ = ½) steps of dt with the inputs held (module
+        docstring): predictor, limits, one Newton correction, further corrections on probe
+        steps and while converging."""
+        model, data = self.model, self._data
+        X, corr = self._X, self._corr
+        Y3, a_p, x_p, v_p, y_aug, corr3 = self._views
+        KDU, rg, r, guard = self._KDU, self._rg, self._r, self._guard
+        self._sync_u()
+        if self._S_dt != dt:
             self._iteration_matrix(dt)
         T, Sc = self._T, self._Sc
         fext = self._fext if self._fext_on else None
         rnea = pin.rnea
         dot, add = np.dot, np.add
+        limited = self._limited
+        probe = self.newton.probe_every or 0
         for _ in range(n):
-            if self._S_age >= S_REFRESH:
+            if self._S_age >= self._S_allow:
                 self._iteration_matrix(dt)
             self._S_age += 1
             dot(T, X, out=Y3)
+            dot(KDU, y_aug, out=rg)
+            if limited and (self._lim_on or guard.max() > 0.0) and self._apply_limits(dt):
+                dot(KDU, y_aug, out=rg)
             if fext is None:
                 tau = rnea(model, data, x_p, v_p, a_p)
             else:
                 tau = rnea(model, data, x_p, v_p, a_p, fext)
-            dot(KDU, y_aug, out=r)
             add(r, tau, out=r)
             dot(Sc, r, out=corr)
             add(Y3, corr3, out=X)
-        self.t += n * dt
+            self.t += dt
+            self._n_steps += 1
+            if probe and (self._converging or self._n_steps % probe == 0):
+                self._correct(dt, fext)
+        self._check_finite()
+
+    def _correct(self, dt: float, fext) -> None:
+        """Corrections δ_k = S r(x, v, a) at the corrected state (k = 2, 3, ...). Healthy if
+        ‖δ_2‖ ≤ c ‖δ_1‖ + atol (c = `NewtonSettings.contraction`); otherwise converging
+        mode: the Newton matrix is rebuilt every step and each step iterates to
+        ‖δ_k‖ ≤ c² ‖δ_1‖ + atol (at most max_corrections) until a step is healthy again."""
+        model, data = self.model, self._data
+        X, corr, delta = self._X, self._corr, self._delta
+        corr3 = self._views[5]
+        KDU, rg, r = self._KDU, self._rg, self._r
+        x_aug = self._Xf[self.nv:]
+        q, v, a = self._q, self._v, self._a
+        stats = self.newton_stats
+        stats.probes += 1
+        d1 = float(delta @ delta)
+        cfg = self.newton
+        c2 = cfg.contraction * cfg.contraction
+        atol2 = cfg.atol * cfg.atol
+        goal = c2 * d1 + atol2
+        for k in range(1, cfg.max_corrections):
+            np.dot(KDU, x_aug, out=rg)
+            if fext is None:
+                tau = pin.rnea(model, data, q, v, a)
+            else:
+                tau = pin.rnea(model, data, q, v, a, fext)
+            np.add(r, tau, out=r)
+            np.dot(self._Sc, r, out=corr)
+            np.add(X, corr3, out=X)
+            stats.corrections += 1
+            dk = float(delta @ delta)
+            if k == 1:
+                if dk <= goal:
+                    self._converging = False
+                    return
+                if not self._converging:
+                    stats.unhealthy += 1
+                    self._converging = True
+                self._S_allow = 1
+                goal = c2 * c2 * d1 + atol2
+            elif dk <= goal:
+                return
+        stats.unconverged += 1
 
     def _substeps(self, dt: float) -> tuple[float, int]:
         dt = float(dt)
@@ -383,6 +680,9 @@ class FiniteSegmentPlant(Plant):
 
     def step(self, dt: float, torque: np.ndarray, pzt_voltage: np.ndarray | None = None,
              wrenches: Sequence[Wrench] = ()) -> None:
+        """Advance by dt (⌈dt/h⌉ equal internal steps) holding the inputs. Raises
+        PlantInputError for a bad input (state unchanged) and PlantDivergedError if the
+        integration leaves its bounds (module docstring)."""
         h, n = self._substeps(dt)
         self._inputs(torque, pzt_voltage, wrenches)
         self._integrate(h, n)
@@ -403,7 +703,14 @@ class FiniteSegmentPlant(Plant):
         return self._v[self._act]
 
     def applied_torque(self) -> np.ndarray:
-        return self._tau.copy()
+        """Motor torque of the last step [N·m]: the command clipped at the torque limit and
+        cut by the torque–speed line (stop contact torques are not included)."""
+        return self._u[self._act]
+
+    @property
+    def physical_limits(self) -> PhysicalLimits:
+        """The joints' hard stops, torque–speed line and torque limits (robot file)."""
+        return self._limits
 
     def strain(self) -> np.ndarray:
         """ε_g = 1e6 c κ(s_g), κ from the passive angles (finite_segment.gauge_row) [µε]."""
@@ -424,11 +731,12 @@ class FiniteSegmentPlant(Plant):
         return acc - R.T @ self._g
 
     def energy(self) -> float:
-        """T + V_gravity + V_spring [J]: T = ½ vᵀ M v (armature included)."""
+        """T + V_gravity + V_spring + V_stops [J]: T = ½ vᵀ M v (armature included)."""
         m, d = self.model, self._odata
         kin = 0.5 * float(self._v @ self._mass_matrix(self._q) @ self._v)
         pot = pin.computePotentialEnergy(m, d, self._q)
-        return float(kin + pot + 0.5 * np.dot(self._K, self._q ** 2))
+        return float(kin + pot + 0.5 * np.dot(self._K, self._q ** 2)
+                     + stop_energy(self._q[self._act], self._limits))
 
     def arm_polylines(self, exaggeration: float = 1.0) -> list[np.ndarray]:
         x = self._q.copy()

@@ -35,17 +35,31 @@ class Inertial:
 @dataclass(frozen=True)
 class Actuator:
     """Motor + gear: gear ratio [-], rotor inertia [kg·m²] (reflected through gear² as
-    armature), torque limit at the joint [N·m], viscous friction at the joint [N·m·s/rad]."""
+    armature), torque limit at the joint [N·m], viscous friction at the joint [N·m·s/rad],
+    no-load speed at the joint [rad/s] (the torque that drives the joint falls linearly from
+    the torque limit at rest to 0 there; inf: no torque–speed line)."""
 
     gear: float
     rotor_inertia: float
     torque_limit: float
     viscous_friction: float
+    no_load_speed: float = float('inf')
 
     @property
     def armature(self) -> float:
         """Reflected rotor inertia J_r·N² [kg·m²]."""
         return self.rotor_inertia * self.gear ** 2
+
+
+@dataclass(frozen=True)
+class StopSpec:
+    """Hard end stops of a joint: a spring–damper contact [stiffness N·m/rad, damping
+    N·m·s/rad] that acts while the joint is beyond `position` = (min, max) [rad] and only
+    ever pushes it back (models/physical_limits.py)."""
+
+    position: tuple[float, float]
+    stiffness: float
+    damping: float
 
 
 @dataclass(frozen=True)
@@ -111,7 +125,7 @@ class JointSpec:
     """One actuated revolute joint: origin (xyz [m], rpy [rad]) in the previous link's end
     frame (the base frame for the first), unit axis in its own frame, physical limits
     (position [rad], velocity [rad/s]), the planner's limits (velocity [rad/s], acceleration
-    [rad/s²]), its actuator and the link it carries."""
+    [rad/s²]), its actuator, the link it carries and its hard stops (None: none)."""
 
     name: str
     xyz: np.ndarray
@@ -123,6 +137,7 @@ class JointSpec:
     planner_acceleration: float
     actuator: Actuator
     link: LinkSpec
+    stops: StopSpec | None = None
 
 
 @dataclass(frozen=True)
@@ -243,12 +258,35 @@ def _link(f: Fields) -> LinkSpec:
                     np.array(end.vector('rpy', 3, [0.0, 0.0, 0.0], unit='rad')))
 
 
-def _actuator(f: Fields) -> Actuator:
+def _actuator(f: Fields, planner_velocity: float) -> Actuator:
+    """`no_load_speed` (absent or null: none) must exceed the planner's velocity limit, or
+    the planned speeds could not be reached."""
+    nls = float('inf')
+    if f.raw('no_load_speed', None) is not None:
+        nls = f.num('no_load_speed', low=0.0, low_open=True, high=1e4, unit='rad/s')
+        if not nls > planner_velocity:
+            raise f.fail('no_load_speed', nls, f'must be > the planner velocity limit '
+                         f'{planner_velocity:g} (planned speeds must be reachable) [rad/s]')
     return Actuator(gear=f.num('gear', 1.0, low=0.0, low_open=True),
                     rotor_inertia=f.num('rotor_inertia', 0.0, low=0.0, unit='kg·m²'),
                     torque_limit=f.num('torque_limit', low=0.0, low_open=True, unit='N·m'),
                     viscous_friction=f.num('viscous_friction', 0.0, low=0.0,
-                                           unit='N·m·s/rad'))
+                                           unit='N·m·s/rad'),
+                    no_load_speed=nls)
+
+
+def _stops(f: Fields, position: tuple[float, float]) -> StopSpec | None:
+    """`stops` {position: [min, max] rad (default: limits.position), stiffness N·m/rad > 0,
+    damping N·m·s/rad >= 0}; absent or null: no stops."""
+    if f.raw('stops', None) is None:
+        return None
+    st = f.sub('stops')
+    lo, hi = st.vector('position', 2, list(position), unit='rad')
+    if not lo < hi:
+        raise st.fail('position', [lo, hi], 'expected [min, max] with min < max [rad]')
+    return StopSpec((lo, hi), st.num('stiffness', low=0.0, low_open=True, high=1e9,
+                                     unit='N·m/rad'),
+                    st.num('damping', 0.0, low=0.0, high=1e7, unit='N·m·s/rad'))
 
 
 def _joint(f: Fields) -> JointSpec:
@@ -264,7 +302,8 @@ def _joint(f: Fields) -> JointSpec:
     return JointSpec(name, np.array(f.vector('xyz', 3, [0.0, 0.0, 0.0], unit='m')),
                      np.array(f.vector('rpy', 3, [0.0, 0.0, 0.0], unit='rad')),
                      _unit(f, 'axis'), (pos[0], pos[1]), vel, pv, pa,
-                     _actuator(f.sub('actuator')), _link(f.sub('link')))
+                     _actuator(f.sub('actuator'), pv), _link(f.sub('link')),
+                     _stops(f, (pos[0], pos[1])))
 
 
 def _channel(f: Fields, name: str, unit: str) -> ChannelSpec:

@@ -35,5 +35,14 @@ def undamped(d: dict) -> dict:
     return d
 
 
+def without_limits(d: dict) -> dict:
+    """The robot without hard stops and torque–speed lines (torque limits only)."""
+    d = copy.deepcopy(d)
+    for j in d['joints']:
+        j.pop('stops', None)
+        j['actuator'].pop('no_load_speed', None)
+    return d
+
+
 def plant_from(d: dict, source: str = 'test.yaml') -> FiniteSegmentPlant:
     return build(Fields(d, '', source), None)

@@ -3,13 +3,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from .finite_segment_robots import plant_from, tudora3_dict, undamped
+from .finite_segment_robots import plant_from, tudora3_dict, undamped, without_limits
 
 
 def _run(q0, dq0, amplitude, seconds=10.0):
     """Start at q0 with joint rates dq0 and the first two clamped modes added to the static
     deflection (peak passive angle `amplitude` rad each); zero torque."""
-    p = plant_from(undamped(tudora3_dict()))
+    p = plant_from(without_limits(undamped(tudora3_dict())))
     p.reset(q0, None)
     e_static = p.energy()
     p.reset(q0, dq0)
@@ -28,8 +28,8 @@ def _run(q0, dq0, amplitude, seconds=10.0):
 
 
 def test_energy_drift_below_0p1_percent_over_10s():
-    """Arm hanging (q2 = π/2: stable under gravity), joints swinging and links vibrating,
-    zero torque, ζ = 0. Drift is relative to the total energy of the motion (E0 − E_static at
+    """Arm hanging (q2 = π/2: stable under gravity, beyond tudora3's joint-2 range, so the
+    stops are removed), joints swinging and links vibrating, zero torque, ζ = 0. Drift is relative to the total energy of the motion (E0 − E_static at
     rest, the stricter reference) and to the total energy E0."""
     e0, e_static, energies = _run([0.0, np.pi / 2, 0.3], [0.4, 0.3, -0.5], 0.02)
     motion = e0 - e_static
