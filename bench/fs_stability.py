@@ -20,8 +20,9 @@ A run *diverges* when the plant raises PlantDivergedError (a non-finite state or
 beyond its bound). Per scenario: runs, diverged (first time), fastest joint [rad/s], largest
 passive-joint angle [rad] (beyond ≈ 0.1 rad the beam model means little, but the
 integration must still hold), the worst energy excess
-E(t) − E(0) − W(t) over the input work W = Σ τ_applied · Δq [J] (≤ 0 up to the
-integrator's O(h²) error: damping and stops only remove energy), Newton matrix rebuilds and
+E(t) − E(0) − W(t) over the input work W = Σ ½ (τ_start + τ_end) · Δq [J] as the
+trapezoidal step applies it (≤ 0 up to the integrator's error: damping, stops and the
+torque–speed line only remove energy), Newton matrix rebuilds and
 probe steps that found the iteration not contracting. Last line:
 `fs_stability diverged=<shipped/robot runs diverged> of <runs>`.
 """
@@ -38,6 +39,7 @@ import yaml
 from flexarm_nodes.errors import PlantDivergedError
 from flexarm_nodes.models.finite_segment_plant import FiniteSegmentPlant, NewtonSettings
 from flexarm_nodes.models.finite_segment_spec import parse_arm
+from flexarm_nodes.models.physical_limits import motor_torque
 from flexarm_nodes.models.spec import Fields
 from flexarm_nodes.paths import robot_file
 
@@ -73,11 +75,14 @@ class Run:
     def sample(self, tau: np.ndarray) -> bool:
         """One 2 ms sample with torque tau held; False once diverged."""
         p = self.p
+        start = motor_torque(tau, p.joint_velocities(), p.physical_limits)
         try:
             for _ in range(SAMPLE):
                 q0 = p.joint_positions()
                 p.step(H, tau)
-                self.work += float(p.applied_torque() @ (p.joint_positions() - q0))
+                end = p.applied_torque()
+                self.work += float(0.5 * (start + end) @ (p.joint_positions() - q0))
+                start = end
         except PlantDivergedError as err:
             self.diverged = str(err)
             return False

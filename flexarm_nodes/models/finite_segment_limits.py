@@ -1,21 +1,21 @@
 """Hard stops and the motors' torque–speed line of a finite-segment arm, in the form the
 implicit trapezoidal step of :mod:`flexarm_nodes.models.finite_segment_plant` needs.
 
-Per internal step, at the predicted state (x_p, v_p) of the step:
+Each joint is in one *region* of its piecewise-linear limit laws, kept from step to step:
 
-- motor: τ_m = motor_torque(τ_c, v_p) (:mod:`flexarm_nodes.models.physical_limits`: the
-  torque that drives a joint falls linearly to 0 at the no-load speed, braking keeps the
-  full limit), held over the step;
-- stops: a joint beyond its stop at x_p whose contact torque −k p − d v_p pushes it back
-  (stop_torque's clip) is *active*: over the step the contact is the linear spring–damper
-  τ_s = −k (x − x_stop) − d v, which the plant adds to the step's residual and its
-  stiffness to the Newton matrix (M + h/2 (D + d) + h²/4 (K + k)), so the contact is as
-  stable as the segment springs whatever k is.
+- stop: free, or pressed against its upper / lower stop. While pressed the contact is the
+  linear spring–damper τ_s = −k (x − x_stop) − d v, which the plant adds to the step's
+  residual and its stiffness and damping to the Newton matrix (M + h/2 (D + d) + h²/4 (K + k)),
+  so the contact is as stable as the segment springs whatever k is;
+- motor: the command τ_c is applied as it is, or (driving faster than ω_i = ω0 (1 − |τ_c| /
+  τ_max)) cut by the torque–speed line, evaluated at each step's predicted speed
+  (physical_limits.motor_torque).
 
-Both only act near a stop or near the no-load speed. A guard matrix G over the predictor
-[x_p; v_p; 1] gives one row per condition (x_i − max_i, min_i − x_i, s_i v_i − ω_i with
-s_i = sign τ_c,i and ω_i = ω0_i (1 − |τ_c,i| / τ_max,i) the speed above which the command
-is cut); all rows ≤ 0 means no limit acts, so the plant checks them with one product.
+A guard matrix G over the predictor [x_p; v_p; 1] holds, per joint, the linear conditions for
+leaving its region (free: x − max, min − x; pressed upper: max − x (left the stop) and
+−k (x − max) − d v (the contact would pull); motor: s v − ω_i, s = sign τ_c, or its negative
+while cut). All rows ≤ 0 means no region changes, so the plant checks one product per step and
+evaluates the laws only when a row turns positive or a motor is being cut.
 """
 from __future__ import annotations
 
@@ -27,7 +27,6 @@ from flexarm_nodes.errors import ConfigError
 from flexarm_nodes.models.finite_segment_spec import ArmSpec
 from flexarm_nodes.models.physical_limits import (
     PhysicalLimits,
-    motor_torque,
     stiffness_for_contact_frequency,
     stop_contact_frequency,
 )
@@ -81,34 +80,39 @@ def check_contacts(spec: ArmSpec, inertia: np.ndarray, step: float) -> None:
 
 
 class JointLimitTerms:
-    """The stop and motor terms of one arm (n joints at velocity indices `act` of nv)."""
+    """The region state, guard rows and limit torques of one arm's joints (n joints at
+    velocity indices `act` of nv coordinates)."""
 
     def __init__(self, limits: PhysicalLimits, act: np.ndarray, nv: int) -> None:
         self.limits = limits
-        self.act = np.asarray(act, dtype=int)
         self.nv = nv
-        lo, hi = limits.position_min, limits.position_max
-        self.lo = np.where(np.isfinite(lo), lo, 0.0)
-        self.hi = np.where(np.isfinite(hi), hi, 0.0)
-        self.has_lo = np.isfinite(lo)
-        self.has_hi = np.isfinite(hi)
-        self.k = limits.stop_stiffness.copy()
-        self.d = limits.stop_damping.copy()
-        self._motor = [i for i in range(len(self.act)) if math.isfinite(limits.no_load_speed[i])]
-        rows = []
-        for i, dof in enumerate(self.act):
-            if self.has_hi[i]:
-                rows.append((dof, 1.0, -self.hi[i]))
-            if self.has_lo[i]:
-                rows.append((dof, -1.0, self.lo[i]))
-        self._n_stop_rows = len(rows)
+        n = len(act)
+        self.dof = [int(a) for a in act]
+        self.lo = [float(x) for x in limits.position_min]
+        self.hi = [float(x) for x in limits.position_max]
+        self.k = [float(x) for x in limits.stop_stiffness]
+        self.d = [float(x) for x in limits.stop_damping]
+        self.w0 = [float(x) for x in limits.no_load_speed]
+        self.tmax = [float(x) for x in limits.torque_limit]
+        stops = [i for i in range(n) if math.isfinite(self.lo[i]) or math.isfinite(self.hi[i])]
+        self.motors = [i for i in range(n) if math.isfinite(self.w0[i])]
+        self._row_stop = {i: 2 * r for r, i in enumerate(stops)}
+        self._row_motor = {i: 2 * len(stops) + r for r, i in enumerate(self.motors)}
+        self.G = np.zeros((2 * len(stops) + len(self.motors), 2 * nv + 1))
         #: the guard rows of the motors (a slice of G)
-        self.motor_rows = slice(len(rows), len(rows) + len(self._motor))
-        self.G = np.zeros((len(rows) + len(self._motor), 2 * nv + 1))
-        for r, (dof, sign, const) in enumerate(rows):
-            self.G[r, dof] = sign
-            self.G[r, -1] = const
-        self.set_command(np.zeros(len(self.act)))
+        self.motor_rows = slice(2 * len(stops), self.G.shape[0])
+        self.code = [0] * n           # +1 pressed on the upper stop, −1 lower, 0 free
+        self.cut = [False] * n        # motor torque cut by the torque–speed line
+        self.tau_c = [0.0] * n
+        self.tau_m = [0.0] * n
+        self.reset()
+
+    def reset(self) -> None:
+        """Every joint free, zero command."""
+        for i in self._row_stop:
+            self.code[i] = 0
+            self._stop_rows(i)
+        self.set_command(np.zeros(len(self.dof)))
 
     def attach(self, buf: np.ndarray) -> None:
         """Keep the guard rows in `buf` (a view the plant multiplies together with its
@@ -121,33 +125,94 @@ class JointLimitTerms:
         """True if the robot has any stop or torque–speed line (else the plant skips all)."""
         return self.G.shape[0] > 0
 
-    def set_command(self, tau_c: np.ndarray) -> None:
-        """Motor guard rows for the held command τ_c (clipped to the torque limit): the row
-        of joint i is s_i v_i − ω_i (never > 0 for τ_c,i = 0)."""
-        lim = self.limits
-        base = self._n_stop_rows
-        for r, i in enumerate(self._motor):
-            row = self.G[base + r]
-            dof = self.nv + int(self.act[i])
-            t = float(tau_c[i])
-            if t == 0.0:
-                row[dof], row[-1] = 0.0, -1.0
-                continue
-            row[dof] = 1.0 if t > 0 else -1.0
-            row[-1] = -float(lim.no_load_speed[i]) * (1.0 - abs(t) / float(lim.torque_limit[i]))
+    @property
+    def cutting(self) -> bool:
+        """True while some motor torque is cut by its torque–speed line."""
+        return any(self.cut)
 
-    def evaluate(self, x_p: np.ndarray, v_p: np.ndarray, tau_c: np.ndarray
-                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(τ_m, code, x_stop) at the predicted state: the motor torque per joint [N·m],
-        the contact per joint (+1 upper stop, −1 lower stop, 0 none) and the stop position
-        of the active contacts [rad] (0 elsewhere)."""
-        q = x_p[self.act]
-        w = v_p[self.act]
-        tau_m = motor_torque(tau_c, w, self.limits)
-        p_hi = np.where(self.has_hi, q - self.hi, 0.0)
-        p_lo = np.where(self.has_lo, self.lo - q, 0.0)
-        push_hi = (p_hi > 0.0) & (-self.k * p_hi - self.d * w < 0.0)
-        push_lo = (p_lo > 0.0) & (self.k * p_lo - self.d * w > 0.0)
-        code = push_hi.astype(int) - push_lo.astype(int)
-        x_stop = np.where(push_hi, self.hi, np.where(push_lo, self.lo, 0.0))
-        return tau_m, code, x_stop
+    def x_stop(self, i: int) -> float:
+        """Stop position of joint i's active contact [rad] (0 if free)."""
+        c = self.code[i]
+        return self.hi[i] if c > 0 else self.lo[i] if c < 0 else 0.0
+
+    # ---------------------------------------------------------------- guard rows
+    def _stop_rows(self, i: int) -> None:
+        r, dof, nv = self._row_stop[i], self.dof[i], self.nv
+        G = self.G
+        G[r:r + 2] = 0.0
+        c, k, d = self.code[i], self.k[i], self.d[i]
+        if c == 0:                       # enter: x > max, x < min (never without a stop)
+            G[r, -1] = G[r + 1, -1] = -1.0
+            if math.isfinite(self.hi[i]):
+                G[r, dof], G[r, -1] = 1.0, -self.hi[i]
+            if math.isfinite(self.lo[i]):
+                G[r + 1, dof], G[r + 1, -1] = -1.0, self.lo[i]
+        elif c > 0:                      # leave the upper stop: x < max, or it would pull
+            G[r, dof], G[r, -1] = -1.0, self.hi[i]
+            G[r + 1, dof], G[r + 1, nv + dof], G[r + 1, -1] = -k, -d, k * self.hi[i]
+        else:                            # leave the lower stop: x > min, or it would pull
+            G[r, dof], G[r, -1] = 1.0, -self.lo[i]
+            G[r + 1, dof], G[r + 1, nv + dof], G[r + 1, -1] = k, d, -k * self.lo[i]
+
+    def _motor_row(self, i: int) -> None:
+        row = self.G[self._row_motor[i]]
+        dof = self.nv + self.dof[i]
+        t = self.tau_c[i]
+        if t == 0.0:
+            row[dof], row[-1] = 0.0, -1.0
+            return
+        s = 1.0 if t > 0 else -1.0
+        thr = self.w0[i] * (1.0 - abs(t) / self.tmax[i])
+        sign = -1.0 if self.cut[i] else 1.0
+        row[dof], row[-1] = sign * s, -sign * thr
+
+    def set_command(self, tau_c: np.ndarray, v: np.ndarray | None = None) -> bool:
+        """A new held command (clipped to the torque limits): applied as it is until a guard
+        row says a motor is cut. True if the torque–speed line cuts it at the speeds
+        v [rad/s over all coordinates] (then evaluate `motor`)."""
+        self.tau_c = tau = tau_c.tolist()
+        self.tau_m = list(tau)
+        cut = False
+        for i in self.motors:
+            self.cut[i] = False
+            self._motor_row(i)
+            if v is not None and tau[i] != 0.0:
+                w = float(v[self.dof[i]]) * (1.0 if tau[i] > 0 else -1.0)
+                cut = cut or w > self.w0[i] * (1.0 - abs(tau[i]) / self.tmax[i])
+        return cut
+
+    # ---------------------------------------------------------------- laws
+    def motor(self, i: int, w: float) -> float:
+        """physical_limits.motor_torque for joint i at speed w [rad/s] (scalar form)."""
+        t = self.tau_c[i]
+        if t * w <= 0.0 or not math.isfinite(self.w0[i]):
+            return t
+        bound = self.tmax[i] * max(0.0, 1.0 - abs(w) / self.w0[i])
+        return math.copysign(min(abs(t), bound), t)
+
+    def update(self, x_p: np.ndarray, v_p: np.ndarray) -> bool:
+        """Regions and motor torques at the predicted state; True if a stop contact changed
+        (the plant then rebuilds its residual rows and Newton matrix)."""
+        changed = False
+        for i, dof in enumerate(self.dof):
+            q, w = float(x_p[dof]), float(v_p[dof])
+            if i in self._row_stop:
+                k, d = self.k[i], self.d[i]
+                c = 0
+                p_hi, p_lo = q - self.hi[i], self.lo[i] - q
+                if p_hi > 0.0 and -k * p_hi - d * w < 0.0:
+                    c = 1
+                elif p_lo > 0.0 and k * p_lo - d * w > 0.0:
+                    c = -1
+                if c != self.code[i]:
+                    self.code[i] = c
+                    self._stop_rows(i)
+                    changed = True
+            if i in self._row_motor:
+                tm = self.motor(i, w)
+                self.tau_m[i] = tm
+                cut = tm != self.tau_c[i]
+                if cut != self.cut[i]:
+                    self.cut[i] = cut
+                    self._motor_row(i)
+        return changed

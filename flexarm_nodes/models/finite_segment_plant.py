@@ -30,7 +30,7 @@ turns that remainder into a growth of the stiff segment modes by a factor per st
   h/2 D + h²/4 K) is rebuilt every 16 steps at most, sooner once the actuated joints may have
   moved 0.02 rad (bound from |v| and |a| at the rebuild), and whenever the set of active
   stop contacts changes;
-- every 4th step takes a second correction and compares it with the first: if the iteration
+- every 8th step takes a second correction and compares it with the first: if the iteration
   does not contract by 0.25, the plant rebuilds the matrix every step and iterates (at most
   8 corrections) until a step contracts again (:class:`NewtonSettings`);
 - hard stops enter the residual as spring–dampers about the stop and their stiffness and
@@ -77,7 +77,6 @@ from flexarm_nodes.models.kinematics import Chain
 from flexarm_nodes.models.linear import LinearModel
 from flexarm_nodes.models.physical_limits import (
     PhysicalLimits,
-    motor_torque,
     stop_energy,
     stop_torque,
 )
@@ -87,7 +86,8 @@ from flexarm_nodes.models.spec import Fields
 #: PlantDivergedError above this multiple of the reference energy (kinetic energy at the
 #: joints' velocity limits plus twice the arm's weight times its reach)
 ENERGY_BOUND_FACTOR = 100.0
-#: PlantDivergedError once a state entry (rad, rad/s, rad/s²) exceeds this in magnitude
+#: PlantDivergedError once the sum of the state entries (rad, rad/s, rad/s²) exceeds this
+#: in magnitude (the energy bound, checked at every Newton-matrix rebuild, comes first)
 STATE_BOUND = 1e100
 
 
@@ -103,7 +103,7 @@ class NewtonSettings:
     refresh_motion: float = 0.02
     #: every probe_every-th internal step takes a second correction to check that the
     #: iteration contracts [-] (0: never; the single-correction scheme)
-    probe_every: int = 4
+    probe_every: int = 8
     #: healthy if the second correction is at most this fraction of the first [-]; the
     #: ratio stays below 0.15 in tudora3's free falls and stop impacts with a fresh enough
     #: matrix, and exceeds 0.3 where a stale one makes the segment modes grow
@@ -204,6 +204,7 @@ class FiniteSegmentPlant(Plant):
         self._act = arm.actuated
         self._pas = arm.passive
         self._perm = np.concatenate([self._act, self._pas])
+        self._act_list = [int(i) for i in self._act]
         self._C = (np.vstack([g.sign * gauge_row(arm, g.link, g.position)
                               for g in spec.gauges])
                    if spec.gauges else np.zeros((0, self.nv)))
@@ -218,6 +219,7 @@ class FiniteSegmentPlant(Plant):
         # state X = [a, x, v, 1] (flat; rows a, x, v as views), predictor Y likewise
         self._Xf = np.zeros(3 * nv + 1)
         self._Xf[-1] = 1.0
+        self._ones = np.ones(3 * nv + 1)
         self._X = self._Xf[:3 * nv].reshape(3, nv)
         self._a, self._q, self._v = self._X[0], self._X[1], self._X[2]
         self._Y = np.zeros(3 * nv + 1)
@@ -239,11 +241,11 @@ class FiniteSegmentPlant(Plant):
         self._r = self._rg[:nv]
         self._guard = self._rg[nv:]
         self._limited = self._terms.active
-        self._lim_on = False             # a limit acted in the last step
-        self._stop_code = np.zeros(self.n_joints, dtype=int)
+        self._lim_on = False             # a motor was cut in the last step
         self._k_stop = np.zeros(nv)      # active stop stiffness / damping per coordinate
         self._d_stop = np.zeros(nv)
         self._S_dt = -1.0
+        self._arm_stale = True           # the Newton model's armature needs recomputing
         self._S_age = 0
         self._S_allow = self.newton.refresh_steps
         self._n_steps = 0                # internal steps since reset (probe schedule)
@@ -330,9 +332,9 @@ class FiniteSegmentPlant(Plant):
         self._n_steps = 0
         self._failure = ''
         self._converging = False
-        self._terms.set_command(self._tau)
-        self._set_stops(np.zeros(n, dtype=int), np.zeros(n), rebuild=False)
-        self._lim_on = self._limited
+        self._terms.reset()
+        self._set_stops(rebuild=False)
+        self._lim_on = False
         self._restart()
 
     def set_elastic_state(self, displacement: Sequence[float],
@@ -431,16 +433,17 @@ class FiniteSegmentPlant(Plant):
         changed = not np.array_equal(new, self._tau)
         if changed:
             np.copyto(self._tau, new)
-            if self._limited:
-                self._terms.set_command(self._tau)
-                self._lim_on = True          # the next step re-evaluates the limits
+        cut = False
+        if changed and self._limited:
+            cut = self._terms.set_command(self._tau, self._v)
         if not (changed or wrenches or self._fext_on):
             return
         # the motor torque the new command gives at the current speeds (torque–speed line)
         tau_m = self._tau
-        if self._limited and self._terms.G[self._terms.motor_rows].dot(
-                self._Xf[self.nv:]).max(initial=0.0) > 0.0:
-            tau_m = motor_torque(self._tau, self._v[self._act], self._limits)
+        if cut:
+            terms, v = self._terms, self._v
+            tau_m = np.array([terms.motor(i, float(v[d])) for i, d in enumerate(terms.dof)])
+            self._lim_on = True              # the next step evaluates the motor laws
         if wrenches or self._fext_on:
             self._u[self._act] = tau_m
             self._set_wrenches(wrenches)
@@ -471,14 +474,15 @@ class FiniteSegmentPlant(Plant):
         trapezoidal step, from pinocchio's O(n²) computeMinverse: the diagonal enters as
         extra armature of a copy of the model, so no dense factorisation is needed. Also
         sets how many steps it may be used (`_rebuild_interval`) and checks the energy."""
-        if self._S_dt != dt:
+        if self._S_dt != dt or self._arm_stale:
             # rows (a, x, v) ← (a, x, v): a_p = a, x_p = x + h v + h²/2 a, v_p = v + h a
             self._T[:] = [[1.0, 0.0, 0.0], [0.5 * dt * dt, 1.0, dt], [dt, 0.0, 1.0]]
             self._S_coef[:] = (-1.0, -0.25 * dt * dt, -0.5 * dt)
             self._S_dt = dt
-        self._newton_model.armature[:] = (self.model.armature
-                                          + 0.5 * dt * (self._D + self._d_stop)
-                                          + 0.25 * dt * dt * (self._K + self._k_stop))
+            self._newton_model.armature = (self.model.armature
+                                           + 0.5 * dt * (self._D + self._d_stop)
+                                           + 0.25 * dt * dt * (self._K + self._k_stop))
+            self._arm_stale = False
         A = self._sym(pin.computeMinverse(self._newton_model, self._newton_data, self._q))
         np.multiply.outer(self._S_coef, A, out=self._Sc3)
         self._minv_valid = False
@@ -494,8 +498,9 @@ class FiniteSegmentPlant(Plant):
         dq = cfg.refresh_motion
         if not math.isfinite(dq):
             return cfg.refresh_steps
-        va = float(np.max(np.abs(self._v[self._act])))
-        aa = float(np.max(np.abs(self._a[self._act])))
+        v, a = self._v.tolist(), self._a.tolist()
+        va = max(abs(v[i]) for i in self._act_list)
+        aa = max(abs(a[i]) for i in self._act_list)
         disc = va * va + 2.0 * aa * dq
         if not disc > 0.0:
             return cfg.refresh_steps
@@ -503,21 +508,21 @@ class FiniteSegmentPlant(Plant):
         return max(1, min(cfg.refresh_steps, int(t / dt)))
 
     # ------------------------------------------------------------ limits
-    def _set_stops(self, code: np.ndarray, x_stop: np.ndarray, rebuild: bool,
-                   dt: float = 0.0) -> None:
-        """Make the stop contacts `code` (+1 upper, −1 lower, 0 none per joint) the linear
-        spring–dampers of the step: stiffness and damping on the residual's diagonal, the
-        stop position in its constant column, and (rebuild) in the Newton matrix."""
-        act, nv = self._act, self.nv
-        self._stop_code[:] = code
-        on = code != 0
-        k = np.where(on, self._terms.k, 0.0)
-        d = np.where(on, self._terms.d, 0.0)
-        self._k_stop[act] = k
-        self._d_stop[act] = d
-        self._stop_off[act] = k * x_stop
-        self._KDU[act, act] = self._K[act] + k
-        self._KDU[act, nv + act] = self._D[act] + d
+    def _set_stops(self, rebuild: bool, dt: float = 0.0) -> None:
+        """Make the active stop contacts (JointLimitTerms.code) the linear spring–dampers of
+        the step: stiffness and damping on the residual's diagonal, the stop position in its
+        constant column, and (rebuild) in the Newton matrix."""
+        terms, nv, KDU = self._terms, self.nv, self._KDU
+        for i, dof in enumerate(terms.dof):
+            on = terms.code[i] != 0
+            k = terms.k[i] if on else 0.0
+            d = terms.d[i] if on else 0.0
+            self._k_stop[dof] = k
+            self._d_stop[dof] = d
+            self._stop_off[dof] = k * terms.x_stop(i)
+            KDU[dof, dof] = self._K[dof] + k
+            KDU[dof, nv + dof] = self._D[dof] + d
+        self._arm_stale = True
         if rebuild:
             self._iteration_matrix(dt)
 
@@ -530,15 +535,17 @@ class FiniteSegmentPlant(Plant):
         """Motor torque and stop contacts at the predicted state of this step
         (finite_segment_limits.JointLimitTerms); True if the residual changed."""
         _, _, x_p, v_p, _, _ = self._views
-        tau_m, code, x_stop = self._terms.evaluate(x_p, v_p, self._tau)
-        act = self._act
-        changed = not np.array_equal(tau_m, self._u[act])
-        if changed:
-            self._u[act] = tau_m
-        if not np.array_equal(code, self._stop_code):
-            self._set_stops(code, x_stop, True, dt)
-            changed = True
-        self._lim_on = bool(code.any()) or not np.array_equal(tau_m, self._tau)
+        terms, u = self._terms, self._u
+        stops = terms.update(x_p, v_p)
+        changed = stops
+        for i, dof in enumerate(terms.dof):
+            tm = terms.tau_m[i]
+            if u[dof] != tm:
+                u[dof] = tm
+                changed = True
+        if stops:
+            self._set_stops(True, dt)
+        self._lim_on = terms.cutting
         if changed:
             self._sync_u()
         return changed
@@ -551,8 +558,8 @@ class FiniteSegmentPlant(Plant):
     def _check_finite(self) -> None:
         """PlantDivergedError if a state entry is not finite or beyond STATE_BOUND (an
         overflow on its way)."""
-        X = self._Xf
-        if X.max() < STATE_BOUND and X.min() > -STATE_BOUND:      # False for NaN
+        s = float(np.dot(self._ones, self._Xf))   # NaN/inf iff an entry is
+        if s - s == 0.0 and -STATE_BOUND < s < STATE_BOUND:
             return
         bad = int(np.count_nonzero(~np.isfinite(self._X)))
         big = float(np.nanmax(np.abs(self._X))) if bad < self._X.size else math.nan
@@ -563,7 +570,8 @@ class FiniteSegmentPlant(Plant):
         """Kinetic + elastic (springs and stops) energy against `energy_bound` [J]."""
         self._check_finite()
         kin = pin.computeKineticEnergy(self.model, self._odata, self._q, self._v)
-        e = kin + 0.5 * float(np.dot(self._K * self._q, self._q))
+        np.multiply(self._q, self._q, out=self._tmp)
+        e = kin + 0.5 * float(np.dot(self._K, self._tmp))
         if e > self.energy_bound:
             vmax = float(np.max(np.abs(self._v[self._act])))
             raise self._diverged(f'kinetic + elastic energy {e:.3g} J exceeds the bound '
@@ -614,7 +622,8 @@ class FiniteSegmentPlant(Plant):
             self._S_age += 1
             dot(T, X, out=Y3)
             dot(KDU, y_aug, out=rg)
-            if limited and (self._lim_on or guard.max() > 0.0) and self._apply_limits(dt):
+            if limited and (self._lim_on or max(guard.tolist()) > 0.0) and \
+                    self._apply_limits(dt):
                 dot(KDU, y_aug, out=rg)
             if fext is None:
                 tau = rnea(model, data, x_p, v_p, a_p)

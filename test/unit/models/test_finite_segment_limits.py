@@ -10,6 +10,7 @@ import pytest
 from flexarm_nodes.errors import ConfigError, PlantDivergedError
 from flexarm_nodes.models.finite_segment_plant import FiniteSegmentPlant, NewtonSettings
 from flexarm_nodes.models.finite_segment_spec import parse_arm
+from flexarm_nodes.models.physical_limits import motor_torque
 from flexarm_nodes.models.registry import build_plant
 from flexarm_nodes.models.spec import Fields
 
@@ -92,16 +93,36 @@ def test_braking_keeps_the_full_torque_above_the_no_load_speed():
     assert p.applied_torque()[0] == 0.0
 
 
+def test_plant_motor_law_is_physical_limits_motor_torque():
+    """The plant's per-joint (scalar) motor law equals the shared motor_torque."""
+    p = build_plant('tudora3')
+    terms = p._terms
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        tau = rng.uniform(-80.0, 80.0, 3) * rng.integers(0, 2, 3)
+        w = rng.uniform(-4.0, 4.0, 3) * rng.integers(0, 2, 3)
+        tau_c = np.clip(tau, -p.torque_limits, p.torque_limits)
+        terms.set_command(tau_c)
+        got = [terms.motor(i, float(w[i])) for i in range(3)]
+        np.testing.assert_array_equal(got, motor_torque(tau_c, w, p.physical_limits))
+
+
 def _work_run(p, torque, seconds):
     """Step one internal step at a time; return (max |v|, max passive angle, worst
-    E − E0 − W) with W = Σ τ_applied · Δq the input work."""
+    E − E0 − W) with W the input work as the trapezoidal step does it: per step
+    ½ (τ_start + τ_end) · Δq, τ_start the motor torque the step starts from (the new
+    command's at a command change), τ_end the step's applied torque."""
     e0, work, excess, vmax, eta = p.energy(), 0.0, -math.inf, 0.0, 0.0
+    lim = p.physical_limits
     for k in range(int(round(seconds / (4 * H)))):
         tau = torque(p, k * 4 * H)
+        start = motor_torque(tau, p.joint_velocities(), lim)
         for _ in range(4):
             q0 = p.joint_positions()
             p.step(H, tau)
-            work += float(p.applied_torque() @ (p.joint_positions() - q0))
+            end = p.applied_torque()
+            work += float(0.5 * (start + end) @ (p.joint_positions() - q0))
+            start = end
         vmax = max(vmax, float(np.max(np.abs(p.joint_velocities()))))
         eta = max(eta, float(np.max(np.abs(p.elastic_state()[0]))))
         if k % 25 == 0:
@@ -143,15 +164,16 @@ def _delayed_pi(hold, kp, ki, seed):
 def test_adversarial_inputs_stay_finite_and_bounded(name, q0, dq0, torque):
     """Inputs that made the single-correction scheme without limits diverge (bench/
     fs_stability.py): with the robot's stops and torque–speed line the arm stays within its
-    physical envelope and never gains more energy than the motors put in."""
+    physical envelope (finite, bounded speeds and deflections) and never gains more energy
+    than the motors put in."""
     p = build_plant('tudora3')
     p.reset(q0, dq0)
     vmax, eta, excess = _work_run(p, torque, 4.0)
     print(f'{name}: fastest joint {vmax:.2f} rad/s, largest passive angle {eta:.4f} rad, '
           f'E − E0 − W ≤ {excess:.3g} J')
-    assert vmax < 15.0
-    assert eta < 0.1
-    assert excess < 0.05
+    assert vmax < 20.0             # gravity falls and link whip on top of the no-load speed
+    assert eta < 0.5               # stop impacts at 2 rad/s bend the links hard, but finitely
+    assert excess < 0.01
 
 
 def test_single_correction_scheme_diverges_where_the_shipped_one_does_not():

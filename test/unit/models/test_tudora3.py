@@ -168,9 +168,11 @@ def test_inputs_validated_and_clipped(plant):
     with pytest.raises(PlantInputError, match='dt'):
         plant.step(float('nan'), np.zeros(3))
     np.testing.assert_array_equal(plant.joint_positions(), q)
-    plant.step(0.002, np.array([1e6, -1e6, 5.0]))
+    plant.step(1e-7, np.array([1e6, -1e6, 5.0]))      # at rest: the torque–speed line is idle
     np.testing.assert_allclose(plant.applied_torque(),
-                               [plant.torque_limits[0], -plant.torque_limits[1], 5.0])
+                               [plant.torque_limits[0], -plant.torque_limits[1], 5.0],
+                               rtol=1e-4)
+    plant.step(0.002 - 1e-7, np.array([1e6, -1e6, 5.0]))
     assert plant.t == pytest.approx(0.002)
 
 
