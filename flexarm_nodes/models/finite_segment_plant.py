@@ -562,9 +562,12 @@ class FiniteSegmentPlant(Plant):
         if s - s == 0.0 and -STATE_BOUND < s < STATE_BOUND:
             return
         bad = int(np.count_nonzero(~np.isfinite(self._X)))
-        big = float(np.nanmax(np.abs(self._X))) if bad < self._X.size else math.nan
-        raise self._diverged(f'{bad} of {self._X.size} state entries (accelerations, angles, '
-                             f'rates) not finite, largest |entry| {big:.3g}')
+        if bad:
+            raise self._diverged(f'{bad} of {self._X.size} state entries (accelerations, '
+                                 f'angles, rates) are not finite')
+        big = float(np.max(np.abs(self._X)))
+        raise self._diverged(f'a state entry (acceleration, angle or rate) reached {big:.3g} '
+                             f'(bound {STATE_BOUND:g} on their sum)')
 
     def _check_energy(self) -> None:
         """Kinetic + elastic (springs and stops) energy against `energy_bound` [J]."""
