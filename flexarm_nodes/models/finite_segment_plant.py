@@ -334,6 +334,7 @@ class FiniteSegmentPlant(Plant):
         self._converging = False
         self._terms.reset()
         self._set_stops(rebuild=False)
+        self._sync_u()
         self._lim_on = False
         self._restart()
 
@@ -446,6 +447,7 @@ class FiniteSegmentPlant(Plant):
             self._lim_on = True              # the next step evaluates the motor laws
         if wrenches or self._fext_on:
             self._u[self._act] = tau_m
+            self._sync_u()
             self._set_wrenches(wrenches)
             self._update_accel()
         else:
@@ -456,6 +458,7 @@ class FiniteSegmentPlant(Plant):
                 self._minv_valid = True
             d_tau = tau_m - self._u[self._act]
             self._u[self._act] = tau_m
+            self._sync_u()
             self._a += self._Minv_act @ d_tau
 
     def _mass_matrix(self, x: np.ndarray) -> np.ndarray:
@@ -527,7 +530,8 @@ class FiniteSegmentPlant(Plant):
             self._iteration_matrix(dt)
 
     def _sync_u(self) -> None:
-        """The residual's constant column: −(S τ_m + k_stop x_stop)."""
+        """The residual's constant column: −(S τ_m + k_stop x_stop); call after changing
+        either."""
         np.add(self._u, self._stop_off, out=self._KDU_u)
         np.negative(self._KDU_u, out=self._KDU_u)
 
@@ -610,7 +614,6 @@ class FiniteSegmentPlant(Plant):
         X, corr = self._X, self._corr
         Y3, a_p, x_p, v_p, y_aug, corr3 = self._views
         KDU, rg, r, guard = self._KDU, self._rg, self._r, self._guard
-        self._sync_u()
         if self._S_dt != dt:
             self._iteration_matrix(dt)
         T, Sc = self._T, self._Sc
