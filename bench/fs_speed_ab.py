@@ -8,7 +8,8 @@ torque–speed line, which the old plant ignores) and runs them as plant_sim's S
 interleaved pair by pair so the machine's load hits both alike. Workloads: `hold` (a PD law
 holding q = (0, −0.5, 0.8) with gravity feed-forward, a new command every sample) and
 `square` (bench/plant_speed.py's ±5 % square-wave torque: the arm falls). Prints the median
-CPU-time real-time factors and the median ratio new/old per workload.
+CPU-time real-time factors and the median ratio new/old per workload; last line
+`limits_hold_ratio=<r> limits_square_ratio=<r> nolimits_hold_ratio=<r> nolimits_square_ratio=<r>`.
 """
 from __future__ import annotations
 
@@ -80,6 +81,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--seconds', type=float, default=1.0, help='sim seconds per run')
     a = ap.parse_args(argv)
     Old = old_plant_class(a.rev)
+    summary = []
     for limits in (True, False):
         spec = arm(limits)
         for workload in ('hold', 'square'):
@@ -91,6 +93,8 @@ def main(argv: list[str] | None = None) -> int:
             print(f'{"robot limits" if limits else "no limits":12s} {workload:6s} '
                   f'old {statistics.median(old):5.1f}x  new {statistics.median(new):5.1f}x  '
                   f'(CPU real-time factor)  new/old {ratio:.2f}', flush=True)
+            summary.append(f'{"limits" if limits else "nolimits"}_{workload}_ratio={ratio:.2f}')
+    print(' '.join(summary))
     return 0
 
 
