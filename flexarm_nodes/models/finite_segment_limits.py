@@ -27,6 +27,7 @@ from flexarm_nodes.errors import ConfigError
 from flexarm_nodes.models.finite_segment_spec import ArmSpec
 from flexarm_nodes.models.physical_limits import (
     PhysicalLimits,
+    motor_torque_scalar,
     stiffness_for_contact_frequency,
     stop_contact_frequency,
 )
@@ -183,12 +184,8 @@ class JointLimitTerms:
 
     # ---------------------------------------------------------------- laws
     def motor(self, i: int, w: float) -> float:
-        """physical_limits.motor_torque for joint i at speed w [rad/s] (scalar form)."""
-        t = self.tau_c[i]
-        if t * w <= 0.0 or not math.isfinite(self.w0[i]):
-            return t
-        bound = self.tmax[i] * max(0.0, 1.0 - abs(w) / self.w0[i])
-        return math.copysign(min(abs(t), bound), t)
+        """physical_limits.motor_torque for joint i's command at speed w [rad/s]."""
+        return motor_torque_scalar(self.tau_c[i], w, self.tmax[i], self.w0[i])
 
     def update(self, x_p: np.ndarray, v_p: np.ndarray) -> bool:
         """Regions and motor torques at the predicted state; True if a stop contact changed
