@@ -431,7 +431,7 @@ class FiniteSegmentPlant(Plant):
             _vector(f'wrench[{w.link}].torque', w.torque, 3)
         new = self._tau_in
         np.clip(tau, -self.torque_limits, self.torque_limits, out=new)
-        changed = not np.array_equal(new, self._tau)
+        changed = new.tolist() != self._tau.tolist()        # cheaper than array_equal
         if changed:
             np.copyto(self._tau, new)
         cut = False
