@@ -29,8 +29,9 @@ def _run(q0, dq0, amplitude, seconds=10.0):
 
 def test_energy_drift_below_0p1_percent_over_10s():
     """Arm hanging (q2 = π/2: stable under gravity, beyond tudora3's joint-2 range, so the
-    stops are removed), joints swinging and links vibrating, zero torque, ζ = 0. Drift is relative to the total energy of the motion (E0 − E_static at
-    rest, the stricter reference) and to the total energy E0."""
+    stops are removed), joints swinging and links vibrating, zero torque, ζ = 0. Drift is
+    relative to the total energy of the motion (E0 − E_static at rest, the stricter
+    reference) and to the total energy E0."""
     e0, e_static, energies = _run([0.0, np.pi / 2, 0.3], [0.4, 0.3, -0.5], 0.02)
     motion = e0 - e_static
     drift = np.abs(energies - e0).max()
