@@ -23,6 +23,7 @@ Thin wrapper around :class:`flexarm_nodes.planning.session.PlannerSession`
 from __future__ import annotations
 
 import sys
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -44,6 +45,7 @@ from flexarm_nodes.planning.session import REPEAT
 from flexarm_nodes.planning.settings import MpcSettings
 from flexarm_nodes.runtime.node_main import run_node
 
+STALE_STATUS_S = 0.5     # status interval while joint_states is stale [s]
 
 @dataclass(frozen=True)
 class PlannerNodeSettings(NodeSettings, LockstepSettings, RobotSettings):
@@ -92,6 +94,7 @@ class MpcPlannerNode(FlexarmNode):
                                     self._watched('joint_states', self._on_joint_states))
         self._js_read = None
         self.subscribe('goal', self._on_goal, messages=True)
+        self._stale_status_at = 0.0
         if not s.lockstep:
             self.create_timer(mpc.dt, self._on_timer)
         self.get_logger().info(
@@ -155,8 +158,14 @@ class MpcPlannerNode(FlexarmNode):
             tick = self.session.stale(self._q)
             if tick.publish:
                 self._publish_reference(self._q_stamp_ns, tick.u0)
-                self.get_logger().warning(f'joint_states {age:.2f} s old: decelerating',
-                                          throttle_duration_sec=2.0)
+            text = f'joint_states {age:.2f} s old: decelerating'
+            self.get_logger().warning(text, throttle_duration_sec=2.0)
+            now = time.monotonic()
+            if now - self._stale_status_at >= STALE_STATUS_S:     # the loss, on status
+                self._stale_status_at = now
+                self.publish_status(self._q_stamp_ns, Level.WARN, text,
+                                    {**tick.values, **self.input_values()},
+                                    self.get_fully_qualified_name())
             return
         self._plan(self._q_stamp_ns)
 

@@ -115,7 +115,7 @@ TABLE = [
     row('node', ['plant_sim', '--ros-args', '-p', 'clock_mode:=sometimes'],
         "clock_mode = 'sometimes'", marks=ROS),
     row('node', ['plant_sim', '--ros-args', '-p', 'initial_q:=[0.0,0.0]'],
-        'initial_q = [0.0, 0.0]', 'expected 1 values', marks=ROS),
+        'initial_q = [0.0, 0.0]', 'expected 3 values', marks=ROS),
     row('node', ['velocity_controller', '--ros-args', '-p', 'robot:={robot_negative_modulus}'],
         'link.modulus = -70000000000.0', marks=ROS),
     # ------------------------------------------------ node executables: params files, flags
@@ -158,10 +158,10 @@ TABLE = [
     # ------------------------------------------------ live graph: runtime parameters
     row('param', ('velocity_controller', 'reference_timeout', -1.0),
         'reference_timeout = -1.0 out of range', marks=ROS),
-    # rclpy checks the type before the node's validation and names neither parameter nor
-    # value (declaring with dynamic_typing and checking the type in nodes/params.py would)
+    # the node checks the value against its declared row before rclpy's own type check, so
+    # the reason names the parameter and the value
     row('param', ('velocity_controller', 'bandwidth_hz', 'fast'),
-        "Wrong parameter type, expected 'Type.DOUBLE' got 'Type.STRING'", marks=ROS),
+        "bandwidth_hz = 'fast': expected float", marks=ROS),
     row('param', ('velocity_controller', 'acceleration_max', [-1.0]), 'acceleration_max',
         '> 0', marks=ROS),
     row('param', ('velocity_controller', 'robot', 'piezo_link'), 'read-only', marks=ROS),
@@ -169,7 +169,7 @@ TABLE = [
     row('param', ('mpc_planner', 'beta', NAN), 'beta = nan', 'finite', marks=ROS),
     row('param', ('plant_sim', 'clock_mode', 'lockstep'), 'read-only', marks=ROS),
     row('param', ('plant_sim', 'marker_exaggeration', True),
-        "Wrong parameter type, expected 'Type.DOUBLE' got 'Type.BOOL'", marks=ROS),
+        'marker_exaggeration = True: expected float', marks=ROS),
     # rclpy's reason leaves the list of names empty
     row('param', ('plant_sim', 'no_such_parameter', 1.0), 'undeclared parameter', marks=ROS),
     # ------------------------------------------------ live graph: command streams

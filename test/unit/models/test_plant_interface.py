@@ -178,6 +178,12 @@ def _check_capability(plant: Plant, cap: Capability) -> None:
     elif cap is Capability.REDUCED_MODEL:
         lin, _red = plant.reduced_model()
         assert isinstance(lin, LinearModel) and lin.n_joints == n
+    elif cap is Capability.STATIC_STRAIN:
+        e = plant.static_strain(q)
+        assert isinstance(e, np.ndarray) and e.shape == (len(plant.gauge_names),)
+        # the strain the plant starts with at rest there (static equilibrium)
+        plant.reset(q)
+        assert np.allclose(e, plant.strain(), atol=1e-9)
     else:      # a new Capability needs its check here
         raise AssertionError(f'no interface check for {cap}')
 
