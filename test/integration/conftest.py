@@ -21,6 +21,17 @@ LISTEN = ('joint_states', 'strain', 'tip_accel', 'status', 'clock', 'robot_descr
 SEND = ('motor_effort', 'pzt_voltage', 'disturbance')
 
 
+def spin_until(executor, cond: Callable[[], bool], timeout: float) -> bool:
+    """Spin `executor` (finite timeouts, never a sleep) until cond() or the deadline; returns
+    cond(). Shared by every test-side observer."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if cond():
+            return True
+        executor.spin_once(timeout_sec=0.02)
+    return cond()
+
+
 class Probe:
     """A test-side node in namespace `ns` recording (wall time, msg) per topic key."""
 
@@ -55,12 +66,7 @@ class Probe:
 
     def spin_until(self, cond: Callable[[], bool], timeout: float) -> bool:
         """Spin (finite timeouts) until cond() or the deadline; returns cond()."""
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            if cond():
-                return True
-            self.executor.spin_once(timeout_sec=0.02)
-        return cond()
+        return spin_until(self.executor, cond, timeout)
 
     def spin_for(self, duration: float) -> None:
         """Keep receiving for `duration` wall seconds (to check that nothing else arrives)."""

@@ -30,6 +30,7 @@ import numpy as np
 import pytest
 
 from flexarm_nodes.runtime.launcher import ProcessGroup, node_argv
+from test.integration.conftest import spin_until
 
 NAMES = ('joint1', 'joint2', 'joint3')
 Q0 = [0.0, -0.5, 0.5]         # start configuration of the live graph [rad]
@@ -399,12 +400,7 @@ class Graph:
         self.executor.add_node(self.node)
 
     def spin_until(self, cond, timeout: float) -> bool:
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            if cond():
-                return True
-            self.executor.spin_once(timeout_sec=0.02)
-        return cond()
+        return spin_until(self.executor, cond, timeout)
 
     def missing(self) -> list[str]:
         """What the graph has not shown yet (empty: ready)."""

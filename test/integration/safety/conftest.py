@@ -19,6 +19,7 @@ from flexarm_msgs_py import convert as cv
 from flexarm_msgs_py.qos import topic_qos
 from flexarm_msgs_py.topics import topic
 from flexarm_nodes.runtime.launcher import node_argv
+from test.integration.conftest import spin_until
 
 Q0 = [-1.5708, -0.7854, 1.5708]          # [EAMPC] experiment 2's start
 PLANNER_SPEED = 0.5                       # rad/s, tudora3's planner limit
@@ -152,12 +153,7 @@ class Arm:
 
     def wait(self, cond, timeout: float) -> bool:
         """Spin (finite timeouts) until cond() or the deadline; returns cond()."""
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            if cond():
-                return True
-            self.executor.spin_once(timeout_sec=0.02)
-        return cond()
+        return spin_until(self.executor, cond, timeout)
 
     def watch(self, seconds: float) -> None:
         self.wait(lambda: False, seconds)
