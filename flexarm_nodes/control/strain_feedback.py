@@ -60,7 +60,12 @@ class StrainFeedback(DampingLaw):
         if inp.strain is None:
             return self.zero()
         strain = inp.strain
-        if self.static_strain is not None and inp.joints is not None:
+        if self.static_strain is not None:
+            if inp.joints is None:
+                # no configuration yet (a damping node that joined before its first
+                # joint_states): no ξ, and the high-pass starts only on compensated strain —
+                # starting it on raw strain would pass the step of ε_s later as a kick
+                return self.zero()
             strain = strain - self.static_strain(inp.joints)
         delta = self.highpass.step(strain, dt)
         return DampingOutput(self.gains @ delta, np.zeros(self.n_pzt))

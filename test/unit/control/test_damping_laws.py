@@ -94,3 +94,22 @@ def test_strain_feedback_removes_the_models_static_strain_before_its_high_pass()
         peak[0] = max(peak[0], np.max(np.abs(with_model.step(k * dt, dt, inp).xi)))
         peak[1] = max(peak[1], np.max(np.abs(high_pass_only.step(k * dt, dt, inp).xi)))
     assert peak[0] < 1e-9 and peak[1] > 0.3
+
+
+def test_strain_feedback_waits_for_the_configuration_before_it_starts_its_high_pass():
+    """A damping node that joins before its first joint_states: no ξ until q is known, and
+    no kick when the static-strain compensation starts."""
+    from flexarm_nodes.control.damping import DampingInput
+    from flexarm_nodes.control.strain_feedback import StrainFeedback
+
+    def eps_s(q):
+        return np.array([0.0, 400.0 * np.cos(q[1] + q[2])])
+
+    law = StrainFeedback((0.0022, 0.0, 0.0, 0.0, 0.0, -0.0075), 3, 2, highpass_hz=0.2,
+                         static_strain=eps_s)
+    q = np.array([0.0, -0.8, 1.6])
+    peak = 0.0
+    for k in range(400):
+        inp = DampingInput(strain=eps_s(q), joints=None if k < 100 else q)
+        peak = max(peak, float(np.max(np.abs(law.step(k * 0.002, 0.002, inp).xi))))
+    assert peak < 1e-9
