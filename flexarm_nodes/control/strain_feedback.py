@@ -49,23 +49,26 @@ class StrainFeedback(DampingLaw):
             raise ControlConfigError(f'highpass_hz = {highpass_hz!r}: must be >= 0 Hz')
         self.highpass = HighPass(highpass_hz)
         self.static_strain = static_strain   # q -> ε_s(q) [µε], or None
+        self._compensating = False
 
     def set_gains(self, gains) -> None:
         self.gains = gain_matrix(gains, self.n_joints, self.n_gauges, 'strain_gains')
 
     def reset(self) -> None:
         self.highpass.reset()
+        self._compensating = False
 
     def step(self, t: float, dt: float, inp: DampingInput) -> DampingOutput:
         if inp.strain is None:
             return self.zero()
         strain = inp.strain
-        if self.static_strain is not None:
-            if inp.joints is None:
-                # no configuration yet (a damping node that joined before its first
-                # joint_states): no ξ, and the high-pass starts only on compensated strain —
-                # starting it on raw strain would pass the step of ε_s later as a kick
-                return self.zero()
+        if self.static_strain is not None and inp.joints is not None:
+            if not self._compensating:
+                # the configuration is known from now on (a damping node that joined before
+                # its first joint_states ran on the high-pass alone): restart the filter on
+                # the compensated strain, so the step of ε_s is never passed on as a kick
+                self._compensating = True
+                self.highpass.reset()
             strain = strain - self.static_strain(inp.joints)
         delta = self.highpass.step(strain, dt)
         return DampingOutput(self.gains @ delta, np.zeros(self.n_pzt))

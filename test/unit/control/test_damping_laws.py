@@ -96,9 +96,9 @@ def test_strain_feedback_removes_the_models_static_strain_before_its_high_pass()
     assert peak[0] < 1e-9 and peak[1] > 0.3
 
 
-def test_strain_feedback_waits_for_the_configuration_before_it_starts_its_high_pass():
-    """A damping node that joins before its first joint_states: no ξ until q is known, and
-    no kick when the static-strain compensation starts."""
+def test_strain_feedback_restarts_its_high_pass_when_the_configuration_becomes_known():
+    """A damping node that joins before its first joint_states runs on the high-pass alone;
+    when q becomes known, the compensation starts without a kick (filter restarted)."""
     from flexarm_nodes.control.damping import DampingInput
     from flexarm_nodes.control.strain_feedback import StrainFeedback
 
