@@ -28,9 +28,13 @@
   <exec_depend>casadi-pip</exec_depend>
   <exec_depend>python3-filterpy-pip</exec_depend>
   <!-- mcap (with zstandard, for its zstd chunks) has no rosdep key: pip install -r requirements.txt -->
+  <!-- foxglove-sdk (`flexarm view`) has no rosdep key either; the key below follows rosdep's
+       pip convention (python3-<name>-pip) and needs a rosdep source entry until rosdistro has it -->
+  <exec_depend>python3-foxglove-sdk-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>mcap-ros2-support</test_depend>
+  <test_depend>python3-websockets</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

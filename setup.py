@@ -25,6 +25,7 @@ NODES = {
     'mpc_planner': 'flexarm_nodes.nodes.mpc_planner:main',
     'recorder': 'flexarm_nodes.nodes.recorder:main',
     'player': 'flexarm_nodes.nodes.player:main',
+    'foxglove_relay': 'flexarm_nodes.nodes.foxglove_relay:main',
     'inner_cascade': 'flexarm_nodes.nodes.inner_cascade:main',
 }
 

@@ -15,7 +15,7 @@ from flexarm_nodes.runtime.env import apply_ros_defaults
 
 # subcommand modules (flexarm_nodes.cli.cmd_<name>), in help order; every one must exist
 SUBCOMMANDS = (
-    'demo', 'robots', 'bringup', 'goal', 'record', 'play', 'bag', 'report', 'identify',
+    'demo', 'robots', 'bringup', 'goal', 'record', 'play', 'view', 'bag', 'report', 'identify',
     'tune', 'cascade', 'peers', 'param', 'topic',
 )
 

@@ -14,11 +14,13 @@ import flexarm_nodes
 from flexarm_nodes.parameters import param
 
 PACKAGE = Path(flexarm_nodes.__file__).parent
-CORES = ('models', 'sim', 'control', 'estimation', 'planning', 'bag', 'metrics', 'scenarios')
+CORES = ('models', 'sim', 'control', 'estimation', 'planning', 'bag', 'metrics', 'scenarios',
+         'view')
 ROS_MODULES = ('rclpy', 'rcl_interfaces', 'rosidl_runtime_py')
 # topics that are not contract topics: a bag's recorded topics, discovered ones
 FREE_TOPICS = {('nodes/player.py', '__init__'): "a bag's recorded topic names",
                ('nodes/recorder.py', '_subscribe'): 'topics discovered in the graph',
+               ('nodes/foxglove_relay.py', '_subscribe'): 'topics discovered in the graph',
                ('cli/cmd_topic.py', 'run'): 'the topic a user names on the command line'}
 
 
@@ -34,10 +36,11 @@ def _node_classes():
 
 
 def _all_node_classes():
+    from flexarm_nodes.nodes.foxglove_relay import FoxgloveRelayNode
     from flexarm_nodes.nodes.player import Player
     from flexarm_nodes.nodes.recorder import Recorder
 
-    return (*_node_classes(), Player, Recorder)
+    return (*_node_classes(), Player, Recorder, FoxgloveRelayNode)
 
 
 def _sources(cls):

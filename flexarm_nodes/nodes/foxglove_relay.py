@@ -1,0 +1,153 @@
+"""foxglove_relay node: the graph's topics, serialized and untouched, to the Foxglove app.
+
+Thin wrapper around :class:`flexarm_nodes.view.relay.FoxgloveRelay` (a Foxglove WebSocket
+server, ``ws://127.0.0.1:8765`` by default; docs/foxglove.md):
+- discovers topics every ``discovery_period`` wall seconds and advertises one channel per
+  selected topic (ros2msg schema, CDR messages) as soon as it appears in the graph;
+- subscribes in ROS (raw, QoS compatible with every publisher's offer, as the recorder does)
+  only while a Foxglove client is subscribed to the channel, and unsubscribes when the last
+  one leaves: with no client connected the relay takes nothing from the graph; a latched
+  topic (transient local: robot_description, /tf_static) is delivered when a client
+  subscribes;
+- log time = receive time on the node clock (sim time under ``use_sim_time``);
+- publishes relayed counts on ``status`` every ``status_period``;
+- on SIGINT/SIGTERM the server is stopped.
+"""
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass, field
+
+from flexarm_msgs_py.values import Level
+from flexarm_nodes.bag.errors import BagError
+from flexarm_nodes.bag.recording import TopicFilter, request_qos
+from flexarm_nodes.nodes.bag_qos import from_rclpy, message_class, to_rclpy
+from flexarm_nodes.nodes.base import FlexarmNode, StatusSettings
+from flexarm_nodes.parameters import param
+from flexarm_nodes.runtime.node_main import run_node
+from flexarm_nodes.view.relay import (
+    DEFAULT_HOST,
+    DEFAULT_PORT,
+    MAX_PORT,
+    FoxgloveRelay,
+    exposure_warning,
+)
+
+QUEUE_DEPTH = 100
+
+
+@dataclass(frozen=True)
+class FoxgloveRelaySettings(StatusSettings):
+    """The relay's parameters."""
+
+    host: str = field(default=DEFAULT_HOST, metadata=param(
+        'address the Foxglove WebSocket server listens on (127.0.0.1 = this machine only; '
+        'any other address is reachable without authentication)', read_only=True))
+    port: int = field(default=DEFAULT_PORT, metadata=param(
+        'TCP port of the Foxglove WebSocket server (0 = any free port, logged)', '', low=0,
+        high=MAX_PORT, read_only=True))
+    include_regex: str = field(default='', metadata=param(
+        'relay only topics matching this regex (re.search); empty = all', read_only=True))
+    exclude_regex: str = field(default='', metadata=param(
+        'never relay topics matching this regex', read_only=True))
+    discovery_period: float = field(default=0.2, metadata=param(
+        'topic discovery and client-demand period (wall clock)', 's', low=0.01, high=10.0,
+        read_only=True))
+
+
+class FoxgloveRelayNode(FlexarmNode):
+    """The foxglove_relay node (see module docstring)."""
+
+    node_settings = FoxgloveRelaySettings
+
+    def __init__(self, parameter_overrides=None, **node_kwargs) -> None:
+        super().__init__('foxglove_relay', parameter_overrides, **node_kwargs)
+        from rclpy.clock import Clock, ClockType
+
+        p = self.settings
+        if warning := exposure_warning(p.host):
+            self.get_logger().warning(warning)
+        self.relay = FoxgloveRelay(p.host, p.port, TopicFilter(p.include_regex,
+                                                               p.exclude_regex),
+                                   name=self.get_fully_qualified_name())
+        self._subs: dict[str, object] = {}
+        self._skipped: set[str] = set()
+        self.create_timer(p.discovery_period, self._tick,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.get_logger().info(f'Foxglove WebSocket server on {self.relay.url}')
+        self._tick()
+
+    # -- discovery and demand ---------------------------------------------------------------
+    def _tick(self) -> None:
+        self._discover()
+        self._follow_demand()
+
+    def _discover(self) -> None:
+        for name, types in self.get_topic_names_and_types():
+            if name in self._skipped or not self.relay.wants(name):
+                continue
+            if len(types) != 1:
+                self.get_logger().warning(f'{name}: several types {types}; not relayed')
+                self._skipped.add(name)
+                continue
+            try:
+                message_class(types[0])
+                self.relay.add_topic(name, types[0])
+            except (AttributeError, ModuleNotFoundError, ValueError, BagError) as err:
+                self.get_logger().warning(f'{name}: type {types[0]} not available ({err}); '
+                                          'not relayed')
+                self._skipped.add(name)
+
+    def _follow_demand(self) -> None:
+        demanded = self.relay.demanded()
+        for name in sorted(demanded - set(self._subs)):
+            infos = self.get_publishers_info_by_topic(name)
+            if infos:  # else wait for a publisher, so the QoS can match its offer
+                self._subscribe(name, infos)
+        for name in sorted(set(self._subs) - demanded):
+            self.destroy_subscription(self._subs.pop(name))
+            self.get_logger().info(f'{name}: no Foxglove client; unsubscribed')
+
+    def _subscribe(self, name: str, infos) -> None:
+        qos = to_rclpy(request_qos([from_rclpy(i.qos_profile) for i in infos], QUEUE_DEPTH))
+        relay, clock = self.relay, self.get_clock()
+
+        def on_message(data, _name=name):
+            relay.log(_name, data, clock.now().nanoseconds)
+
+        self._subs[name] = self.create_subscription(
+            message_class(relay.types[name]), name, on_message, qos, raw=True)
+        self.get_logger().info(f'relaying {name} [{relay.types[name]}] '
+                               f'{qos.reliability.name.lower()}/{qos.durability.name.lower()}')
+
+    # -- status ----------------------------------------------------------------------------
+    def periodic_status(self) -> None:
+        if not self.context.ok():
+            return
+        from rclpy.impl.implementation_singleton import rclpy_implementation
+
+        r = self.relay
+        values = {'url': r.url, 'channels': str(len(r.channels)),
+                  'subscribed': str(len(self._subs)), 'relayed': str(r.relayed)}
+        for name in sorted(self._subs):
+            values[f'{name}.count'] = str(r.stats[name].count)
+        try:
+            self.publish_status(self.get_clock().now().nanoseconds, Level.OK,
+                                f'{len(r.channels)} channels on {r.url}, {len(self._subs)} '
+                                f'watched, {r.relayed} messages relayed', values)
+        except rclpy_implementation.RCLError:  # context invalidated after the check
+            pass
+
+    def close(self) -> None:
+        """Stop the server (called by run_node on shutdown)."""
+        self.relay.close()
+        print(f'foxglove_relay: {self.relay.url}: relayed={self.relay.relayed}',
+              file=sys.stderr, flush=True)
+
+
+def main(argv: list[str] | None = None, parameter_overrides=None) -> int:
+    return run_node(lambda: FoxgloveRelayNode(parameter_overrides), 'foxglove_relay', argv)
+
+
+if __name__ == '__main__':
+    sys.exit(main())
