@@ -6,6 +6,7 @@ import argparse
 import sys
 
 from flexarm_nodes.bag.recording import compile_regex
+from flexarm_nodes.errors import ConfigError
 from flexarm_nodes.view.relay import DEFAULT_HOST, DEFAULT_PORT, check_endpoint
 
 
@@ -24,6 +25,13 @@ def register(sub) -> None:
                    help='relay only topics matching REGEX (re.search)')
     p.add_argument('-x', '--exclude', default='', metavar='REGEX',
                    help='do not relay topics matching REGEX')
+    p.add_argument('--reliable', action='store_true',
+                   help='subscribe reliably as `flexarm record` does (every sample; '
+                   'publishers resend what the relay missed); default best effort for '
+                   'volatile topics')
+    p.add_argument('--nice', type=int, default=10, metavar='N',
+                   help='run the relay N nice levels below the graph, as nice -n (default '
+                   '10: the view yields the CPU to the control loop; 0 = leave it alone)')
     p.add_argument('--namespace', default='/flexarm', help='namespace of the relay node')
     p.add_argument('--use-sim-time', action='store_true',
                    help='log times from /clock (sim time) instead of the wall clock')
@@ -33,6 +41,8 @@ def register(sub) -> None:
 def check_args(args: argparse.Namespace) -> None:
     """Raise ConfigError for bad options before anything starts."""
     check_endpoint(args.host, args.port)
+    if not 0 <= args.nice <= 19:
+        raise ConfigError(f'--nice {args.nice}: out of range [0, 19]')
     compile_regex(args.regex, '-e')
     compile_regex(args.exclude, '-x')
 
@@ -45,7 +55,9 @@ def run(args: argparse.Namespace) -> int:
 
     overrides = [Parameter('host', value=args.host), Parameter('port', value=int(args.port)),
                  Parameter('include_regex', value=args.regex),
-                 Parameter('exclude_regex', value=args.exclude)]
+                 Parameter('exclude_regex', value=args.exclude),
+                 Parameter('reliable', value=bool(args.reliable)),
+                 Parameter('niceness', value=int(args.nice))]
     argv = ['flexarm-view', '--ros-args', '-r', f'__ns:={args.namespace}']
     if args.use_sim_time:
         argv += ['-p', 'use_sim_time:=true']

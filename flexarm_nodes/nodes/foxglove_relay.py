@@ -2,8 +2,13 @@
 
 Thin wrapper around :class:`flexarm_nodes.view.relay.FoxgloveRelay` (a Foxglove WebSocket
 server, ``ws://127.0.0.1:8765`` by default; docs/foxglove.md):
-- discovers topics every ``discovery_period`` wall seconds and advertises one channel per
-  selected topic (ros2msg schema, CDR messages) as soon as it appears in the graph;
+- advertises one channel per selected topic (ros2msg schema, CDR messages): the wire
+  contract's topics (flexarm_msgs_py.topics, in the node's namespace) at start, before any
+  client connects, and every other topic as soon as it appears in the graph (discovery every
+  ``discovery_period`` wall seconds). (foxglove-sdk 0.30.3 can advertise a channel created
+  while a client is connected before it accepts subscriptions to it: a client that subscribes
+  at once gets "Unknown channel ID" and must subscribe again, e.g. by reconnecting. Channels
+  that exist before the client connects are not affected.);
 - subscribes in ROS (raw, QoS compatible with every publisher's offer, as the recorder does)
   only while a Foxglove client is subscribed to the channel, and unsubscribes when the last
   one leaves: with no client connected the relay takes nothing from the graph; a latched
@@ -18,9 +23,10 @@ from __future__ import annotations
 import sys
 from dataclasses import dataclass, field
 
+from flexarm_msgs_py.topics import TOPICS
 from flexarm_msgs_py.values import Level
 from flexarm_nodes.bag.errors import BagError
-from flexarm_nodes.bag.recording import TopicFilter, request_qos
+from flexarm_nodes.bag.recording import TopicFilter
 from flexarm_nodes.nodes.bag_qos import from_rclpy, message_class, to_rclpy
 from flexarm_nodes.nodes.base import FlexarmNode, StatusSettings
 from flexarm_nodes.parameters import param
@@ -31,9 +37,29 @@ from flexarm_nodes.view.relay import (
     MAX_PORT,
     FoxgloveRelay,
     exposure_warning,
+    view_qos,
 )
 
 QUEUE_DEPTH = 100
+
+
+def lower_priority(increment: int) -> None:
+    """Add `increment` to the nice value of every thread of the process (capped at 19), as
+    `nice -n` does for a command (Linux: nice is per thread; threads created later inherit
+    their creator's). Raising it needs no privilege; a thread that ended meanwhile is
+    skipped."""
+    import os
+
+    from flexarm_nodes.runtime.realtime import thread_ids
+
+    if increment <= 0:
+        return
+    for tid in thread_ids():
+        try:
+            os.setpriority(os.PRIO_PROCESS, tid,
+                           min(19, os.getpriority(os.PRIO_PROCESS, tid) + increment))
+        except OSError:
+            continue
 
 
 @dataclass(frozen=True)
@@ -53,6 +79,15 @@ class FoxgloveRelaySettings(StatusSettings):
     discovery_period: float = field(default=0.2, metadata=param(
         'topic discovery and client-demand period (wall clock)', 's', low=0.01, high=10.0,
         read_only=True))
+    reliable: bool = field(default=False, metadata=param(
+        'subscribe with the publishers\' reliability, as the recorder does (every sample, '
+        'resent to the relay when lost); false = best effort for volatile topics (a relay '
+        'that falls behind drops samples and costs the publishers no resends); latched '
+        '(transient local) topics are always reliable', read_only=True))
+    niceness: int = field(default=10, metadata=param(
+        'added to the nice value of every thread of the process, as nice -n (the view '
+        'yields the CPU to the control loop; 0 = leave the scheduling alone)', '', low=0,
+        high=19, read_only=True))
 
 
 class FoxgloveRelayNode(FlexarmNode):
@@ -67,9 +102,14 @@ class FoxgloveRelayNode(FlexarmNode):
         p = self.settings
         if warning := exposure_warning(p.host):
             self.get_logger().warning(warning)
+        contract = {self.resolve_topic_name(spec.name): spec.type for spec in TOPICS.values()}
         self.relay = FoxgloveRelay(p.host, p.port, TopicFilter(p.include_regex,
                                                                p.exclude_regex),
-                                   name=self.get_fully_qualified_name())
+                                   name=self.get_fully_qualified_name(),
+                                   known_topics=contract)
+        for name, reason in self.relay.unavailable.items():
+            self.get_logger().info(f'{name}: {reason}; advertised when it appears')
+        lower_priority(p.niceness)  # after rclpy and the server started their threads
         self._subs: dict[str, object] = {}
         self._skipped: set[str] = set()
         self.create_timer(p.discovery_period, self._tick,
@@ -109,7 +149,8 @@ class FoxgloveRelayNode(FlexarmNode):
             self.get_logger().info(f'{name}: no Foxglove client; unsubscribed')
 
     def _subscribe(self, name: str, infos) -> None:
-        qos = to_rclpy(request_qos([from_rclpy(i.qos_profile) for i in infos], QUEUE_DEPTH))
+        qos = to_rclpy(view_qos([from_rclpy(i.qos_profile) for i in infos], QUEUE_DEPTH,
+                                self.settings.reliable))
         relay, clock = self.relay, self.get_clock()
 
         def on_message(data, _name=name):

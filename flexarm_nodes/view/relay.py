@@ -19,11 +19,13 @@ anyone who can reach the port sees every topic (:func:`exposure_warning`).
 """
 from __future__ import annotations
 
+import dataclasses
 import ipaddress
 from dataclasses import dataclass, field
 
+from flexarm_nodes.bag.interfaces import QosProfile
 from flexarm_nodes.bag.msgdefs import message_definition
-from flexarm_nodes.bag.recording import TopicFilter, is_hidden
+from flexarm_nodes.bag.recording import TopicFilter, is_hidden, request_qos
 from flexarm_nodes.errors import ConfigError
 
 DEFAULT_HOST = '127.0.0.1'
@@ -60,6 +62,17 @@ def check_endpoint(host: str, port: int) -> None:
         raise ConfigError(f'--port {port}: out of range [0, {MAX_PORT}] (0 = any free port)')
 
 
+def view_qos(offers: list[QosProfile], depth: int, reliable: bool = False) -> QosProfile:
+    """The relay's subscription QoS: the recorder's (compatible with every offer,
+    recording.request_qos) when `reliable` or when the topic is latched (transient local,
+    delivered to a late subscriber only over a reliable reader); else best effort (it matches
+    any offer; a relay that falls behind drops samples and the publishers resend nothing)."""
+    qos = request_qos(offers, depth)
+    if reliable or qos.durability == 'transient_local':
+        return qos
+    return dataclasses.replace(qos, reliability='best_effort')
+
+
 def ws_url(host: str, port: int) -> str:
     """ws://host:port (an IPv6 address in brackets)."""
     bare = host.strip('[]')
@@ -78,7 +91,11 @@ class ChannelStats:
 class FoxgloveRelay:
     """A running Foxglove WebSocket server and its channels (module docstring).
 
-    Construction starts the server; ConfigError (one line) when it cannot listen on
+    Construction opens the channels of `known_topics` ({topic: type}, those the filter
+    selects; a type whose definition is not installed is left out and named in
+    `unavailable`), then starts the server, so a client never sees them advertised late
+    (foxglove-sdk 0.30.3 may advertise a channel created while a client is connected before
+    it accepts subscriptions to it); ConfigError (one line) when it cannot listen on
     host:port. Call :meth:`close` to stop it. Methods are called from one thread (the
     node's executor); the SDK's server runs in its own threads.
     """
@@ -87,12 +104,26 @@ class FoxgloveRelay:
     port: int = DEFAULT_PORT
     topic_filter: TopicFilter = field(default_factory=TopicFilter)
     name: str = 'flexarm'
+    known_topics: dict[str, str] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         import foxglove
 
+        from flexarm_nodes.bag.errors import MessageDefinitionError
+
         check_endpoint(self.host, self.port)
         self._context = foxglove.Context()
+        self.channels: dict[str, object] = {}
+        self.types: dict[str, str] = {}
+        self.stats: dict[str, ChannelStats] = {}
+        self.unavailable: dict[str, str] = {}
+        self._closed = False
+        for topic, type_name in self.known_topics.items():
+            if self.wants(topic):
+                try:
+                    self.add_topic(topic, type_name)
+                except MessageDefinitionError as err:
+                    self.unavailable[topic] = str(err)
         try:
             self.server = foxglove.start_server(name=self.name, host=self.host,
                                                 port=int(self.port), context=self._context)
@@ -101,10 +132,6 @@ class FoxgloveRelay:
             raise ConfigError(f'cannot listen on {self.host}:{self.port} ({reason})') from None
         self.requested_port = self.port
         self.port = int(self.server.port)
-        self.channels: dict[str, object] = {}
-        self.types: dict[str, str] = {}
-        self.stats: dict[str, ChannelStats] = {}
-        self._closed = False
 
     @property
     def url(self) -> str:
@@ -150,4 +177,5 @@ class FoxgloveRelay:
         self._closed = True
         for ch in self.channels.values():
             ch.close()
-        self.server.stop()
+        if hasattr(self, 'server'):
+            self.server.stop()

@@ -131,3 +131,18 @@ def test_channel_is_advertised_with_the_ros2msg_schema_and_relays_bytes_on_deman
     assert relay.stats['/flexarm/joint_states'].count == 1
     assert relay.stats['/flexarm/joint_states'].bytes == len(payload)
     assert relay.relayed == 2
+
+
+def test_known_topics_are_advertised_before_the_first_client_connects():
+    relay = FoxgloveRelay(port=0, topic_filter=TopicFilter('', 'ignored'), known_topics={
+        '/flexarm/joint_states': JOINT_STATE, '/flexarm/ignored': JOINT_STATE,
+        '/flexarm/missing': 'no_such_pkg/msg/Nothing'})
+    try:
+        assert set(relay.channels) == {'/flexarm/joint_states'}
+        assert list(relay.unavailable) == ['/flexarm/missing']
+        assert "'no_such_pkg' not found" in relay.unavailable['/flexarm/missing']
+        with _client(relay) as ws:
+            first = _json_until(ws, 'advertise')
+        assert [c['topic'] for c in first['channels']] == ['/flexarm/joint_states']
+    finally:
+        relay.close()
