@@ -14,7 +14,9 @@ server, ``ws://127.0.0.1:8765`` by default; docs/foxglove.md):
   one leaves: with no client connected the relay takes nothing from the graph; a latched
   topic (transient local: robot_description, /tf_static) is delivered when a client
   subscribes;
-- log time = receive time on the node clock (sim time under ``use_sim_time``);
+- log time = receive time on the node clock (sim time under ``use_sim_time``); messages are
+  handed to the server every ``flush_period`` (one wake-up of its threads per batch, not
+  per message: see flexarm_nodes/view/relay.py);
 - publishes relayed counts on ``status`` every ``status_period``;
 - on SIGINT/SIGTERM the server is stopped.
 """
@@ -79,6 +81,10 @@ class FoxgloveRelaySettings(StatusSettings):
     discovery_period: float = field(default=0.2, metadata=param(
         'topic discovery and client-demand period (wall clock)', 's', low=0.01, high=10.0,
         read_only=True))
+    flush_period: float = field(default=0.02, metadata=param(
+        'hand the received messages to the Foxglove server in batches this often (wall '
+        'clock; the view lags by up to this much, the relay costs several times less CPU '
+        'per message); 0 = each message at once', 's', low=0.0, high=1.0, read_only=True))
     reliable: bool = field(default=False, metadata=param(
         'subscribe with the publishers\' reliability, as the recorder does (every sample, '
         'resent to the relay when lost); false = best effort for volatile topics (a relay '
@@ -112,8 +118,13 @@ class FoxgloveRelayNode(FlexarmNode):
         lower_priority(p.niceness)  # after rclpy and the server started their threads
         self._subs: dict[str, object] = {}
         self._skipped: set[str] = set()
-        self.create_timer(p.discovery_period, self._tick,
-                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(p.discovery_period, self._tick, clock=steady)
+        self._flush_timer = None
+        if p.flush_period > 0:   # runs only while something is subscribed (_follow_demand)
+            self._flush_timer = self.create_timer(p.flush_period, self.relay.flush,
+                                                  clock=steady)
+            self._flush_timer.cancel()
         self.get_logger().info(f'Foxglove WebSocket server on {self.relay.url}')
         self._tick()
 
@@ -147,14 +158,21 @@ class FoxgloveRelayNode(FlexarmNode):
         for name in sorted(set(self._subs) - demanded):
             self.destroy_subscription(self._subs.pop(name))
             self.get_logger().info(f'{name}: no Foxglove client; unsubscribed')
+        if self._flush_timer is not None:
+            if self._subs and self._flush_timer.is_canceled():
+                self._flush_timer.reset()
+            elif not self._subs and not self._flush_timer.is_canceled():
+                self.relay.flush()
+                self._flush_timer.cancel()
 
     def _subscribe(self, name: str, infos) -> None:
         qos = to_rclpy(view_qos([from_rclpy(i.qos_profile) for i in infos], QUEUE_DEPTH,
                                 self.settings.reliable))
         relay, clock = self.relay, self.get_clock()
+        send = relay.queue if self.settings.flush_period > 0 else relay.log
 
         def on_message(data, _name=name):
-            relay.log(_name, data, clock.now().nanoseconds)
+            send(_name, data, clock.now().nanoseconds)
 
         self._subs[name] = self.create_subscription(
             message_class(relay.types[name]), name, on_message, qos, raw=True)
@@ -169,11 +187,13 @@ class FoxgloveRelayNode(FlexarmNode):
 
         r = self.relay
         values = {'url': r.url, 'channels': str(len(r.channels)),
-                  'subscribed': str(len(self._subs)), 'relayed': str(r.relayed)}
+                  'subscribed': str(len(self._subs)), 'relayed': str(r.relayed),
+                  'dropped': str(r.dropped)}
         for name in sorted(self._subs):
             values[f'{name}.count'] = str(r.stats[name].count)
         try:
-            self.publish_status(self.get_clock().now().nanoseconds, Level.OK,
+            self.publish_status(self.get_clock().now().nanoseconds,
+                                Level.WARN if r.dropped else Level.OK,
                                 f'{len(r.channels)} channels on {r.url}, {len(self._subs)} '
                                 f'watched, {r.relayed} messages relayed', values)
         except rclpy_implementation.RCLError:  # context invalidated after the check
@@ -182,8 +202,8 @@ class FoxgloveRelayNode(FlexarmNode):
     def close(self) -> None:
         """Stop the server (called by run_node on shutdown)."""
         self.relay.close()
-        print(f'foxglove_relay: {self.relay.url}: relayed={self.relay.relayed}',
-              file=sys.stderr, flush=True)
+        print(f'foxglove_relay: {self.relay.url}: relayed={self.relay.relayed} '
+              f'dropped={self.relay.dropped}', file=sys.stderr, flush=True)
 
 
 def main(argv: list[str] | None = None, parameter_overrides=None) -> int:

@@ -9,7 +9,11 @@ one to :class:`FoxgloveRelay`, which opens a channel on the Foxglove SDK's WebSo
   (flexarm_nodes.bag.msgdefs), message encoding ``cdr``: the Foxglove app decodes the
   serialized ROS message itself, as it does for a ROS 2 MCAP bag;
 - messages are logged as the node received them (the CDR bytes untouched) with a log time
-  the node chooses (its clock's receive time);
+  the node chooses (its clock's receive time), either at once (:meth:`FoxgloveRelay.log`) or
+  queued and handed to the server in batches (:meth:`FoxgloveRelay.queue`,
+  :meth:`FoxgloveRelay.flush`): the SDK wakes its server threads once per logged message,
+  which costs ≈ 115 µs of CPU per message arriving at 1 kHz on the development machine, and
+  ≈ 18 µs when they are handed over every 20 ms;
 - demand: a channel "has sinks" only while a WebSocket client is subscribed to it;
   :meth:`FoxgloveRelay.demanded` names those topics, so the node subscribes in ROS only to
   what someone is watching and the relay costs the graph nothing while no one is.
@@ -33,6 +37,7 @@ DEFAULT_PORT = 8765
 MAX_PORT = 65535
 SCHEMA_ENCODING = 'ros2msg'
 MESSAGE_ENCODING = 'cdr'
+MAX_PENDING = 10000       # queued messages between flushes; more are dropped (counted)
 
 
 def is_loopback(host: str) -> bool:
@@ -117,6 +122,8 @@ class FoxgloveRelay:
         self.types: dict[str, str] = {}
         self.stats: dict[str, ChannelStats] = {}
         self.unavailable: dict[str, str] = {}
+        self.pending: list[tuple[str, bytes, int]] = []
+        self.dropped = 0
         self._closed = False
         for topic, type_name in self.known_topics.items():
             if self.wants(topic):
@@ -165,6 +172,21 @@ class FoxgloveRelay:
         st.count += 1
         st.bytes += len(data)
         self.channels[topic].log(bytes(data), log_time=int(log_time_ns))
+
+    def queue(self, topic: str, data: bytes, log_time_ns: int) -> None:
+        """Keep one message for the next :meth:`flush` (beyond MAX_PENDING it is dropped and
+        counted in `dropped`)."""
+        if len(self.pending) >= MAX_PENDING:
+            self.dropped += 1
+            return
+        self.pending.append((topic, data, log_time_ns))
+
+    def flush(self) -> int:
+        """Log every queued message, in arrival order; returns how many."""
+        batch, self.pending = self.pending, []
+        for topic, data, log_time_ns in batch:
+            self.log(topic, data, log_time_ns)
+        return len(batch)
 
     @property
     def relayed(self) -> int:

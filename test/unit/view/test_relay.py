@@ -146,3 +146,22 @@ def test_known_topics_are_advertised_before_the_first_client_connects():
         assert [c['topic'] for c in first['channels']] == ['/flexarm/joint_states']
     finally:
         relay.close()
+
+
+def test_queued_messages_go_out_in_order_at_flush_and_overflow_is_counted(relay, monkeypatch):
+    from flexarm_nodes.view import relay as relay_module
+
+    relay.add_topic('/flexarm/joint_states', JOINT_STATE)
+    monkeypatch.setattr(relay_module, 'MAX_PENDING', 3)
+    with _client(relay) as ws:
+        ch = _json_until(ws, 'advertise')['channels'][0]
+        ws.send(json.dumps({'op': 'subscribe',
+                            'subscriptions': [{'id': 1, 'channelId': ch['id']}]}))
+        assert _wait_demand(ws, relay, {'/flexarm/joint_states'})
+        for k in range(5):
+            relay.queue('/flexarm/joint_states', bytes([0, 1, 0, 0, k]), 100 + k)
+        assert relay.relayed == 0 and relay.dropped == 2
+        assert relay.flush() == 3 and relay.flush() == 0
+        frames = [ws.recv(timeout=10) for _ in range(3)]
+    assert [struct.unpack_from('<Q', f, 5)[0] for f in frames] == [100, 101, 102]
+    assert [f[-1] for f in frames] == [0, 1, 2] and relay.relayed == 3
