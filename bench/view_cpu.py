@@ -3,20 +3,29 @@ client watching, and whether the plant keeps its 500 Hz.
 
 Graph: plant_sim (tudora3, realtime, 500 Hz joint_states/strain/tip_accel, its markers and
 status) and `flexarm view` on a free loopback port, each its own process. The bench process
-counts joint_states (taken serialized) as the plant's delivered rate and, in the second
-window, runs a Foxglove WebSocket client (websockets, in a thread) subscribed to every
-advertised channel, counting the message frames it receives. Two windows of --window s wall
-time each:
+counts joint_states (taken serialized) as the plant's delivered rate. --cycles pairs of
+windows of --window s wall time each:
 - unwatched: the relay is running, no client connected (it holds no ROS subscription);
-- watched: the client is subscribed to every channel (the relay subscribes to all of them).
-Per process: CPU = utime + stime (/proc/<pid>/stat, all threads) over the window, as % of a
-core; relay µs per relayed message = relay CPU / frames the client received. Every process
-started here is stopped on exit. Last line:
+- watched: a Foxglove WebSocket client (websockets, its own process, started for the window
+  and stopped after it) is subscribed to every advertised channel and counts the message
+  frames it receives (the relay subscribes to every topic that has a publisher).
+Medians over the cycles; the rate ratio pairs each watched window with the unwatched one
+before it. Per process: CPU = utime + stime (/proc/<pid>/stat, all threads) over the window,
+as % of a core; relay µs per relayed message = relay CPU / frames the client received. Every
+process started here is stopped on exit. Last line:
 
     relay_pct=<unwatched>/<watched> plant_pct=<unwatched>/<watched>
     relay_us_per_msg=<watched> frames_per_s=<watched> plant_samples_per_s=<unwatched>/<watched>
+    watched_rate_ratio=<median of watched/unwatched joint_states rate, window pairs>
 
-    .venv/bin/python bench/view_cpu.py [--window 10] [--start-timeout 120]
+`--sdk` measures only the Foxglove SDK's share in-process (Channel.log to a subscribed
+client, one message per ms, logged at once vs handed over every 20 ms as the relay does):
+
+    sdk_paced_us=<µs CPU per message> sdk_batched_us=<µs CPU per message>
+
+    .venv/bin/python bench/view_cpu.py [--window 5] [--cycles 3] [--start-timeout 120]
+        [-- VIEW_OPTION ...]
+    .venv/bin/python bench/view_cpu.py --sdk
 """
 from __future__ import annotations
 
@@ -82,6 +91,47 @@ class ClientReader(threading.Thread):
                 self.channels, self.frames = int(parts[0]), int(parts[1])
 
 
+def sdk_log_cost(n: int = 3000, batch_s: float = 0.02) -> dict[str, float]:
+    """CPU per message of foxglove-sdk's Channel.log to one subscribed client (a process
+    running client_main), messages arriving every 1 ms: logged at once vs handed over every
+    `batch_s` (what the relay's flush_period does). The 1 ms sleep loop's own CPU is
+    subtracted."""
+    from flexarm_nodes.view.relay import FoxgloveRelay
+
+    relay = FoxgloveRelay(port=0)
+    relay.add_topic('/bench/joint_states', 'sensor_msgs/msg/JointState', 'float64 x\n')
+    proc = subprocess.Popen([sys.executable, __file__, '--client', str(relay.port)],
+                            stdout=subprocess.DEVNULL)
+    try:
+        end = time.monotonic() + 30
+        while not relay.demanded() and time.monotonic() < end:
+            time.sleep(0.01)
+        payload = bytes(300)
+        c0 = time.process_time()
+        for _ in range(n):
+            time.sleep(0.001)
+        floor = time.process_time() - c0
+        out = {}
+        for mode in ('paced', 'batched'):
+            c0, last = time.process_time(), time.monotonic()
+            for k in range(n):
+                if mode == 'paced':
+                    relay.log('/bench/joint_states', payload, k)
+                else:
+                    relay.queue('/bench/joint_states', payload, k)
+                    if time.monotonic() - last >= batch_s:
+                        relay.flush()
+                        last = time.monotonic()
+                time.sleep(0.001)
+            relay.flush()
+            out[mode] = 1e6 * (time.process_time() - c0 - floor) / n
+        return out
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)
+        relay.close()
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     ap.add_argument('--window', type=float, default=5.0, help='seconds per window')
@@ -90,9 +140,15 @@ def main() -> int:
     ap.add_argument('view_args', nargs='*', help='extra `flexarm view` options (after --)')
     ap.add_argument('--start-timeout', type=float, default=120.0)
     ap.add_argument('--client', type=int, metavar='PORT', help=argparse.SUPPRESS)
+    ap.add_argument('--sdk', action='store_true',
+                    help="only the SDK's own cost per message: logged at once vs in batches")
     args = ap.parse_args()
     if args.client:
         return client_main(args.client)
+    if args.sdk:
+        cost = sdk_log_cost()
+        print(f'sdk_paced_us={cost["paced"]:.0f} sdk_batched_us={cost["batched"]:.0f}')
+        return 0
 
     from flexarm_nodes.runtime.env import apply_ros_defaults
 
