@@ -39,7 +39,11 @@ Q1 = [0.0, -0.7854, 1.5708]                     # joint 1 through π/2 and back 
 GAINS = [0.0022, 0.0, 0.0, 0.0, 0.0, -0.0075]   # [EAMPC] Table 1 strain-feedback gains
 NODES = ('plant_sim', 'velocity_controller', 'vibration_damping', 'mpc_planner')
 SHORT = {'plant_sim': 'plant', 'velocity_controller': 'controller',
-         'vibration_damping': 'damping', 'mpc_planner': 'planner'}
+         'vibration_damping': 'damping', 'mpc_planner': 'planner', 'inner_cascade': 'cascade'}
+#: the processes of each layout (`composed`: the two 500 Hz controllers in one inner_cascade)
+LAYOUTS = {'split': NODES,
+           'composed': ('plant_sim', 'inner_cascade', 'mpc_planner')}
+COMPOSED = {'split': (), 'composed': ('vibration_damping', 'velocity_controller')}
 PHASES = ('idle', 'moving')
 
 
@@ -154,15 +158,22 @@ def measure(obs: Observer, pids: dict[str, int], window: float, moving: bool) ->
 
 def one_run(args, ctx, workdir: Path, k: int, tree: str | None = None) -> dict[str, dict]:
     """One graph run; `tree`: run the nodes from the source tree there (PYTHONPATH)."""
-    from flexarm_nodes.runtime.launcher import ProcessGroup, node_argv
+    from flexarm_nodes.runtime.launcher import ProcessGroup, composed_argv, node_argv
 
     obs = Observer(ctx)
     env = {'PYTHONPATH': tree} if tree else None
     try:
         with ProcessGroup(env_extra=env, log_dir=workdir / f'logs{k}') as group:
             pids = {}
-            for name, params in node_params().items():
-                pids[name] = group.start(name, node_argv(name, params)).proc.pid
+            params = node_params()
+            for name in LAYOUTS[args.layout]:
+                if name == 'inner_cascade':
+                    hosted = COMPOSED[args.layout]
+                    argv = composed_argv({n: params[n] for n in hosted},
+                                         workdir / f'cascade{k}.yaml')
+                else:
+                    argv = node_argv(name, params[name])
+                pids[name] = group.start(name, argv).proc.pid
             if not obs.spin_until(lambda: obs.samples > 100 and bool(obs.planner),
                                   time.monotonic() + args.start_timeout):
                 dead = [c.name for c in group.children if c.proc.poll() is not None]
@@ -182,13 +193,13 @@ def one_run(args, ctx, workdir: Path, k: int, tree: str | None = None) -> dict[s
         obs.close()
 
 
-def table(runs: list[dict[str, dict]]) -> dict[str, dict]:
+def table(runs: list[dict[str, dict]], procs: tuple[str, ...]) -> dict[str, dict]:
     med = {ph: {key: statistics.median(r[ph][key] for r in runs) for key in runs[0][ph]}
            for ph in PHASES}
     print(f'\nmedian of {len(runs)} runs')
     print(f'{"process":<22}' + ''.join(f'{ph + " µs/cycle":>18}{ph + " % core":>16}'
                                        for ph in PHASES))
-    for name in (*NODES, 'graph'):
+    for name in (*procs, 'graph'):
         print(f'{name:<22}' + ''.join(f'{med[ph][name + "_us"]:>18.0f}'
                                       f'{med[ph][name + "_pct"]:>16.1f}' for ph in PHASES))
     print(f'{"samples/s":<22}' + ''.join(f'{med[ph]["samples_per_s"]:>18.1f}{"":>16}'
@@ -212,12 +223,16 @@ def main() -> int:
                     help='give up when the graph has not streamed after this [s]')
     ap.add_argument('--time-limit', type=float, default=600.0,
                     help='stop everything and exit 1 after this many wall seconds [600]')
+    ap.add_argument('--layout', choices=sorted(LAYOUTS), default='split',
+                    help='split: a process per node; composed: vibration_damping and '
+                    'velocity_controller in one inner_cascade process [split]')
     ap.add_argument('--keep', default='', metavar='DIR', help='keep node logs in DIR')
     ap.add_argument('--baseline', default='', metavar='TREE',
                     help='also run the graph from the source tree TREE (e.g. an export of the '
                     'commit before a change), interleaved run by run with this one, and '
                     'print the ratios this/baseline (same machine state)')
     args = ap.parse_args()
+    procs = LAYOUTS[args.layout]
     for name, v in (('--repeats', args.repeats), ('--window', args.window),
                     ('--time-limit', args.time_limit)):
         if not v > 0:
@@ -256,7 +271,7 @@ def main() -> int:
                     print(f'run {k} {label}: ' + '  '.join(
                         f'{ph}: graph {r[ph]["graph_pct"]:.1f} % '
                         f'({r[ph]["samples_per_s"]:.0f} samples/s; '
-                        + ' '.join(f'{SHORT[n]} {r[ph][n + "_us"]:.0f}' for n in NODES)
+                        + ' '.join(f'{SHORT[n]} {r[ph][n + "_us"]:.0f}' for n in procs)
                         + ' µs)' for ph in PHASES), flush=True)
     except TimeLimit:
         print(f'node_cpu: --time-limit {args.time_limit:g} s passed after '
@@ -275,15 +290,15 @@ def main() -> int:
         release_domain_id(did)
     if base:
         print(f'\nbaseline ({args.baseline})', end='')
-        bmed = table(base)
+        bmed = table(base, procs)
         print('\nratio this/baseline (µs per cycle)')
-        for name in (*NODES, 'graph'):
+        for name in (*procs, 'graph'):
             print(f'{name:<22}' + ''.join(
                 f'{med_ratio(runs, base, ph, name + "_us"):>18.2f}' for ph in PHASES))
         print(f'baseline: graph_core_pct={bmed["idle"]["graph_pct"]:.1f}/'
               f'{bmed["moving"]["graph_pct"]:.1f}')
         print('\nthis tree', end='')
-    med = table(runs)
+    med = table(runs, procs)
     load = os.getloadavg()[0]
     print(f'load average (1 min) at the end: {load:.1f}')
 
@@ -291,7 +306,7 @@ def main() -> int:
         return '/'.join(format(med[ph][key], fmt) for ph in PHASES)
 
     print(f'graph_core_pct={pair("graph_pct", ".1f")} '
-          + ' '.join(f'{SHORT[n]}_us={pair(n + "_us", ".0f")}' for n in NODES)
+          + ' '.join(f'{SHORT[n]}_us={pair(n + "_us", ".0f")}' for n in procs)
           + f' samples_per_s={pair("samples_per_s", ".0f")} (idle/moving)')
     return 0
 

@@ -178,6 +178,7 @@ class FiniteSegmentPlant(Plant):
         self.spec = spec
         self.seed = seed
         self.newton = newton or NewtonSettings()
+        self._static_guess: np.ndarray | None = None   # last static η (warm start)
         arm: ArmModel = build_model(spec)
         self._arm = arm
         self.model = arm.model
@@ -354,12 +355,30 @@ class FiniteSegmentPlant(Plant):
 
     def static_elastic(self, q: Sequence[float]) -> np.ndarray:
         """Passive-joint angles at static equilibrium under gravity with the joints at q:
-        K η + g_η(q, η) = 0, solved by Newton with pinocchio's gravity derivatives."""
-        x = np.zeros(self.nv)
-        x[self._act] = np.asarray(q, dtype=float)
+        K η + g_η(q, η) = 0, solved by Newton with pinocchio's gravity derivatives, started
+        from the last solution (a nearby q converges in one or two iterations: the brake and
+        the controllers' feed-forward evaluate it every cycle while the arm moves)."""
         p = self._pas
         if p.size == 0:
             return np.zeros(0)
+        qa = np.asarray(q, dtype=float)
+        starts = [np.zeros(p.size)] if self._static_guess is None else \
+            [self._static_guess, np.zeros(p.size)]
+        for eta0 in starts:                  # the last solution, else the straight arm
+            eta = self._static_newton(qa, eta0)
+            if eta is not None:
+                self._static_guess = eta
+                return eta.copy()
+        self._static_guess = None
+        raise ModelError(f'{self.name}: static equilibrium did not converge at q = '
+                         f'{qa.tolist()} (arm too soft to carry itself?)')
+
+    def _static_newton(self, q: np.ndarray, eta0: np.ndarray) -> np.ndarray | None:
+        """Newton on K η + g_η(q, η) = 0 from η0; None if it does not converge in 50."""
+        x = np.zeros(self.nv)
+        x[self._act] = q
+        p = self._pas
+        x[p] = eta0
         d = self._odata
         kp = self._K[p]
         for _ in range(50):
@@ -369,12 +388,11 @@ class FiniteSegmentPlant(Plant):
             J = np.diag(kp) + dg[np.ix_(p, p)]
             step = np.linalg.solve(J, r)
             x[p] -= step
+            if not np.all(np.isfinite(step)):
+                return None
             if np.max(np.abs(step)) < 1e-13:
-                break
-        else:
-            raise ModelError(f'{self.name}: static equilibrium did not converge at q = '
-                             f'{np.asarray(q).tolist()} (arm too soft to carry itself?)')
-        return x[p].copy()
+                return x[p].copy()
+        return None
 
     # ------------------------------------------------------------ stepping
     def _set_wrenches(self, wrenches: Sequence[Wrench]) -> None:

@@ -9,6 +9,9 @@
   (names and QoS from the contract, high-rate streams decoded by nodes/streams.py);
 - inputs: a malformed or non-finite message is counted by reason (control/inputs.py) and
   logged, throttled (:meth:`reject`);
+- logging: :meth:`warn_throttled` gates on the clock before it calls the logger (rclpy's own
+  ``throttle_duration_sec`` inspects the caller's source on every call, ≈ 2 ms, so a warning
+  repeated every 500 Hz cycle would itself overload the node);
 - lockstep: the last output per stamp is remembered, a resent sample with that stamp is
   answered again and never re-stepped (:class:`Answers`); see docs/architecture.md, Timing
   and lockstep protocol;
@@ -131,6 +134,7 @@ class FlexarmNode(CheckedParameters, Node):
         self.nonfinite_outputs = 0
         self.events: list[str] = []
         self._last_rx: dict[str, float] = {}
+        self._warned_at: dict[str, float] = {}
         # created with the node, so subscribers have matched it before its first message
         self._status_pub = self.publisher('status') if self.publishes_status else None
         sources = (*self.core_settings, self.node_settings)
@@ -215,8 +219,17 @@ class FlexarmNode(CheckedParameters, Node):
     def reject(self, key: str, err: Exception) -> None:
         """An input message of `key` ignored: counted by reason, logged (throttled)."""
         why = self.counters.bad(key, err)
-        self.get_logger().warning(f'ignored {key} message ({why}): {err}',
-                                  throttle_duration_sec=WARN_THROTTLE_S)
+        self.warn_throttled(f'reject:{key}', f'ignored {key} message ({why}): {err}')
+
+    def warn_throttled(self, key: str, text: str, period: float = WARN_THROTTLE_S) -> bool:
+        """Log `text` as a warning unless a warning of `key` was logged less than `period`
+        wall seconds ago; True if logged. Costs a dict look-up when throttled."""
+        now = time.monotonic()
+        if now - self._warned_at.get(key, -np.inf) < period:
+            return False
+        self._warned_at[key] = now
+        self.get_logger().warning(text)
+        return True
 
     def finite_or(self, value, safe, what: str) -> np.ndarray:
         """`value` if every entry is finite; else `safe` (counted, reported on status)."""

@@ -159,7 +159,7 @@ class MpcPlannerNode(FlexarmNode):
             if tick.publish:
                 self._publish_reference(self._q_stamp_ns, tick.u0)
             text = f'joint_states {age:.2f} s old: decelerating'
-            self.get_logger().warning(text, throttle_duration_sec=2.0)
+            self.warn_throttled('stale', text, 2.0)
             now = time.monotonic()
             if now - self._stale_status_at >= STALE_STATUS_S:     # the loss, on status
                 self._stale_status_at = now
@@ -200,7 +200,7 @@ class MpcPlannerNode(FlexarmNode):
             traj = Trajectory(self.joint_names, np.arange(K + 1) * dt, res.x, velocities)
             self._traj_pub.publish(make_joint_trajectory(traj, stamp_ns))
         if tick.warn:
-            self.get_logger().warning(tick.warn, throttle_duration_sec=1.0)
+            self.warn_throttled('tick', tick.warn)
         level = Level.WARN if tick.warn else Level.OK
         message = f'{tick.state}: distance {res.distance:.4f} rad' + (
             f'; {tick.warn}' if tick.warn else '')

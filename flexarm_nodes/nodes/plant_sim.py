@@ -428,7 +428,7 @@ class PlantSim(FlexarmNode):
 
     def _event(self, text: str) -> None:
         self._events.append(text)
-        self.get_logger().warning(text, throttle_duration_sec=1.0)
+        self.warn_throttled('event', text)
         if self._event_gate.due(time.monotonic()):
             self._status(force=True)
 

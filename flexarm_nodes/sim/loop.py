@@ -23,6 +23,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from flexarm_msgs_py.values import Wrench
+from flexarm_nodes.control.configuration_model import ConfigurationModel
 from flexarm_nodes.models.plant import Capability, Plant
 from flexarm_nodes.models.robot_facts import (  # noqa: F401 (re-exported until callers move)
     ACCEL_AXES,
@@ -38,6 +39,8 @@ from flexarm_nodes.sim.disturbances import PulseQueue
 from flexarm_nodes.sim.errors import SimError
 from flexarm_nodes.sim.safety import BrakeLaw
 from flexarm_nodes.sim.wrench_frames import to_world
+
+GRAVITY_REFRESH = 0.002   # [rad] the brake's holding torque is re-evaluated past this
 
 
 class SensorSample:
@@ -91,7 +94,10 @@ class SimLoop:
         self._timeout = float(c.command_timeout)
         self._brake_on_stale = c.stale_behavior == 'brake'
         self.has_accel = bool(plant.accel_frame)
-        self._gravity = (plant.gravity_torque
+        # the brake's holding torque, re-evaluated only when q moved 2 mrad (a static Newton
+        # solve per evaluation: ≈ 0.4 ms on tudora3, too much for every cycle of an overload)
+        self._gravity = (ConfigurationModel(plant.gravity_torque, plant.n_joints,
+                                            GRAVITY_REFRESH, 'gravity torque')
                          if Capability.GRAVITY_TORQUE in plant.capabilities else None)
         self._zero_v = np.zeros(len(plant.pzt_names)) if plant.pzt_names else None
         self._chain = plant.kinematics()  # link frames of link-frame wrenches

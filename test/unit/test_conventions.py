@@ -100,6 +100,18 @@ def _from_contract(arg: ast.AST, specs: set[str]) -> bool:
         (isinstance(v, ast.Name) and v.id in specs)
 
 
+def test_no_log_call_uses_rclpys_throttle():
+    """rclpy's throttle_duration_sec inspects the caller's source on every call (≈ 2 ms, the
+    whole 500 Hz period); nodes throttle with FlexarmNode.warn_throttled instead."""
+    offenders = [f'{path.relative_to(PACKAGE)}:{call.lineno}'
+                 for path in _modules('.')
+                 for call in ast.walk(ast.parse(path.read_text()))
+                 if isinstance(call, ast.Call) and any(
+                     k.arg in ('throttle_duration_sec', 'skip_first', 'once')
+                     for k in call.keywords)]
+    assert offenders == []
+
+
 def test_every_topic_name_comes_from_the_wire_contract():
     offenders = []
     for path in _modules('.'):
