@@ -37,7 +37,7 @@ from flexarm_msgs_py.topics import topic
 from flexarm_msgs_py.values import Level, StatusEntry
 from flexarm_nodes.control.inputs import InputCounters
 from flexarm_nodes.nodes.params import CheckedParameters, SettingsSet, declare_all, source_specs
-from flexarm_nodes.nodes.streams import subscribe_stream
+from flexarm_nodes.nodes.streams import PolledStream, subscribe_stream
 from flexarm_nodes.parameters import param
 
 WARN_THROTTLE_S = 1.0
@@ -135,6 +135,7 @@ class FlexarmNode(CheckedParameters, Node):
         self.events: list[str] = []
         self._last_rx: dict[str, float] = {}
         self._warned_at: dict[str, float] = {}
+        self._polled: list[tuple[str, PolledStream]] = []
         # created with the node, so subscribers have matched it before its first message
         self._status_pub = self.publisher('status') if self.publishes_status else None
         sources = (*self.core_settings, self.node_settings)
@@ -201,6 +202,28 @@ class FlexarmNode(CheckedParameters, Node):
             return self.create_subscription(spec.msg_class(), spec.name, callback,
                                             topic_qos(key))
         return subscribe_stream(self, key, callback, on_bad or self.reject, wanted)
+
+    def polled(self, key: str, clock=None) -> PolledStream:
+        """JointState contract topic `key` taken on demand (nodes/streams.py PolledStream):
+        call :meth:`poll` when the node needs the newest sample."""
+        stream = PolledStream(self, key, clock)
+        self._polled.append((key, stream))
+        return stream
+
+    def poll(self, stream: PolledStream):
+        """Take `stream`'s newest sample (a watched input is noted as received); the
+        LatestSample it fills."""
+        if stream.poll():
+            for key, s in self._polled:
+                if s is stream and key in self.watched_inputs:
+                    self._last_rx[key] = time.monotonic()
+        return stream.latest
+
+    def destroy_node(self) -> None:
+        for _, stream in self._polled:
+            stream.destroy()
+        self._polled = []
+        super().destroy_node()
 
     def _watched(self, key: str, callback: Callable) -> Callable:
         rx, clock = self._last_rx, time.monotonic

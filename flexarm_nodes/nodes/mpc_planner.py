@@ -90,8 +90,12 @@ class MpcPlannerNode(FlexarmNode):
         self._traj_pub = self.publisher('planned_trajectory')
         # joint_states (500 Hz) kept serialized, decoded only when a plan needs it (20 Hz)
         # (FlexarmNode.subscribe's input watch kept: _watched notes each arrival)
-        self._js = subscribe_latest(self, 'joint_states', self.get_clock(),
-                                    self._watched('joint_states', self._on_joint_states))
+        # timer mode: taken at each tick (no per-sample callback); lockstep: each sample is
+        # looked at (its stamp decides whether this tick plans)
+        self._js_poll = None if s.lockstep else self.polled('joint_states', self.get_clock())
+        self._js = self._js_poll.latest if self._js_poll is not None else subscribe_latest(
+            self, 'joint_states', self.get_clock(),
+            self._watched('joint_states', self._on_joint_states))
         self._js_read = None
         self.subscribe('goal', self._on_goal, messages=True)
         self._stale_status_at = 0.0
@@ -149,6 +153,7 @@ class MpcPlannerNode(FlexarmNode):
             self._plan(stamp)
 
     def _on_timer(self) -> None:
+        self.poll(self._js_poll)
         self._read_joint_states()
         if self._q is None:
             return

@@ -120,3 +120,44 @@ def subscribe_latest(node, key: str, clock=None,
             on_sample(latest)
     node.create_subscription(spec.msg_class(), spec.name, on_bytes, topic_qos(key), raw=True)
     return latest
+
+
+class PolledStream:
+    """A JointState contract stream taken on demand: a DDS reader that no executor waits on
+    (no callback, no wake-up, no clock reading per sample), history depth 1, so :meth:`poll`
+    takes at most the newest sample. For a node that needs a 500 Hz stream only when it acts
+    (mpc_planner's 50 Hz timer, the damping law's static strain at each strain sample): the
+    per-sample cost is then Fast DDS's receive thread alone. The reader is a normal endpoint
+    (publishers count it, remaps and the namespace apply). :attr:`latest` is the
+    :class:`LatestSample` it fills; its `received_ns` is the clock at the poll that took it."""
+
+    def __init__(self, node, key: str, clock=None) -> None:
+        from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+        from rclpy.qos import HistoryPolicy
+
+        spec = topic(key)
+        decode = DECODERS.get(spec.type)
+        if decode is not decode_joint_state:
+            raise ContractError(f'{key}: PolledStream takes JointState topics, not {spec.type}')
+        self._msg_class = spec.msg_class()
+        qos = topic_qos(key)
+        qos.history, qos.depth = HistoryPolicy.KEEP_LAST, 1
+        with node.handle:
+            self._handle = _rclpy.Subscription(node.handle, self._msg_class,
+                                               node.resolve_topic_name(spec.name),
+                                               qos.get_c_qos_profile())
+        self.latest = LatestSample(key, decode, self._msg_class, clock)
+
+    def poll(self) -> bool:
+        """Take what arrived since the last poll; True if a new sample is now the latest."""
+        data = None
+        with self._handle:
+            while (taken := self._handle.take_message(self._msg_class, True)) is not None:
+                data = taken[0]
+        if data is None:
+            return False
+        self.latest.offer(data)
+        return True
+
+    def destroy(self) -> None:
+        self._handle.destroy_when_not_in_use()

@@ -54,6 +54,7 @@ class VibrationDampingNode(FlexarmNode):
         super().__init__('vibration_damping', parameter_overrides, **node_kwargs)
         self.robot = load_robot(self.settings.robot)
         self.q: np.ndarray | None = None    # latest joint positions (static strain model)
+        self._js_read = None
         self.law = self._build(self.config)
         self.steps = 0
         self.now_ns = 0
@@ -63,9 +64,8 @@ class VibrationDampingNode(FlexarmNode):
         for key, cb in (('strain', self._on_strain), ('estimate', self._on_estimate)):
             # samples of the input the present law does not read are dropped undecoded
             self.subscribe(key, cb, wanted=lambda key=key: self.law.trigger == key)
-        self.subscribe('joint_states', self._on_joint_states,
-                       wanted=lambda: isinstance(self.law, StrainFeedback)
-                       and self.law.static_strain is not None)
+        # q only for the static strain model: the newest sample, taken at each strain sample
+        self._js = self.polled('joint_states')
 
     def _build(self, config):
         s = replace(config[LawSettings], estimator=config[EstimatorSettings])
@@ -85,12 +85,20 @@ class VibrationDampingNode(FlexarmNode):
         self.prev_ns = stamp
         return dt
 
-    def _on_joint_states(self, msg) -> None:
-        try:
-            self.q = read_joint_field(msg, 'position', self.robot.joint_names,
-                                      what='joint_states.position')
-        except ContractError as err:
-            self.reject('joint_states', err)
+    def _joints(self) -> np.ndarray | None:
+        """The newest joint positions (static strain model), or the last good ones."""
+        law = self.law
+        if not (isinstance(law, StrainFeedback) and law.static_strain is not None):
+            return self.q
+        js = self.poll(self._js)
+        if js.data is not None and js.data is not self._js_read:
+            self._js_read = js.data
+            try:
+                self.q = read_joint_field(js.latest(), 'position', self.robot.joint_names,
+                                          what='joint_states.position')
+            except ContractError as err:
+                self.reject('joint_states', err)
+        return self.q
 
     def _on_strain(self, msg) -> None:
         # only called while the present law triggers on strain (subscribe's `wanted`)
@@ -101,7 +109,8 @@ class VibrationDampingNode(FlexarmNode):
             self.reject('strain', err)
             return
         self.counters.ok('strain')
-        self._run(stamp_to_ns(msg.header.stamp), DampingInput(strain=strain, joints=self.q))
+        self._run(stamp_to_ns(msg.header.stamp),
+                  DampingInput(strain=strain, joints=self._joints()))
 
     def _on_estimate(self, msg) -> None:
         # only called while the present law triggers on estimate (subscribe's `wanted`)
