@@ -12,7 +12,7 @@ import numpy as np
 
 from flexarm_msgs_py.cdr import encode_joint_state
 from flexarm_msgs_py.errors import LengthMismatchError, NonFiniteError, UnknownJointError
-from flexarm_msgs_py.values import Level, StatusEntry, Trajectory, Wrench
+from flexarm_msgs_py.values import FrameTransform, Level, StatusEntry, Trajectory, Wrench
 
 NS_PER_S = 1_000_000_000
 
@@ -354,11 +354,49 @@ def make_arm_markers(stamp_ns: int, frame_id: str, polylines: Sequence[np.ndarra
     return arr
 
 
+# ---------------------------------------------------------------- tf
+def make_tf_message(stamp_ns: int, transforms: Sequence[FrameTransform]):
+    """tf2_msgs/TFMessage: one geometry_msgs/TransformStamped per transform, all stamped
+    `stamp_ns` (header.frame_id = parent, child_frame_id = child)."""
+    from geometry_msgs.msg import TransformStamped
+    from tf2_msgs.msg import TFMessage
+
+    stamp = ns_to_stamp(stamp_ns)
+    out = []
+    for f in transforms:
+        m = TransformStamped()
+        m.header.stamp = stamp
+        m.header.frame_id = f.parent
+        m.child_frame_id = f.child
+        t, r = m.transform.translation, m.transform.rotation
+        t.x, t.y, t.z = (float(v) for v in f.translation)
+        r.x, r.y, r.z, r.w = (float(v) for v in f.rotation)
+        out.append(m)
+    return TFMessage(transforms=out)
+
+
+def read_tf_message(msg) -> list[tuple[int, FrameTransform]]:
+    """(stamp [ns], FrameTransform) per transform of a tf2_msgs/TFMessage; a non-finite
+    value raises NonFiniteError naming the frame."""
+    out = []
+    for m in msg.transforms:
+        t, r = m.transform.translation, m.transform.rotation
+        xyz = check_vector((t.x, t.y, t.z), 3, f'{m.child_frame_id} translation')
+        quat = check_vector((r.x, r.y, r.z, r.w), 4, f'{m.child_frame_id} rotation')
+        out.append((stamp_to_ns(m.header.stamp),
+                    FrameTransform(m.header.frame_id, m.child_frame_id,
+                                   (float(xyz[0]), float(xyz[1]), float(xyz[2])),
+                                   (float(quat[0]), float(quat[1]), float(quat[2]),
+                                    float(quat[3])))))
+    return out
+
+
 __all__ = [
     'Level', 'StatusEntry', 'Trajectory', 'Wrench',
     'ns_to_stamp', 'stamp_to_ns', 'seconds_to_ns', 'check_vector', 'order_by_names',
     'make_joint_state', 'read_joint_field', 'make_estimate', 'read_estimate', 'make_imu',
     'read_imu_accel', 'make_float64_array', 'read_float64_array', 'make_joint_trajectory',
     'read_joint_trajectory', 'make_wrench', 'read_wrench', 'make_status', 'read_status',
-    'make_clock', 'make_string', 'make_arm_markers',
+    'make_clock', 'make_string', 'make_arm_markers', 'FrameTransform', 'make_tf_message',
+    'read_tf_message',
 ]

@@ -20,6 +20,8 @@ def qos_profile(qos_class: str):
         'status': (rel, 50, vol),
         'view': (best, 5, vol),
         'clock': (rel, STREAM_DEPTH, vol),
+        'tf': (rel, 100, vol),
+        'tf_static': (rel, 1, latched),
     }
     if qos_class not in table:
         raise ValueError(f'unknown QoS class {qos_class!r}; known: {", ".join(table)}')

@@ -22,6 +22,11 @@ QoS classes (see :mod:`flexarm_msgs_py.qos`):
     visualisation (markers, planned trajectory): BEST_EFFORT, KEEP_LAST 5.
 ``clock``
     /clock: RELIABLE, KEEP_LAST 1000 (rclpy's best-effort clock subscription accepts it).
+``tf``
+    /tf: RELIABLE, KEEP_LAST 100, VOLATILE (tf2_ros' dynamic broadcaster/listener QoS).
+``tf_static``
+    /tf_static: RELIABLE, KEEP_LAST 1, TRANSIENT_LOCAL (tf2_ros' static QoS: a late listener
+    still gets the fixed frames).
 """
 from __future__ import annotations
 
@@ -102,6 +107,14 @@ _SPECS = (
               'the deflected arm [m], deflection exaggerated by a parameter'),
     TopicSpec('robot_description', 'robot_description', 'std_msgs/msg/String', 'latched',
               'URDF of the arm'),
+    TopicSpec('joint_states_full', 'joint_states_full', 'sensor_msgs/msg/JointState',
+              'stream', 'every movable joint of robot_description, the elastic (passive) '
+              'joints included: position [rad], velocity [rad/s]; at tf_rate (for '
+              'robot_state_publisher: remap its joint_states here)'),
+    TopicSpec('tf', '/tf', 'tf2_msgs/msg/TFMessage', 'tf',
+              'link frames of the deflected arm [m], at tf_rate (sim time)'),
+    TopicSpec('tf_static', '/tf_static', 'tf2_msgs/msg/TFMessage', 'tf_static',
+              'fixed frames: world -> base_link, tip and sensor frames [m]'),
     TopicSpec('clock', '/clock', 'rosgraph_msgs/msg/Clock', 'clock', 'simulated time [s]'),
 )
 

@@ -55,3 +55,17 @@ class Wrench:
     torque: np.ndarray
     stamp_ns: int = 0
     frame: str = ''
+
+
+@dataclass(frozen=True)
+class FrameTransform:
+    """The pose of frame `child` in frame `parent` (a geometry_msgs/TransformStamped without
+    its stamp): p_parent = R(rotation) p_child + translation.
+
+    translation: (x, y, z) [m]; rotation: unit quaternion (x, y, z, w), as ROS orders it.
+    """
+
+    parent: str
+    child: str
+    translation: tuple[float, float, float]
+    rotation: tuple[float, float, float, float]

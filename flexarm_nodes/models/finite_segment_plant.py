@@ -53,8 +53,9 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from flexarm_msgs_py.values import Wrench
+from flexarm_msgs_py.values import FrameTransform, Wrench
 from flexarm_nodes.errors import ModelError, PlantDivergedError, PlantInputError
+from flexarm_nodes.models import finite_segment_frames as frames
 from flexarm_nodes.models.finite_segment import (
     ArmModel,
     build_model,
@@ -73,6 +74,7 @@ from flexarm_nodes.models.finite_segment_reference import (
 )
 from flexarm_nodes.models.finite_segment_spec import ArmSpec, parse_arm
 from flexarm_nodes.models.finite_segment_urdf import arm_urdf
+from flexarm_nodes.models.finite_segment_visuals import link_shapes
 from flexarm_nodes.models.kinematics import Chain
 from flexarm_nodes.models.linear import LinearModel
 from flexarm_nodes.models.physical_limits import (
@@ -811,7 +813,21 @@ class FiniteSegmentPlant(Plant):
     def urdf(self) -> str:
         lim = {j.name: (*j.position_limits, j.velocity_limit, j.actuator.torque_limit)
                for j in self.spec.joints}
-        return arm_urdf(self._arm, lim)
+        return arm_urdf(self._arm, lim, link_shapes(self.spec))
+
+    def link_frames(self) -> list[FrameTransform]:
+        """Every body (segments included) in its parent at the current state
+        (models/finite_segment_frames.py)."""
+        return frames.moving_frames(self._arm, self._odata, self._q)
+
+    def fixed_frames(self) -> list[FrameTransform]:
+        return frames.fixed_frames(self._arm)
+
+    def description_joint_state(self) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
+        """Every URDF joint: the actuated joints and the passive ones (`elastic_names`), in
+        pinocchio order."""
+        names, iq, iv = frames.joint_order(self._arm)
+        return names, self._q[iq], self._v[iv]
 
     #: what closed_form_frequencies() is (for reports printing it next to the model)
     closed_form_note = ('Euler-Bernoulli cantilever per elastic link with the downstream arm '

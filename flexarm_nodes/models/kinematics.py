@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from flexarm_msgs_py.values import FrameTransform
+
 
 @dataclass(frozen=True)
 class ChainJoint:
@@ -82,3 +84,79 @@ def geometric_controllability(chain: Chain, q) -> np.ndarray:
             if names.index(a) < names.index(p):
                 F[jj, i] = abs(float(axes[a] @ axes[p]))
     return F
+
+
+def quaternion_xyzw(R) -> tuple[float, float, float, float]:
+    """Unit quaternion (x, y, z, w) of rotation matrix R (Shepperd's method: the largest of
+    w², x², y², z² is taken from the trace, the others from the off-diagonal sums), w ≥ 0."""
+    R = np.asarray(R, dtype=float)
+    tr = R[0, 0] + R[1, 1] + R[2, 2]
+    if tr > 0.0:
+        s = 2.0 * np.sqrt(1.0 + tr)
+        q = ((R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s,
+             0.25 * s)
+    elif R[0, 0] > R[1, 1] and R[0, 0] > R[2, 2]:
+        s = 2.0 * np.sqrt(1.0 + R[0, 0] - R[1, 1] - R[2, 2])
+        q = (0.25 * s, (R[0, 1] + R[1, 0]) / s, (R[0, 2] + R[2, 0]) / s,
+             (R[2, 1] - R[1, 2]) / s)
+    elif R[1, 1] > R[2, 2]:
+        s = 2.0 * np.sqrt(1.0 + R[1, 1] - R[0, 0] - R[2, 2])
+        q = ((R[0, 1] + R[1, 0]) / s, 0.25 * s, (R[1, 2] + R[2, 1]) / s,
+             (R[0, 2] - R[2, 0]) / s)
+    else:
+        s = 2.0 * np.sqrt(1.0 + R[2, 2] - R[0, 0] - R[1, 1])
+        q = ((R[0, 2] + R[2, 0]) / s, (R[1, 2] + R[2, 1]) / s, 0.25 * s,
+             (R[1, 0] - R[0, 1]) / s)
+    v = np.array(q, dtype=float)
+    v /= np.linalg.norm(v)
+    if v[3] < 0.0:
+        v = -v
+    return (float(v[0]), float(v[1]), float(v[2]), float(v[3]))
+
+
+def quaternion_matrix(quat) -> np.ndarray:
+    """Rotation matrix of a quaternion (x, y, z, w) (normalised first)."""
+    x, y, z, w = np.asarray(quat, dtype=float) / np.linalg.norm(quat)
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def chain_link_name(joint: str) -> str:
+    """The URDF child link of a chain joint (sim/urdf.py's minimal URDF): '<joint>_link'."""
+    return f'{joint}_link'
+
+
+def chain_frames(chain: Chain | None, q, joint_names: tuple[str, ...] = ()
+                 ) -> tuple[list[tuple[str, str, np.ndarray, np.ndarray]],
+                            list[tuple[str, str, np.ndarray, np.ndarray]]]:
+    """(moving, fixed) frames of the undeformed chain at actuated configuration q, named as
+    the minimal URDF names them: each entry (parent, child, R, p) with p_parent = R p_child + p.
+    Actuated joints move (origin · rotation about the axis by q_k); elastic joints are fixed
+    (undeformed); 'tip' is fixed on the last link. Without a chain: revolute z joints named
+    `joint_names` at the origin."""
+    q = np.asarray(q, dtype=float)
+    if chain is None:
+        chain = Chain(tuple(ChainJoint(j, 'actuated', (0.0, 0.0, 0.0), (0.0, 0.0, 0.0),
+                                       (0.0, 0.0, 1.0)) for j in joint_names))
+    moving, fixed = [], []
+    parent, k = 'base_link', 0
+    for j in chain.joints:
+        child = chain_link_name(j.name)
+        R = rpy_matrix(j.rpy)
+        if j.kind == 'actuated':
+            moving.append((parent, child, R @ axis_angle(j.axis, q[k]),
+                           np.asarray(j.xyz, dtype=float)))
+            k += 1
+        else:
+            fixed.append((parent, child, R, np.asarray(j.xyz, dtype=float)))
+        parent = child
+    fixed.append((parent, 'tip', np.eye(3), np.asarray(chain.tip_xyz, dtype=float)))
+    return moving, fixed
+
+
+def frame_transform(parent: str, child: str, R, p) -> FrameTransform:
+    """FrameTransform of child in parent from a rotation matrix R and translation p [m]."""
+    p = np.asarray(p, dtype=float)
+    return FrameTransform(parent, child, (float(p[0]), float(p[1]), float(p[2])),
+                          quaternion_xyzw(R))

@@ -46,9 +46,9 @@ from collections.abc import Sequence
 import numpy as np
 import scipy.linalg
 
-from flexarm_msgs_py.values import Wrench
+from flexarm_msgs_py.values import FrameTransform, Wrench
 from flexarm_nodes.errors import ModelError, PlantInputError
-from flexarm_nodes.models.kinematics import Chain, ChainJoint
+from flexarm_nodes.models.kinematics import Chain, ChainJoint, axis_angle, frame_transform
 from flexarm_nodes.models.linear import LinearModel
 from flexarm_nodes.models.physical_limits import (
     PhysicalLimits,
@@ -577,11 +577,40 @@ class LtiSingleLinkPlant(Plant):
         return beam.stepped_natural_frequencies(n or self.n_report, self.segments,
                                                 *self.tip_body)
 
+    def link_frames(self) -> list[FrameTransform]:
+        """The hub (θ about z) and the deflected tip '<link>_tip' on the link: at
+        (x_N, w(x_N), 0) from the clamp, turned by the end slope atan(Δw/Δx) of the last two
+        shape points (a frame beyond the URDF: the modal deflection has no URDF joint)."""
+        self._flush()
+        th = float(self._x[0])
+        w = self.shape @ self._x[:self.n]
+        xs = self.shape_x
+        slope = math.atan2(w[-1] - w[-2], xs[-1] - xs[-2]) if xs.size > 1 else 0.0
+        j, ln = self.joint_names[0], self.link_name
+        return [frame_transform('base_link', f'{j}_link', axis_angle((0, 0, 1), th),
+                                (0.0, 0.0, 0.0)),
+                frame_transform(ln, f'{ln}_tip', axis_angle((0, 0, 1), slope),
+                                (xs[-1], w[-1], 0.0))]
+
+    def fixed_frames(self) -> list[FrameTransform]:
+        """The link at the clamp and the accelerometer frame (urdf())."""
+        j, ln = self.joint_names[0], self.link_name
+        out = [frame_transform(f'{j}_link', ln, np.eye(3), (self.hub_radius, 0.0, 0.0))]
+        if self.accel_frame:
+            out.append(frame_transform(ln, self.accel_frame, np.eye(3),
+                                       (self.tip_radius - self.hub_radius, 0.0, 0.0)))
+        return out
+
     def urdf(self) -> str:
         """URDF of the undeformed arm: base_link → continuous hub joint (z) → hub link → link
-        (a box L × b × t from the clamp), and the accelerometer frame at the tip."""
+        (a box L × b × t from the clamp), and the accelerometer frame at the tip; collision
+        shapes = the visual ones."""
         L = self.tip_radius - self.hub_radius
         b, t = self.visual_section
+        hub = (f'<geometry><cylinder radius="{max(self.hub_radius, 0.01):.6g}" '
+               f'length="0.02"/></geometry>')
+        strip = (f'<origin xyz="{L / 2:.6g} 0 0" rpy="0 0 0"/>'
+                 f'<geometry><box size="{L:.6g} {t:.6g} {b:.6g}"/></geometry>')
         j, ln = self.joint_names[0], self.link_name
         acc = ''
         if self.accel_frame:
@@ -591,16 +620,13 @@ class LtiSingleLinkPlant(Plant):
                    f'    <origin xyz="{L:.6g} 0 0" rpy="0 0 0"/>\n  </joint>\n')
         return (f'<?xml version="1.0"?>\n<robot name="{self.name}">\n'
                 f'  <link name="base_link"/>\n'
-                f'  <link name="{j}_link">\n    <visual><geometry><cylinder radius='
-                f'"{max(self.hub_radius, 0.01):.6g}" length="0.02"/></geometry></visual>\n'
-                f'  </link>\n'
+                f'  <link name="{j}_link">\n    <visual>{hub}</visual>\n'
+                f'    <collision>{hub}</collision>\n  </link>\n'
                 f'  <joint name="{j}" type="continuous">\n'
                 f'    <parent link="base_link"/><child link="{j}_link"/>\n'
                 f'    <axis xyz="0 0 1"/>\n  </joint>\n'
-                f'  <link name="{ln}">\n    <visual>\n'
-                f'      <origin xyz="{L / 2:.6g} 0 0" rpy="0 0 0"/>\n'
-                f'      <geometry><box size="{L:.6g} {t:.6g} {b:.6g}"/></geometry>\n'
-                f'    </visual>\n  </link>\n'
+                f'  <link name="{ln}">\n    <visual>{strip}</visual>\n'
+                f'    <collision>{strip}</collision>\n  </link>\n'
                 f'  <joint name="{ln}_clamp" type="fixed">\n'
                 f'    <parent link="{j}_link"/><child link="{ln}"/>\n'
                 f'    <origin xyz="{self.hub_radius:.6g} 0 0" rpy="0 0 0"/>\n  </joint>\n'

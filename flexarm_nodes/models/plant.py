@@ -54,9 +54,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from flexarm_msgs_py.values import Wrench
+from flexarm_msgs_py.values import FrameTransform, Wrench
 from flexarm_nodes.errors import ModelError
-from flexarm_nodes.models.kinematics import Chain
+from flexarm_nodes.models.kinematics import Chain, chain_frames, frame_transform
 from flexarm_nodes.models.linear import LinearModel
 from flexarm_nodes.models.physical_limits import PhysicalLimits
 from flexarm_nodes.models.sensors import ChannelSpec
@@ -273,6 +273,26 @@ class Plant(abc.ABC):
     def urdf(self) -> str:
         """URDF text of the arm (for robot_description)."""
         return ''
+
+    # ------------------------------------------------------------ frames (/tf)
+    # The frame tree of robot_description (`urdf()`, or sim/urdf.py's minimal URDF when it
+    # is empty): the defaults follow the undeformed `kinematics()` chain with the minimal
+    # URDF's names; a plant with its own URDF overrides all three consistently with it.
+    def link_frames(self) -> list[FrameTransform]:
+        """Pose of every child link of a movable joint in its parent link at the current
+        state (what a robot_state_publisher computes from `description_joint_state()`)."""
+        moving, _ = chain_frames(self.kinematics(), self.joint_positions(), self.joint_names)
+        return [frame_transform(*f) for f in moving]
+
+    def fixed_frames(self) -> list[FrameTransform]:
+        """Poses of the frames fixed to their parent link (tip and sensor frames)."""
+        _, fixed = chain_frames(self.kinematics(), np.zeros(self.n_joints), self.joint_names)
+        return [frame_transform(*f) for f in fixed]
+
+    def description_joint_state(self) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
+        """(names, positions [rad], velocities [rad/s]) of every movable joint of the URDF,
+        elastic ones included (default: the actuated joints)."""
+        return self.joint_names, self.joint_positions(), self.joint_velocities()
 
 
 def check_plant(plant: Plant) -> None:

@@ -4,7 +4,11 @@ protocol).
 Thin node around :class:`flexarm_nodes.sim.loop.SimLoop`: declares and validates parameters,
 converts messages with flexarm_msgs_py, drives the loop in one of three clock modes and
 publishes. Per sensor sample k (stamp t_k): ``/clock`` (lockstep/freerun), then
-``joint_states``, ``strain``, ``tip_accel`` (robots with an accelerometer).
+``joint_states``, ``strain``, ``tip_accel`` (robots with an accelerometer); at ``tf_rate``
+(sim time) ``/tf`` (every link, elastic segments included, sim/link_frames.py) and
+``joint_states_full`` (every movable URDF joint, for a robot_state_publisher), both stamped
+t_k; once, latched: ``/tf_static`` (world → base_link, tip and sensor frames) and
+``robot_description``.
 
 - realtime: a wall-clock timer; the samples due since the last tick are simulated (catch up by
   steps, backlog beyond ``max_catchup`` skipped and counted as overruns) while the command
@@ -43,6 +47,7 @@ from flexarm_nodes.sim.command_gate import CommandGate
 from flexarm_nodes.sim.config import SimConfig
 from flexarm_nodes.sim.deadlines import CommandDeadlines
 from flexarm_nodes.sim.errors import SimError
+from flexarm_nodes.sim.link_frames import SimTimeRate, moving_frames, static_frames
 from flexarm_nodes.sim.lockstep import Action, LockstepGate
 from flexarm_nodes.sim.loop import SensorSample, SimLoop
 from flexarm_nodes.sim.pacing import RateGate, RealtimePacer, RtfMeter
@@ -105,7 +110,14 @@ class PlantSimSettings(StatusSettings, RobotSettings):
     marker_exaggeration: float = field(default=1.0, metadata=param(
         'deflection scale factor of arm_markers', '', low=0.0, high=1000.0))
     world_frame: str = field(default='world', metadata=param(
-        'frame id of arm_markers', read_only=True))
+        'frame id of arm_markers and root of /tf (world -> base_link on /tf_static)',
+        read_only=True))
+    frame_prefix: str = field(default='', metadata=param(
+        "prefix of every /tf frame id but world_frame (e.g. 'arm2/'; '' = none)",
+        read_only=True))
+    tf_rate: float = field(default=50.0, metadata=param(
+        '/tf and joint_states_full rate in sim time (0 = off)', 'Hz', low=0.0, high=1000.0,
+        read_only=True))
     accel_frame: str = field(default='', metadata=param(
         "frame id of tip_accel ('' = the robot's)", read_only=True))
     wait_for_subscribers: int = field(default=0, metadata=param(
@@ -145,6 +157,8 @@ class PlantSim(FlexarmNode):
         self.loop.reset(q0, el0)
         self.plant = plant
         self.accel_frame = p.accel_frame or plant.accel_frame
+        self.stamp_base_ns = self.get_clock().now().nanoseconds if self.mode == 'realtime' \
+            else 0
         self._pubs()
         self._subs()
         self._msgs = _SampleMessages(plant.joint_names, plant.gauge_names, self.accel_frame,
@@ -152,13 +166,12 @@ class PlantSim(FlexarmNode):
         self.rtf = RtfMeter()
         self._event_gate = RateGate(EVENT_MIN_S)
         self._marker_gate = RateGate(1.0 / p.marker_rate) if p.marker_rate > 0 else None
+        self._tf_gate = SimTimeRate(p.tf_rate)
         self._events: list[str] = []
         self._stale_seen = 0
         self._last: SensorSample | None = None
         self.bad_disturbances = 0
         self.malformed_commands = 0     # command samples that did not decode
-        self.stamp_base_ns = self.get_clock().now().nanoseconds if self.mode == 'realtime' \
-            else 0
         self.deadlines = CommandDeadlines(('motor_effort', 'pzt_voltage') if plant.pzt_names
                                           else ('motor_effort',), config.period,
                                           count_from_ns=self.stamp_base_ns + DEADLINE_WARMUP_NS)
@@ -205,6 +218,13 @@ class PlantSim(FlexarmNode):
                                                  self.plant.joint_names)
         pub_desc.publish(cv.make_string(urdf))
         self._pub_desc = pub_desc
+        self.pub_tf = pub('tf') if self.settings.tf_rate > 0 else None
+        self.pub_full = pub('joint_states_full') if self.settings.tf_rate > 0 else None
+        self._full_names = self.plant.description_joint_state()[0]
+        pub_static = pub('tf_static')
+        pub_static.publish(cv.make_tf_message(self.stamp_base_ns, static_frames(
+            self.plant, self.settings.world_frame, self.settings.frame_prefix)))
+        self._pub_static = pub_static
 
     def _subs(self) -> None:
         def malformed(key, err):
@@ -412,12 +432,22 @@ class PlantSim(FlexarmNode):
         if self.mode == 'realtime':
             self.deadlines.published(stamp, wall)
         self.rtf.add(wall, s.t)
+        if self.pub_tf is not None and self._tf_gate.due(s.stamp_ns):
+            self._publish_frames(stamp)
         if self._marker_gate is not None and self._marker_gate.due(wall) and \
                 self.pub_markers.get_subscription_count() > 0:   # built only for a viewer
             lines = self.plant.arm_polylines(self.settings.marker_exaggeration)
             self.pub_markers.publish(cv.make_arm_markers(stamp, self.settings.world_frame,
                                                          lines))
         self._watch_events()
+
+    def _publish_frames(self, stamp: int) -> None:
+        """/tf and joint_states_full of the plant's current state (that of sample t_k):
+        computed only here, at tf_rate."""
+        self.pub_tf.publish(cv.make_tf_message(stamp, moving_frames(
+            self.plant, self.settings.frame_prefix)))
+        _, q, v = self.plant.description_joint_state()
+        self.pub_full.publish(cv.joint_state_bytes(self._full_names, stamp, q, v))
 
     def _watch_events(self) -> None:
         loop = self.loop

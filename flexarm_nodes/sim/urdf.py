@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from xml.sax.saxutils import quoteattr
 
-from flexarm_nodes.models.kinematics import Chain
+from flexarm_nodes.models.kinematics import Chain, chain_link_name
 
 
 def _vec(v) -> str:
@@ -30,7 +30,7 @@ def minimal_urdf(name: str, chain: Chain | None, joint_names: tuple[str, ...] = 
     else:
         joints, tip = chain.joints, chain.tip_xyz
     for j in joints:
-        child = f'{j.name}_link'
+        child = chain_link_name(j.name)
         kind = 'revolute' if j.kind == 'actuated' else 'fixed'
         lines.append(f'  <link name={quoteattr(child)}/>')
         lines.append(f'  <joint name={quoteattr(j.name)} type="{kind}">')

@@ -126,3 +126,16 @@ def test_wrench_is_read_in_its_header_frame(frame_id, link, frame):
     w = cv.read_wrench(msg, ('link1', 'link2'))
     assert (w.link, w.frame) == (link, frame)
     assert w.force.tolist() == [0.0, 2.0, 0.0]
+
+
+def test_tf_message_round_trip_and_non_finite_rejected():
+    from flexarm_msgs_py.values import FrameTransform
+
+    frames = [FrameTransform('world', 'base_link', (0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0)),
+              FrameTransform('base_link', 'turret', (0.1, -0.2, 0.3),
+                             (0.0, 0.0, 0.479425538604203, 0.8775825618903728))]
+    msg = cv.make_tf_message(1_500_000_000, frames)
+    assert cv.read_tf_message(msg) == [(1_500_000_000, f) for f in frames]
+    msg.transforms[1].transform.translation.y = float('nan')
+    with pytest.raises(NonFiniteError, match=r'turret translation\[1\] = nan'):
+        cv.read_tf_message(msg)
