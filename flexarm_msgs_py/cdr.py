@@ -252,6 +252,59 @@ _JOINT_STATE_LAYOUTS = LayoutCache(JointStateLayout)
 _IMU_LAYOUTS = LayoutCache(lambda frame_id: ImuLayout(frame_id, IMU_UNKNOWN))
 
 
+class TfLayout:
+    """The CDR layout of a tf2_msgs/TFMessage with the transforms `pairs` (parent, child),
+    in order: a sequence of geometry_msgs/TransformStamped (header stamp and frame_id,
+    child_frame_id, translation x y z, rotation x y z w). The names fix every offset; a
+    sample writes its stamp and 7 float64 per transform into a copy of the template."""
+
+    __slots__ = ('pairs', 'template', 'stamp_at', 'floats_at')
+
+    def __init__(self, pairs: Sequence[tuple[str, str]]) -> None:
+        self.pairs = tuple(pairs)
+        body = bytearray(U32.pack(len(self.pairs)))
+        stamp_at, floats_at = [], []
+
+        def string(text: str) -> None:
+            body.extend(b'\0' * (-len(body) % 4))
+            b = text.encode('utf-8')
+            body.extend(U32.pack(len(b) + 1) + b + b'\0')
+
+        for parent, child in self.pairs:
+            body.extend(b'\0' * (-len(body) % 4))
+            stamp_at.append(4 + len(body))
+            body.extend(bytes(8))
+            string(parent)
+            string(child)
+            body.extend(b'\0' * (-len(body) % 8))
+            floats_at.append(4 + len(body))
+            body.extend(bytes(56))
+        self.template = CDR_LE + bytes(body)
+        self.stamp_at, self.floats_at = tuple(stamp_at), tuple(floats_at)
+
+    def encode(self, stamp_ns: int, values: np.ndarray) -> bytes:
+        """values: (n, 7) float64 rows (x, y, z, qx, qy, qz, qw), one per pair."""
+        buf = bytearray(self.template)
+        stamp = STAMP.pack(*divmod(int(stamp_ns), NS_PER_S))
+        rows = np.ascontiguousarray(values, dtype=F64).reshape(len(self.pairs), 7)
+        for at, f_at, row in zip(self.stamp_at, self.floats_at, rows):
+            buf[at:at + 8] = stamp
+            buf[f_at:f_at + 56] = row.tobytes()
+        return bytes(buf)
+
+
+@functools.lru_cache(maxsize=16)
+def tf_layout(pairs: tuple[tuple[str, str], ...]) -> TfLayout:
+    """The (cached) layout of a TFMessage with these (parent, child) pairs."""
+    return TfLayout(pairs)
+
+
+def encode_tf_message(stamp_ns: int, pairs: Sequence[tuple[str, str]], values) -> bytes:
+    """CDR bytes of a TFMessage: transform k = pairs[k] with values[k] = (x, y, z, qx, qy,
+    qz, qw), every header stamped `stamp_ns`."""
+    return tf_layout(tuple(pairs)).encode(stamp_ns, values)
+
+
 @functools.lru_cache(maxsize=16)
 def _diagonal_covariance(variance: float) -> bytes:
     return np.diag(np.full(3, variance)).astype(F64).reshape(-1).tobytes()

@@ -10,7 +10,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from flexarm_msgs_py.cdr import encode_joint_state
+from flexarm_msgs_py.cdr import encode_joint_state, encode_tf_message
 from flexarm_msgs_py.errors import LengthMismatchError, NonFiniteError, UnknownJointError
 from flexarm_msgs_py.values import FrameTransform, Level, StatusEntry, Trajectory, Wrench
 
@@ -375,6 +375,13 @@ def make_tf_message(stamp_ns: int, transforms: Sequence[FrameTransform]):
     return TFMessage(transforms=out)
 
 
+def tf_message_bytes(stamp_ns: int, transforms: Sequence[FrameTransform]) -> bytes:
+    """The TFMessage `make_tf_message` builds, serialized (CDR) for `Publisher.publish`."""
+    pairs = tuple((f.parent, f.child) for f in transforms)
+    values = [(*f.translation, *f.rotation) for f in transforms]
+    return encode_tf_message(stamp_ns, pairs, values)
+
+
 def read_tf_message(msg) -> list[tuple[int, FrameTransform]]:
     """(stamp [ns], FrameTransform) per transform of a tf2_msgs/TFMessage; a non-finite
     value raises NonFiniteError naming the frame."""
@@ -398,5 +405,5 @@ __all__ = [
     'read_imu_accel', 'make_float64_array', 'read_float64_array', 'make_joint_trajectory',
     'read_joint_trajectory', 'make_wrench', 'read_wrench', 'make_status', 'read_status',
     'make_clock', 'make_string', 'make_arm_markers', 'FrameTransform', 'make_tf_message',
-    'read_tf_message',
+    'tf_message_bytes', 'read_tf_message',
 ]

@@ -27,9 +27,9 @@ def moving_frames(arm: ArmModel, data: pin.Data, q: np.ndarray) -> list[FrameTra
     pin.forwardKinematics(model, data, q)
     out = []
     for i in range(1, model.njoints):
-        M = data.liMi[i]
-        out.append(frame_transform(body[model.parents[i]], body[i], M.rotation,
-                                   M.translation))
+        x, y, z, qx, qy, qz, qw = pin.SE3ToXYZQUAT(data.liMi[i]).tolist()
+        out.append(FrameTransform(body[model.parents[i]], body[i], (x, y, z),
+                                  (qx, qy, qz, qw)))
     return out
 
 

@@ -444,7 +444,7 @@ class PlantSim(FlexarmNode):
     def _publish_frames(self, stamp: int) -> None:
         """/tf and joint_states_full of the plant's current state (that of sample t_k):
         computed only here, at tf_rate."""
-        self.pub_tf.publish(cv.make_tf_message(stamp, moving_frames(
+        self.pub_tf.publish(cv.tf_message_bytes(stamp, moving_frames(
             self.plant, self.settings.frame_prefix)))
         _, q, v = self.plant.description_joint_state()
         self.pub_full.publish(cv.joint_state_bytes(self._full_names, stamp, q, v))

@@ -117,3 +117,19 @@ def test_header_stamp_of_any_stamped_message():
         assert header_stamp_ns(serialize_message(make_imu(ns, 'tip', [0.0, 0.0, 1.0]))) == ns
     with pytest.raises(MalformedMessageError, match='truncated'):
         header_stamp_ns(b'\x00\x01\x00\x00\x01\x00')
+
+
+@pytest.mark.parametrize('pairs', [(), (('world', 'base_link'),),
+                                   (('base_link', 'a'), ('a', 'bcd'), ('bcd', 'αβ_ü'))])
+@pytest.mark.parametrize('stamp', STAMPS)
+def test_rclpy_reads_the_encoded_tf_message(pairs, stamp):
+    from tf2_msgs.msg import TFMessage
+
+    from flexarm_msgs_py.convert import make_tf_message, tf_message_bytes
+    from flexarm_msgs_py.values import FrameTransform
+
+    rng = np.random.default_rng(len(pairs))
+    frames = [FrameTransform(p, c, tuple(rng.normal(size=3)), tuple(rng.normal(size=4)))
+              for p, c in pairs]
+    ours = tf_message_bytes(stamp, frames)
+    assert deserialize_message(ours, TFMessage) == make_tf_message(stamp, frames)
