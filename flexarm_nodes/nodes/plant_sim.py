@@ -432,7 +432,9 @@ class PlantSim(FlexarmNode):
         if self.mode == 'realtime':
             self.deadlines.published(stamp, wall)
         self.rtf.add(wall, s.t)
-        if self.pub_tf is not None and self._tf_gate.due(s.stamp_ns):
+        if self.pub_tf is not None and self._tf_gate.due(s.stamp_ns) and (
+                self.pub_tf.get_subscription_count() > 0 or
+                self.pub_full.get_subscription_count() > 0):   # computed only for a reader
             self._publish_frames(stamp)
         if self._marker_gate is not None and self._marker_gate.due(wall) and \
                 self.pub_markers.get_subscription_count() > 0:   # built only for a viewer
