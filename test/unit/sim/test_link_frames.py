@@ -121,3 +121,18 @@ def test_sim_time_rate_keeps_the_average_rate_when_it_does_not_divide_the_sample
 def test_sim_time_rate_zero_is_off():
     gate = SimTimeRate(0.0)
     assert not any(gate.due(k * 2_000_000) for k in range(100))
+
+
+@pytest.mark.parametrize('robot', sorted(TIP))
+def test_the_frames_cover_every_urdf_link_and_the_joint_state_every_movable_joint(robot):
+    import xml.etree.ElementTree as ET
+
+    plant = deflected(robot)
+    urdf = ET.fromstring(plant.urdf())
+    links = {lk.get('name') for lk in urdf.iter('link')}
+    children = {f.child for f in static_frames(plant, 'world') + moving_frames(plant)}
+    assert links <= children | {'base_link'}
+    assert children - links <= {TIP[robot]}          # the LTI robots' deflected tip
+    movable = {j.get('name') for j in urdf.iter('joint') if j.get('type') != 'fixed'}
+    names, q, v = plant.description_joint_state()
+    assert set(names) == movable and len(q) == len(v) == len(names)
