@@ -424,7 +424,8 @@ class PlantSim(FlexarmNode):
         self.pub_joints.publish(cv.joint_state_bytes(m.joint_names, stamp, s.position,
                                                      s.velocity, s.effort))
         self.pub_strain.publish(cv.joint_state_bytes(m.gauge_names, stamp, s.strain))
-        if self.pub_accel is not None:
+        # a write costs ≈ 30 µs even with no reader; tip_accel often has none (strain feedback)
+        if self.pub_accel is not None and self.pub_accel.get_subscription_count() > 0:
             self.pub_accel.publish(encode_imu(stamp, m.accel_frame, s.accel, m.accel_variance))
         if resend:
             return
