@@ -108,6 +108,43 @@ _SPECS = (
 TOPICS: dict[str, TopicSpec] = {spec.key: spec for spec in _SPECS}
 
 
+@dataclass(frozen=True)
+class ActionSpec:
+    """One action of the contract: key, relative name, ROS interface ``pkg/action/Type``,
+    what it does (rclpy's default action QoS)."""
+
+    key: str
+    name: str
+    type: str
+    unit: str
+
+    def action_class(self):
+        """The rclpy action class (imports the interface package)."""
+        import importlib
+
+        pkg, _, cls = self.type.split('/')
+        return getattr(importlib.import_module(f'{pkg}.action'), cls)
+
+
+_ACTION_SPECS = (
+    # ros2_control's name: /<controller>/follow_joint_trajectory (MoveIt's action_ns)
+    ActionSpec('follow_joint_trajectory', 'velocity_controller/follow_joint_trajectory',
+               'control_msgs/action/FollowJointTrajectory',
+               'joint trajectory goal, feedback desired/actual/error, result code'),
+)
+
+ACTIONS: dict[str, ActionSpec] = {spec.key: spec for spec in _ACTION_SPECS}
+
+
+def action(key: str) -> ActionSpec:
+    """Look an action up by key; raises UnknownTopicError naming the accepted keys."""
+    try:
+        return ACTIONS[key]
+    except KeyError:
+        raise UnknownTopicError(
+            f'unknown action key {key!r}; known: {", ".join(sorted(ACTIONS))}') from None
+
+
 def topic(key: str) -> TopicSpec:
     """Look a topic up by key; raises UnknownTopicError naming the accepted keys."""
     try:

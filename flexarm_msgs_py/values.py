@@ -55,3 +55,38 @@ class Wrench:
     torque: np.ndarray
     stamp_ns: int = 0
     frame: str = ''
+
+
+@dataclass(frozen=True)
+class JointTolerance:
+    """control_msgs/JointTolerance as sent: position [rad], velocity [rad/s], acceleration
+    [rad/s²]; 0 = the controller's default, -1 = no tolerance."""
+
+    name: str
+    position: float = 0.0
+    velocity: float = 0.0
+    acceleration: float = 0.0
+
+
+@dataclass(frozen=True)
+class TrajectoryGoal:
+    """A FollowJointTrajectory goal as received, before any validation (ragged points kept
+    as sent, so the validator can say which point is wrong).
+
+    times: time_from_start of each point [s]; positions/velocities/accelerations/efforts: one
+    tuple per point in `joint_names` order, empty where the point has none; stamp_ns: the
+    trajectory header's stamp (0 = start now); multi_dof_joints: how many multi-DOF joints
+    the goal names; goal_time_tolerance [s].
+    """
+
+    joint_names: tuple[str, ...]
+    times: tuple[float, ...]
+    positions: tuple[tuple[float, ...], ...]
+    velocities: tuple[tuple[float, ...], ...]
+    accelerations: tuple[tuple[float, ...], ...]
+    efforts: tuple[tuple[float, ...], ...]
+    stamp_ns: int = 0
+    multi_dof_joints: int = 0
+    path_tolerance: tuple[JointTolerance, ...] = ()
+    goal_tolerance: tuple[JointTolerance, ...] = ()
+    goal_time_tolerance: float = 0.0

@@ -51,6 +51,7 @@ class TrajectoryExecutor:
         self.accepted = 0
         self.rejected = 0
         self.last_reason = ''
+        self._last_desired: tuple | None = None
 
     def _reject(self, why: str):
         self.rejected += 1
@@ -154,12 +155,16 @@ class TrajectoryExecutor:
         a = self.active
         if a is None:
             raise TrajectoryRejected('no active trajectory')
+        last = self._last_desired
+        if last is not None and last[0] == t and last[1] is a:
+            return last[2], last[3]       # the same sample again (the goal monitor's)
         tau = min(max(t - a.t_start, 0.0), a.duration)
         q = np.array([float(s(tau)) for s in a.splines])
         if t - a.t_start < a.duration:
             v = np.array([float(s(tau)) for s in a.velocity])
         else:
             v = np.zeros(len(a.splines))
+        self._last_desired = (t, a, q, v)
         return q, v
 
     def reference(self, t: float, q) -> np.ndarray:

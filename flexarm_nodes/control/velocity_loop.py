@@ -145,6 +145,15 @@ class VelocityController:
         self._hold = True
         return active
 
+    def stop(self, t: float) -> None:
+        """End any trajectory and command μ = 0 from t: the rate limit brings the joints to
+        rest at the acceleration limit, the velocity loop then holds them (a canceled or
+        aborted FollowJointTrajectory goal). A later μ or trajectory moves them again."""
+        self.executor.cancel()
+        self._hold = False
+        self.mu = np.zeros(self.n)
+        self.ref_watchdog.feed(t)
+
     def step(self, t: float, dt: float, q, v) -> LoopOutput:
         q = np.asarray(q, dtype=float)
         v = np.asarray(v, dtype=float)

@@ -6,7 +6,8 @@ joint_states(t_k) computes one torque, published on motor_effort stamped t_k. Wi
 it first waits for damping_velocity(t_k) (`wait_for_damping`) and, at planner ticks (t_k a
 multiple of `reference_period`), for velocity_reference(t_k). μ comes from velocity_reference
 (JointState velocity, by name) or velocity_controller/commands (Float64MultiArray in joint
-order); ξ from damping_velocity; trajectories from trajectory_command. Malformed messages
+order); ξ from damping_velocity; trajectories from trajectory_command or the
+`follow_joint_trajectory` action (nodes/trajectory_action.py). Malformed messages
 (NaN/Inf, wrong length, unknown joint) are ignored, counted on `status` and logged
 (throttled); rejected trajectories are reported with their reason and nothing moves. Time is
 the stamp of the latest joint_states.
@@ -32,9 +33,17 @@ from flexarm_nodes.control.cascade import LimitSettings, PiSettings, build_limit
 from flexarm_nodes.control.errors import ControlConfigError, TrajectoryRejected
 from flexarm_nodes.control.gravity import GravityFeedForward
 from flexarm_nodes.control.inputs import StampGate
+from flexarm_nodes.control.trajectory_goal import TrajectoryGoalSettings
 from flexarm_nodes.control.velocity_loop import LoopSettings, VelocityController
-from flexarm_nodes.nodes.base import FlexarmNode, LockstepSettings, RobotSettings, StatusSettings
+from flexarm_nodes.nodes.base import (
+    INPUT_LOSS_S,
+    FlexarmNode,
+    LockstepSettings,
+    RobotSettings,
+    StatusSettings,
+)
 from flexarm_nodes.nodes.cascade_common import load_robot
+from flexarm_nodes.nodes.trajectory_action import FollowTrajectoryServer
 from flexarm_nodes.parameters import param
 from flexarm_nodes.runtime.node_main import run_node
 
@@ -62,7 +71,7 @@ class VelocityControllerNode(FlexarmNode):
     """The velocity_controller node (module docstring)."""
 
     node_settings = VelocityNodeSettings
-    core_settings = (PiSettings, LimitSettings, LoopSettings)
+    core_settings = (PiSettings, LimitSettings, LoopSettings, TrajectoryGoalSettings)
     watched_inputs = ('joint_states',)
 
     def __init__(self, parameter_overrides=None, **node_kwargs) -> None:
@@ -96,6 +105,7 @@ class VelocityControllerNode(FlexarmNode):
                         ('damping_velocity', self._on_damping),
                         ('trajectory_command', self._on_trajectory)):
             self.subscribe(key, cb)
+        self.fjt = FollowTrajectoryServer(self, self.config[TrajectoryGoalSettings])
 
     # ------------------------------------------------------------ settings
     def _build(self, config):
@@ -109,6 +119,7 @@ class VelocityControllerNode(FlexarmNode):
 
     def apply_settings(self, new, changed) -> None:
         self.ctl.apply(*self._build(new), new[LoopSettings])
+        self.fjt.settings = new[TrajectoryGoalSettings]     # for the next goal
 
     # ------------------------------------------------------------ inputs
     def _on_reference(self, msg) -> None:
@@ -159,6 +170,7 @@ class VelocityControllerNode(FlexarmNode):
             self._publish_status(level=Level.WARN, message=text)
             return
         self.counters.ok('trajectory_command')
+        self.fjt.replaced('a trajectory_command message')
         text = (f'trajectory accepted: {len(traj.times)} points, '
                 f'{float(traj.times[-1]):.3g} s')
         self.get_logger().info(text)
@@ -204,6 +216,7 @@ class VelocityControllerNode(FlexarmNode):
         self.prev_ns = stamp
         out = self.ctl.step(stamp / NS_PER_S, dt, q, v)
         self.steps += 1
+        self.fjt.on_step(stamp, q, v)
         tau = self.finite_or(out.torque, np.zeros(self.n), 'torque')
         self.answers.publish(stamp, [(self.pub, joint_state_bytes(self.names, stamp,
                                                                    effort=tau))])
@@ -211,7 +224,13 @@ class VelocityControllerNode(FlexarmNode):
 
     # ------------------------------------------------------------ status
     def periodic_status(self) -> None:
+        lost = [k for k, _age in self.lost_inputs() if k == 'joint_states']
+        if lost and self.fjt.active is not None:
+            self.fjt.abort(f'no joint_states for more than {INPUT_LOSS_S:g} s')
         self._publish_status()
+
+    def close(self) -> None:
+        self.fjt.close()
 
     def _publish_status(self, level: Level | None = None, message: str = '') -> None:
         c = self.ctl
@@ -221,7 +240,8 @@ class VelocityControllerNode(FlexarmNode):
                 'reference_stale_events': c.ref_watchdog.stale_events,
                 'damping_stale_events': c.damp_watchdog.stale_events,
                 'torque_saturated': int(np.any(c.pi.saturated)),
-                'resumes_after_gap': c.resumes, **self.input_values()}
+                'resumes_after_gap': c.resumes, **self.fjt.status_values(),
+                **self.input_values()}
         vals['nonfinite_outputs'] = c.nonfinite_outputs + self.nonfinite_outputs
         self.publish_status(self.now_ns, level or self.inputs_level(), message or 'running',
                             vals)
