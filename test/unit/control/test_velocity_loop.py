@@ -76,3 +76,30 @@ def test_trajectory_tracked_then_held_and_rejection_keeps_state():
     assert q == pytest.approx([1.0, -0.5], abs=2e-3)
     ctl.set_reference(T + 0.5, np.zeros(2))
     assert ctl.step(T + 0.5, dt, q, vel).source == 'reference'
+
+
+def test_stop_ends_a_trajectory_and_brings_the_joints_to_rest_at_the_acceleration_limit():
+    ctl, J = make(ref_timeout=0.0)
+    dt = 0.002
+    T = 4.0
+    t = np.linspace(0.0, T, 41)
+    traj = Trajectory(('a', 'b'), t, np.outer(t / T, [2.0, -2.0]))   # 0.5 rad/s ramps
+    ctl.load_trajectory(traj, 0.0, np.zeros(2))
+    q, v, _ = run(ctl, J, 0.0, 1.0, dt, np.zeros(2), np.zeros(2))
+    assert v == pytest.approx([0.5, -0.5], abs=0.03)
+    ctl.stop(1.0)
+    assert ctl.executor.active is None
+    cmds = []
+    tk = 1.0
+    for _ in range(250):
+        out = ctl.step(tk, dt, q, v)
+        cmds.append(out.v_cmd.copy())
+        v = v + dt * out.torque / J
+        q = q + dt * v
+        tk += dt
+    cmds = np.array(cmds)
+    # the command falls at a_max = 4 rad/s² (0.5 rad/s in 0.125 s), then stays zero
+    assert np.max(np.abs(np.diff(cmds, axis=0))) <= 4.0 * dt + 1e-12
+    assert np.all(cmds[80:] == 0.0)
+    assert v == pytest.approx([0.0, 0.0], abs=0.01)
+    assert out.source == 'reference'
