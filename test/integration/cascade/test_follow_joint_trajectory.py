@@ -5,7 +5,9 @@ velocity_controller as processes, the action client in a third process
 A valid goal runs with feedback and SUCCEEDS at its target; a goal that violates the
 velocity limit ends INVALID_GOAL with an error string and nothing moves; a second goal
 preempts the first (ABORTED, INVALID_GOAL, as joint_trajectory_controller on Jazzy) and
-SUCCEEDS; a canceled goal ends CANCELED and the arm comes to rest short of its target."""
+SUCCEEDS; a canceled goal ends CANCELED and the arm comes to rest short of its target; a
+path tolerance violated ends PATH_TOLERANCE_VIOLATED (the arm stops short), a goal tolerance
+not reached in goal_time_tolerance GOAL_TOLERANCE_VIOLATED."""
 from __future__ import annotations
 
 import json
@@ -110,3 +112,23 @@ def test_a_new_goal_preempts_the_running_one_and_cancel_stops_the_arm(arm):
     assert arm.wait_rest(), 'the arm did not come to rest after the cancel'
     moved = float(arm.q()[0] - start[0])
     assert 0.0 < moved < 0.5 - 0.1, f'joint1 moved {moved:.3f} rad of the 0.5 rad goal'
+
+
+def test_tolerance_violations_abort_with_their_codes_and_the_arm_stops(arm):
+    tight_path = move([0.4, 0.0, 0.0], 3.0,
+                      path_tolerance=[{'name': 'joint1', 'position': 1e-5}])
+    r = results(run_client(arm, {'goals': [tight_path]}))[0]
+    assert (r['status'], r['error_code']) == ('ABORTED', -4)
+    assert 'joint joint1 position error' in r['error_string']
+    assert arm.wait_rest(), 'the arm did not come to rest after the path violation'
+    assert float(arm.q()[0] - Q0[0]) < 0.4 - 0.1                 # stopped short
+
+    target = arm.q() + [0.1, 0.0, 0.0]       # a move: the links ring at its end
+    unreachable = {'joint_names': NAMES,
+                   'points': [{'t': 0.5, 'positions': target.tolist(),
+                               'velocities': [0.0, 0.0, 0.0]}],
+                   'goal_tolerance': [{'name': n, 'position': 1e-9} for n in NAMES],
+                   'goal_time_tolerance': 0.2}
+    r = results(run_client(arm, {'goals': [unreachable]}))[0]
+    assert (r['status'], r['error_code']) == ('ABORTED', -5)
+    assert 'goal_time_tolerance 0.2 s' in r['error_string']
