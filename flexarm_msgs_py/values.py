@@ -58,6 +58,20 @@ class Wrench:
 
 
 @dataclass(frozen=True)
+class FrameTransform:
+    """The pose of frame `child` in frame `parent` (a geometry_msgs/TransformStamped without
+    its stamp): p_parent = R(rotation) p_child + translation.
+
+    translation: (x, y, z) [m]; rotation: unit quaternion (x, y, z, w), as ROS orders it.
+    """
+
+    parent: str
+    child: str
+    translation: tuple[float, float, float]
+    rotation: tuple[float, float, float, float]
+
+
+@dataclass(frozen=True)
 class JointTolerance:
     """control_msgs/JointTolerance as sent: position [rad], velocity [rad/s], acceleration
     [rad/s²]; 0 = the controller's default, -1 = no tolerance."""
