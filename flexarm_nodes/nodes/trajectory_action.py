@@ -8,7 +8,8 @@ and watched by a GoalMonitor on every control step. Every callback returns at on
 once as ABORTED with its result code and error string, so the client gets both; nothing
 moves), the execute callback is a coroutine that validates, starts the trajectory and awaits
 a future the control step completes, and the cancel callback ends the goal itself. Works
-under any rclpy executor (the callbacks share the node's default callback group).
+under any rclpy executor as long as the server's callbacks are in the control loop's
+callback group (default: the node's default group, as the subscriptions).
 
 joint_trajectory_controller's semantics: a new valid goal ends the running one (ABORTED,
 INVALID_GOAL, as on Jazzy); cancel ends it CANCELED; on cancel or abort the arm decelerates
@@ -53,7 +54,10 @@ class _Running:
 class FollowTrajectoryServer:
     """The action server of a velocity_controller node `node` (module docstring)."""
 
-    def __init__(self, node, settings: TrajectoryGoalSettings) -> None:
+    def __init__(self, node, settings: TrajectoryGoalSettings, callback_group=None) -> None:
+        """`callback_group`: the group of the node's control-loop callbacks (None = the
+        node's default group, which its subscriptions use): the server's callbacks touch the
+        controller, so they must never run concurrently with a control step."""
         from rclpy.action import ActionServer, GoalResponse
 
         self.node = node
@@ -65,7 +69,8 @@ class FollowTrajectoryServer:
         self.server = ActionServer(node, spec.action_class(), spec.name,
                                    execute_callback=self._execute,
                                    goal_callback=lambda _goal: GoalResponse.ACCEPT,
-                                   cancel_callback=self._cancel)
+                                   cancel_callback=self._cancel,
+                                   callback_group=callback_group)
 
     # ------------------------------------------------------------ callbacks
     async def _execute(self, handle):

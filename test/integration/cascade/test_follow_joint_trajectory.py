@@ -3,11 +3,12 @@ velocity_controller as processes, the action client in a third process
 (test/support/fjt_client.py, JSON lines), the test process observing joint_states.
 
 A valid goal runs with feedback and SUCCEEDS at its target; a goal that violates the
-velocity limit ends INVALID_GOAL with an error string and nothing moves; a second goal
-preempts the first (ABORTED, INVALID_GOAL, as joint_trajectory_controller on Jazzy) and
-SUCCEEDS; a canceled goal ends CANCELED and the arm comes to rest short of its target; a
-path tolerance violated ends PATH_TOLERANCE_VIOLATED (the arm stops short), a goal tolerance
-not reached in goal_time_tolerance GOAL_TOLERANCE_VIOLATED."""
+velocity limit ends INVALID_GOAL with an error string and nothing moves; an invalid second
+goal leaves the running one alone; a valid second goal preempts the first (ABORTED,
+INVALID_GOAL, as joint_trajectory_controller on Jazzy) and SUCCEEDS; a canceled goal ends
+CANCELED and the arm comes to rest short of its target; a path tolerance violated ends
+PATH_TOLERANCE_VIOLATED (the arm stops short), a goal tolerance not reached in
+goal_time_tolerance GOAL_TOLERANCE_VIOLATED."""
 from __future__ import annotations
 
 import json
@@ -94,6 +95,13 @@ def test_a_goal_succeeds_with_feedback_and_an_invalid_goal_moves_nothing(arm):
 
 
 def test_a_new_goal_preempts_the_running_one_and_cancel_stops_the_arm(arm):
+    # an invalid new goal leaves the running one alone
+    running = move([0.3, 0.0, 0.0], 3.0)
+    invalid = move([3.0, 0.0, 0.0], 0.5, send_after_feedback=10)
+    r = results(run_client(arm, {'goals': [running, invalid]}))
+    assert (r[1]['status'], r[1]['error_code']) == ('ABORTED', -1)
+    assert (r[0]['status'], r[0]['error_code']) == ('SUCCEEDED', 0)
+
     first = move([0.8, 0.0, 0.0], 6.0)
     second = move([-0.3, 0.0, 0.0], 3.0, send_after_feedback=10)
     events = run_client(arm, {'goals': [first, second]})
