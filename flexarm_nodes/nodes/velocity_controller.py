@@ -216,11 +216,11 @@ class VelocityControllerNode(FlexarmNode):
         self.prev_ns = stamp
         out = self.ctl.step(stamp / NS_PER_S, dt, q, v)
         self.steps += 1
-        self.fjt.on_step(stamp, q, v)
         tau = self.finite_or(out.torque, np.zeros(self.n), 'torque')
         self.answers.publish(stamp, [(self.pub, joint_state_bytes(self.names, stamp,
                                                                    effort=tau))])
         self.source = out.source
+        self.fjt.on_step(stamp, q, v)      # after the torque is out: goal checks, feedback
 
     # ------------------------------------------------------------ status
     def periodic_status(self) -> None:
