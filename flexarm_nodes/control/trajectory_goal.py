@@ -285,6 +285,9 @@ class GoalMonitor:
             np.asarray(final_velocity, dtype=float)
         self.feedback_period = float(feedback_period)
         self._next_feedback: float | None = None
+        # while the trajectory runs (500 Hz): nothing to compute when no path tolerance is set
+        self._path_checked = bool(np.isfinite(tolerances.path_position).any()
+                                  or np.isfinite(tolerances.path_velocity).any())
 
     def feedback_due(self, t: float) -> bool:
         if self._next_feedback is not None and t < self._next_feedback:
@@ -299,6 +302,8 @@ class GoalMonitor:
         if t < self.t_start:
             return None
         if t < self.t_end:
+            if not self._path_checked:
+                return None
             why = self._violation(np.asarray(q_desired) - q, np.asarray(v_desired) - v,
                                   self.tol.path_position, self.tol.path_velocity)
             if why:

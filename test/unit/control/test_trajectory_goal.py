@@ -154,3 +154,9 @@ def test_feedback_is_due_at_its_period_of_controller_time():
     due = [t for t in np.arange(10.0, 10.5, 0.002) if m.feedback_due(float(t))]
     assert len(due) == 10 and due[0] == 10.0
     assert np.allclose(np.diff(due), 0.05, atol=0.0021)
+
+
+def test_without_a_path_tolerance_any_tracking_error_is_allowed_while_running():
+    m = monitor(path_position=np.full(3, math.inf))
+    qd = np.zeros(3)
+    assert m.update(11.0, qd, qd, qd + 5.0, qd + 5.0) is None
