@@ -22,6 +22,11 @@ QoS classes (see :mod:`flexarm_msgs_py.qos`):
     visualisation (markers, planned trajectory): BEST_EFFORT, KEEP_LAST 5.
 ``clock``
     /clock: RELIABLE, KEEP_LAST 1000 (rclpy's best-effort clock subscription accepts it).
+``tf``
+    /tf: RELIABLE, KEEP_LAST 100, VOLATILE (tf2_ros' dynamic broadcaster/listener QoS).
+``tf_static``
+    /tf_static: RELIABLE, KEEP_LAST 1, TRANSIENT_LOCAL (tf2_ros' static QoS: a late listener
+    still gets the fixed frames).
 """
 from __future__ import annotations
 
@@ -102,10 +107,55 @@ _SPECS = (
               'the deflected arm [m], deflection exaggerated by a parameter'),
     TopicSpec('robot_description', 'robot_description', 'std_msgs/msg/String', 'latched',
               'URDF of the arm'),
+    TopicSpec('joint_states_full', 'joint_states_full', 'sensor_msgs/msg/JointState',
+              'stream', 'every movable joint of robot_description, the elastic (passive) '
+              'joints included: position [rad], velocity [rad/s]; at tf_rate (for '
+              'robot_state_publisher: remap its joint_states here)'),
+    TopicSpec('tf', '/tf', 'tf2_msgs/msg/TFMessage', 'tf',
+              'link frames of the deflected arm [m], at tf_rate (sim time)'),
+    TopicSpec('tf_static', '/tf_static', 'tf2_msgs/msg/TFMessage', 'tf_static',
+              'fixed frames: world -> base_link, tip and sensor frames [m]'),
     TopicSpec('clock', '/clock', 'rosgraph_msgs/msg/Clock', 'clock', 'simulated time [s]'),
 )
 
 TOPICS: dict[str, TopicSpec] = {spec.key: spec for spec in _SPECS}
+
+
+@dataclass(frozen=True)
+class ActionSpec:
+    """One action of the contract: key, relative name, ROS interface ``pkg/action/Type``,
+    what it does (rclpy's default action QoS)."""
+
+    key: str
+    name: str
+    type: str
+    unit: str
+
+    def action_class(self):
+        """The rclpy action class (imports the interface package)."""
+        import importlib
+
+        pkg, _, cls = self.type.split('/')
+        return getattr(importlib.import_module(f'{pkg}.action'), cls)
+
+
+_ACTION_SPECS = (
+    # ros2_control's name: /<controller>/follow_joint_trajectory (MoveIt's action_ns)
+    ActionSpec('follow_joint_trajectory', 'velocity_controller/follow_joint_trajectory',
+               'control_msgs/action/FollowJointTrajectory',
+               'joint trajectory goal, feedback desired/actual/error, result code'),
+)
+
+ACTIONS: dict[str, ActionSpec] = {spec.key: spec for spec in _ACTION_SPECS}
+
+
+def action(key: str) -> ActionSpec:
+    """Look an action up by key; raises UnknownTopicError naming the accepted keys."""
+    try:
+        return ACTIONS[key]
+    except KeyError:
+        raise UnknownTopicError(
+            f'unknown action key {key!r}; known: {", ".join(sorted(ACTIONS))}') from None
 
 
 def topic(key: str) -> TopicSpec:

@@ -53,8 +53,9 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from flexarm_msgs_py.values import Wrench
+from flexarm_msgs_py.values import FrameTransform, Wrench
 from flexarm_nodes.errors import ModelError, PlantDivergedError, PlantInputError
+from flexarm_nodes.models import finite_segment_frames as frames
 from flexarm_nodes.models.finite_segment import (
     ArmModel,
     build_model,
@@ -73,6 +74,7 @@ from flexarm_nodes.models.finite_segment_reference import (
 )
 from flexarm_nodes.models.finite_segment_spec import ArmSpec, parse_arm
 from flexarm_nodes.models.finite_segment_urdf import arm_urdf
+from flexarm_nodes.models.finite_segment_visuals import link_shapes
 from flexarm_nodes.models.kinematics import Chain
 from flexarm_nodes.models.linear import LinearModel
 from flexarm_nodes.models.physical_limits import (
@@ -178,6 +180,7 @@ class FiniteSegmentPlant(Plant):
         self.spec = spec
         self.seed = seed
         self.newton = newton or NewtonSettings()
+        self._static_guess: np.ndarray | None = None   # last static η (warm start)
         arm: ArmModel = build_model(spec)
         self._arm = arm
         self.model = arm.model
@@ -354,12 +357,30 @@ class FiniteSegmentPlant(Plant):
 
     def static_elastic(self, q: Sequence[float]) -> np.ndarray:
         """Passive-joint angles at static equilibrium under gravity with the joints at q:
-        K η + g_η(q, η) = 0, solved by Newton with pinocchio's gravity derivatives."""
-        x = np.zeros(self.nv)
-        x[self._act] = np.asarray(q, dtype=float)
+        K η + g_η(q, η) = 0, solved by Newton with pinocchio's gravity derivatives, started
+        from the last solution (a nearby q converges in one or two iterations: the brake and
+        the controllers' feed-forward evaluate it every cycle while the arm moves)."""
         p = self._pas
         if p.size == 0:
             return np.zeros(0)
+        qa = np.asarray(q, dtype=float)
+        starts = [np.zeros(p.size)] if self._static_guess is None else \
+            [self._static_guess, np.zeros(p.size)]
+        for eta0 in starts:                  # the last solution, else the straight arm
+            eta = self._static_newton(qa, eta0)
+            if eta is not None:
+                self._static_guess = eta
+                return eta.copy()
+        self._static_guess = None
+        raise ModelError(f'{self.name}: static equilibrium did not converge at q = '
+                         f'{qa.tolist()} (arm too soft to carry itself?)')
+
+    def _static_newton(self, q: np.ndarray, eta0: np.ndarray) -> np.ndarray | None:
+        """Newton on K η + g_η(q, η) = 0 from η0; None if it does not converge in 50."""
+        x = np.zeros(self.nv)
+        x[self._act] = q
+        p = self._pas
+        x[p] = eta0
         d = self._odata
         kp = self._K[p]
         for _ in range(50):
@@ -369,12 +390,11 @@ class FiniteSegmentPlant(Plant):
             J = np.diag(kp) + dg[np.ix_(p, p)]
             step = np.linalg.solve(J, r)
             x[p] -= step
+            if not np.all(np.isfinite(step)):
+                return None
             if np.max(np.abs(step)) < 1e-13:
-                break
-        else:
-            raise ModelError(f'{self.name}: static equilibrium did not converge at q = '
-                             f'{np.asarray(q).tolist()} (arm too soft to carry itself?)')
-        return x[p].copy()
+                return x[p].copy()
+        return None
 
     # ------------------------------------------------------------ stepping
     def _set_wrenches(self, wrenches: Sequence[Wrench]) -> None:
@@ -811,7 +831,21 @@ class FiniteSegmentPlant(Plant):
     def urdf(self) -> str:
         lim = {j.name: (*j.position_limits, j.velocity_limit, j.actuator.torque_limit)
                for j in self.spec.joints}
-        return arm_urdf(self._arm, lim)
+        return arm_urdf(self._arm, lim, link_shapes(self.spec))
+
+    def link_frames(self) -> list[FrameTransform]:
+        """Every body (segments included) in its parent at the current state
+        (models/finite_segment_frames.py)."""
+        return frames.moving_frames(self._arm, self._odata, self._q)
+
+    def fixed_frames(self) -> list[FrameTransform]:
+        return frames.fixed_frames(self._arm)
+
+    def description_joint_state(self) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
+        """Every URDF joint: the actuated joints and the passive ones (`elastic_names`), in
+        pinocchio order."""
+        names, iq, iv = frames.joint_order(self._arm)
+        return names, self._q[iq], self._v[iv]
 
     #: what closed_form_frequencies() is (for reports printing it next to the model)
     closed_form_note = ('Euler-Bernoulli cantilever per elastic link with the downstream arm '

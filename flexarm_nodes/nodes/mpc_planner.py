@@ -90,8 +90,12 @@ class MpcPlannerNode(FlexarmNode):
         self._traj_pub = self.publisher('planned_trajectory')
         # joint_states (500 Hz) kept serialized, decoded only when a plan needs it (20 Hz)
         # (FlexarmNode.subscribe's input watch kept: _watched notes each arrival)
-        self._js = subscribe_latest(self, 'joint_states', self.get_clock(),
-                                    self._watched('joint_states', self._on_joint_states))
+        # timer mode: taken at each tick (no per-sample callback); lockstep: each sample is
+        # looked at (its stamp decides whether this tick plans)
+        self._js_poll = None if s.lockstep else self.polled('joint_states', self.get_clock())
+        self._js = self._js_poll.latest if self._js_poll is not None else subscribe_latest(
+            self, 'joint_states', self.get_clock(),
+            self._watched('joint_states', self._on_joint_states))
         self._js_read = None
         self.subscribe('goal', self._on_goal, messages=True)
         self._stale_status_at = 0.0
@@ -149,6 +153,7 @@ class MpcPlannerNode(FlexarmNode):
             self._plan(stamp)
 
     def _on_timer(self) -> None:
+        self.poll(self._js_poll)
         self._read_joint_states()
         if self._q is None:
             return
@@ -159,7 +164,7 @@ class MpcPlannerNode(FlexarmNode):
             if tick.publish:
                 self._publish_reference(self._q_stamp_ns, tick.u0)
             text = f'joint_states {age:.2f} s old: decelerating'
-            self.get_logger().warning(text, throttle_duration_sec=2.0)
+            self.warn_throttled('stale', text, 2.0)
             now = time.monotonic()
             if now - self._stale_status_at >= STALE_STATUS_S:     # the loss, on status
                 self._stale_status_at = now
@@ -200,7 +205,7 @@ class MpcPlannerNode(FlexarmNode):
             traj = Trajectory(self.joint_names, np.arange(K + 1) * dt, res.x, velocities)
             self._traj_pub.publish(make_joint_trajectory(traj, stamp_ns))
         if tick.warn:
-            self.get_logger().warning(tick.warn, throttle_duration_sec=1.0)
+            self.warn_throttled('tick', tick.warn)
         level = Level.WARN if tick.warn else Level.OK
         message = f'{tick.state}: distance {res.distance:.4f} rad' + (
             f'; {tick.warn}' if tick.warn else '')
