@@ -13,7 +13,7 @@ one to :class:`FoxgloveRelay`, which opens a channel on the Foxglove SDK's WebSo
   queued and handed to the server in batches (:meth:`FoxgloveRelay.queue`,
   :meth:`FoxgloveRelay.flush`): the SDK wakes its server threads once per logged message,
   which costs ≈ 115 µs of CPU per message arriving at 1 kHz on the development machine, and
-  ≈ 18 µs when they are handed over every 20 ms;
+  ≈ 20 µs when they are handed over every 20 ms (``bench/view_cpu.py --sdk``);
 - demand: a channel "has sinks" only while a WebSocket client is subscribed to it;
   :meth:`FoxgloveRelay.demanded` names those topics, so the node subscribes in ROS only to
   what someone is watching and the relay costs the graph nothing while no one is.
