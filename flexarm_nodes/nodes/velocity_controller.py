@@ -102,9 +102,17 @@ class VelocityControllerNode(FlexarmNode):
         for key, cb in (('joint_states', self._on_joint_states),
                         ('velocity_reference', self._on_reference),
                         ('velocity_commands', self._on_commands),
-                        ('damping_velocity', self._on_damping),
                         ('trajectory_command', self._on_trajectory)):
             self.subscribe(key, cb)
+        # ξ: a callback when a lockstep step waits for it; otherwise the newest one is taken
+        # at each step (no executor dispatch per 500 Hz sample)
+        s = self.settings
+        self._xi_poll = None
+        if s.lockstep and s.wait_for_damping:
+            self.subscribe('damping_velocity', self._on_damping)
+        else:
+            self._xi_poll = self.polled('damping_velocity')
+            self._xi_read = None
         self.fjt = FollowTrajectoryServer(self, self.config[TrajectoryGoalSettings])
 
     # ------------------------------------------------------------ settings
@@ -143,18 +151,33 @@ class VelocityControllerNode(FlexarmNode):
         self.ctl.set_reference(self.now_ns / NS_PER_S, mu)
 
     def _on_damping(self, msg) -> None:
+        if self._take_damping(msg):
+            self.gate.arrived('damping_velocity', stamp_to_ns(msg.header.stamp))
+            self._try_step()
+
+    def _take_damping(self, msg) -> bool:
         try:
             xi = read_joint_field(msg, 'velocity', self.names, what='damping_velocity')
         except ContractError as err:
             self.reject('damping_velocity', err)
-            return
+            return False
         self.counters.ok('damping_velocity')
-        stamp = stamp_to_ns(msg.header.stamp)
         # ξ is as old as the strain it was computed from: fed at its stamp, so a damping node
         # that lags (a loaded machine) is dropped instead of adding phase lag to the modes
-        self.ctl.set_damping(stamp / NS_PER_S, xi)
-        self.gate.arrived('damping_velocity', stamp)
-        self._try_step()
+        self.ctl.set_damping(stamp_to_ns(msg.header.stamp) / NS_PER_S, xi)
+        return True
+
+    def _poll_damping(self) -> None:
+        latest = self.poll(self._xi_poll)
+        if latest.data is None or latest.data is self._xi_read:
+            return
+        self._xi_read = latest.data
+        try:
+            msg = latest.latest()
+        except ContractError as err:
+            self.reject('damping_velocity', err)
+            return
+        self._take_damping(msg)
 
     def _on_trajectory(self, msg) -> None:
         try:
@@ -211,6 +234,8 @@ class VelocityControllerNode(FlexarmNode):
         if not self.gate.ready(self._needs(stamp)):
             return
         self.pending = None
+        if self._xi_poll is not None:
+            self._poll_damping()
         dt = self.settings.nominal_dt if self.prev_ns is None or stamp <= self.prev_ns \
             else (stamp - self.prev_ns) / NS_PER_S
         self.prev_ns = stamp
