@@ -43,6 +43,8 @@ class DampingLaw(abc.ABC):
 
     def __init__(self, n_joints: int, n_pzt: int) -> None:
         self.n_joints, self.n_pzt = int(n_joints), int(n_pzt)
+        #: steps whose PZT voltage was clipped at the limit (laws that drive PZTs count them)
+        self.saturated_steps = 0
 
     def reset(self) -> None:  # noqa: B027 - optional hook
         """Forget filter states."""

@@ -147,7 +147,7 @@ class VibrationDampingNode(FlexarmNode):
 
     def periodic_status(self) -> None:
         vals = {'law': self.config[LawSettings].law, 'steps': self.steps,
-                'pzt_saturated_steps': getattr(self.law, 'saturated_steps', 0),
+                'pzt_saturated_steps': self.law.saturated_steps,
                 **self.input_values()}
         self.publish_status(self.now_ns, self.inputs_level(), 'running', vals)
 
