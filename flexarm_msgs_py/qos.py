@@ -18,6 +18,7 @@ def qos_profile(qos_class: str):
         'event': (rel, 10, vol),
         'latched': (rel, 1, latched),
         'status': (rel, 50, vol),
+        'diagnostics': (rel, 1, vol),     # diagnostic_updater's create_publisher(…, 1)
         'view': (best, 5, vol),
         'clock': (rel, STREAM_DEPTH, vol),
         'tf': (rel, 100, vol),

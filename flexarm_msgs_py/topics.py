@@ -17,7 +17,10 @@ QoS classes (see :mod:`flexarm_msgs_py.qos`):
 ``latched``
     robot_description: RELIABLE, KEEP_LAST 1, TRANSIENT_LOCAL.
 ``status``
-    diagnostics: RELIABLE, KEEP_LAST 50, VOLATILE.
+    flexarm's own status stream: RELIABLE, KEEP_LAST 50, VOLATILE.
+``diagnostics``
+    ``/diagnostics`` as diagnostic_updater publishes it (depth 1): RELIABLE, KEEP_LAST 1,
+    VOLATILE.
 ``view``
     visualisation (markers, planned trajectory): BEST_EFFORT, KEEP_LAST 5.
 ``clock``
@@ -103,6 +106,9 @@ _SPECS = (
               'world frame'),
     TopicSpec('status', 'status', 'diagnostic_msgs/msg/DiagnosticArray', 'status',
               'health, events, timings'),
+    TopicSpec('diagnostics', '/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray',
+              'diagnostics', "one DiagnosticStatus per node: name '<node>: health', "
+              'hardware_id = robot, level, key/values'),
     TopicSpec('arm_markers', 'arm_markers', 'visualization_msgs/msg/MarkerArray', 'view',
               'the deflected arm [m], deflection exaggerated by a parameter'),
     TopicSpec('robot_description', 'robot_description', 'std_msgs/msg/String', 'latched',
@@ -144,6 +150,9 @@ _ACTION_SPECS = (
     ActionSpec('follow_joint_trajectory', 'velocity_controller/follow_joint_trajectory',
                'control_msgs/action/FollowJointTrajectory',
                'joint trajectory goal, feedback desired/actual/error, result code'),
+    ActionSpec('move_to_goal', 'move_to_goal', 'flexarm_interfaces/action/MoveToGoal',
+               'goal: target joint positions [rad]; feedback: distance [rad], '
+               'controllability (0..1), solve time [s]; result: reached, error code, message'),
 )
 
 ACTIONS: dict[str, ActionSpec] = {spec.key: spec for spec in _ACTION_SPECS}

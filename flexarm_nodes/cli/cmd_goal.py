@@ -1,23 +1,29 @@
-"""`flexarm goal Q1 Q2 Q3`: send a goal configuration to the mpc_planner (and follow it).
+"""`flexarm goal Q1 Q2 Q3`: a MoveToGoal action client of the mpc_planner (and `--cancel`).
 
-Validates locally (3 finite values inside the planner's box limits, [EAMPC] Table 1), waits
-for the planner to listen on ``<ns>/goal``, publishes (again every 0.5 s until the planner
-answers: a first sample can be lost while it matches this new writer; it acknowledges a
-repeat of the same goal id without restarting), and waits for its accept/reject. With
-``--wait`` it prints progress (distance, controllability f11, residual strain) until the goal
-is reached, rejected or the timeout passes. ``--cancel`` publishes the empty goal (the
-planner's cancel convention) and, with ``--wait``, waits until the command is at rest.
+Validates locally (3 finite values inside the planner's box limits, [EAMPC] Table 1; exit 2
+before anything is sent), waits for the planner's ``<ns>/move_to_goal`` action server and
+sends the goal. Without ``--wait`` it returns once the planner executes the goal (its first
+feedback), or with the planner's answer if it refused the goal. With ``--wait`` it follows
+the feedback until the result: a live progress line (distance to goal, solve time,
+controllability, residual strain) redrawn in place on a terminal, plain lines once a second
+otherwise. Ctrl-C (or the timeout) cancels the goal: the planner decelerates to rest.
+``--cancel`` publishes the empty message on the ``goal`` topic (the planner's cancel of
+whatever goal is active, from the action or the topic) and, with ``--wait``, waits until the
+command is at rest (followed on ``status``). The ``goal`` topic stays for ``ros2 topic pub``
+users; the newest goal from either path wins (the action goal it replaces ends STOPPED).
 
 A goal outlives a planner restart while ``--wait`` follows it: a restarted planner reports
-a new ``instance`` without a goal on ``status``, and the goal is resent (same id) until the
-new planner accepts it; it then continues from the measured joint state. The goal topic stays
-VOLATILE on purpose: a latched (TRANSIENT_LOCAL) goal would replay an old command to every
-restarted planner, even one cancelled since, and a TRANSIENT_LOCAL subscription does not
-match a VOLATILE publisher (an offered durability must be at least the requested one), so
-plain publishers such as ``ros2 topic pub`` with volatile durability would go unheard.
+a new ``instance`` without a goal on ``status``, and the goal is sent again to the new
+planner, which continues from the measured joint state. A goal request that gets no answer
+(the new server's reader not matched yet) is sent again after GOAL_RESEND_S. The goal topic
+stays VOLATILE on purpose: a latched (TRANSIENT_LOCAL) goal would replay an old command to
+every restarted planner, even one cancelled since, and a TRANSIENT_LOCAL subscription does
+not match a VOLATILE publisher, so plain publishers such as ``ros2 topic pub`` would go
+unheard.
 
-Exit codes: 0 accepted (reached with --wait; at rest with --cancel --wait), 1 no planner /
-timed out / preempted, 2 bad input (also when the planner rejects the goal).
+Exit codes: 0 reached (with --wait), executing (without), at rest (--cancel --wait); 1 no
+planner, timed out, preempted, cancelled or failed (the planner's reason on stderr); 2 bad
+input, also a goal the planner refuses (INVALID_GOAL and its reason).
 """
 from __future__ import annotations
 
@@ -31,6 +37,7 @@ from collections.abc import Callable
 from flexarm_nodes.errors import ConfigError
 
 GOAL_RESEND_S = 0.5   # resend period until the planner has answered the goal [s]
+LINE_PERIOD_S = (0.1, 1.0)   # progress line interval on a terminal / otherwise [s]
 
 
 def register(sub) -> None:
@@ -87,7 +94,16 @@ def run(args: argparse.Namespace) -> int:
 
 
 def send(args: argparse.Namespace, goal, names) -> int:
-    """Publish and follow (rclpy imported here only)."""
+    """The goal through the action, --cancel through the goal topic."""
+    if goal is None:
+        return send_cancel(args)
+    from flexarm_nodes.cli.goal_client import run_action_client
+
+    return run_action_client(args, goal, names, follow_action)
+
+
+def send_cancel(args: argparse.Namespace) -> int:
+    """Publish the empty goal and follow it on status (rclpy imported here only)."""
     import rclpy
     from rclpy.experimental import EventsExecutor
 
@@ -101,7 +117,7 @@ def send(args: argparse.Namespace, goal, names) -> int:
     node = rclpy.create_node('flexarm_goal', namespace=args.namespace, context=ctx)
     executor = EventsExecutor(context=ctx)
     goal_id = f'cli-{os.getpid()}-{time.time_ns()}'
-    progress = GoalProgress(goal_id, cancel=goal is None)
+    progress = GoalProgress(goal_id, cancel=True)
     residual = ResidualStrain()
     try:
         g, st, sg = topic('goal'), topic('status'), topic('strain')
@@ -130,13 +146,12 @@ def send(args: argparse.Namespace, goal, names) -> int:
                       f'(after {args.discovery_timeout:g} s)', file=sys.stderr)
                 return 1
             executor.spin_once(timeout_sec=0.05)
-        msg = make_joint_state(names if goal is not None else [], 0,
-                               position=goal if goal is not None else [])
+        msg = make_joint_state([], 0, position=[])
         msg.header.frame_id = goal_id
         return follow(progress, lambda: pub.publish(msg),
                       lambda: executor.spin_once(timeout_sec=0.05), time.monotonic,
                       timeout=args.timeout, wait=args.wait,
-                      label='cancel' if goal is None else goal_id,
+                      label='cancel',
                       residual=lambda: residual.value)
     finally:
         executor.shutdown()
@@ -191,3 +206,77 @@ def follow(progress, publish: Callable[[], None], spin_once: Callable[[], None],
     print(f'flexarm goal: timed out after {timeout:g} s ({progress.outcome})',
           file=sys.stderr)
     return 1
+
+
+def follow_action(client, now: Callable[[], float], *, timeout: float, wait: bool,
+                  tty: bool = False, interrupted: Callable[[], bool] = lambda: False,
+                  residual: Callable[[], float] = lambda: math.nan) -> int:
+    """Send the goal through `client` (cli/goal_client.py's RosGoalClient, or a test's
+    stand-in: send(), cancel(), spin_once(), and the attributes response, feedback, result,
+    restarts, goal_id) and follow it to the exit code of the module docstring (ROS-free)."""
+    client.send()
+    start = sent = now()
+    deadline = start + timeout
+    restarts, last_line, open_line = 0, -math.inf, False
+
+    def emit(text: str, err: bool = False) -> None:
+        nonlocal open_line
+        if open_line:
+            print(flush=True)
+            open_line = False
+        print(text, file=sys.stderr if err else sys.stdout, flush=True)
+
+    while now() < deadline:
+        if interrupted():
+            client.cancel()
+            emit('flexarm goal: interrupted: goal cancelled', err=True)
+            return 1
+        client.spin_once()
+        t = now()
+        if client.result is not None:
+            code, message = client.result
+            if client.feedback is not None:
+                emit(progress_line(t - start, client.feedback, residual()))
+            if code == 0:
+                emit(f'goal reached ({message})')
+                return 0
+            emit(f'flexarm goal: {"rejected" if code == 1 else "ended"} by the planner: '
+                 f'{message}', err=True)
+            return 2 if code == 1 else 1
+        if client.response is False:
+            emit('flexarm goal: the planner refused the goal request', err=True)
+            return 1
+        if client.restarts != restarts:
+            restarts = client.restarts
+            emit('flexarm goal: the planner restarted without the goal: resending it')
+            client.send()
+            sent = t
+        elif client.response is None and t - sent >= GOAL_RESEND_S:
+            client.send()          # the request went unanswered (a reader still matching)
+            sent = t
+        if client.feedback is None:
+            continue
+        if not wait:
+            emit(f'goal {client.goal_id[:8]} accepted and executing (not waiting for it): '
+                 f'{progress_line(t - start, client.feedback, residual())}')
+            return 0
+        if t - last_line >= LINE_PERIOD_S[0 if tty else 1]:
+            last_line = t
+            line = progress_line(t - start, client.feedback, residual())
+            if tty:
+                print(f'\r{line}\x1b[K', end='', flush=True)
+                open_line = True
+            else:
+                print(line, flush=True)
+    client.cancel()
+    emit(f'flexarm goal: timed out after {timeout:g} s (goal cancelled)', err=True)
+    return 1
+
+
+def progress_line(t: float, feedback, residual: float = math.nan) -> str:
+    """One progress line from a feedback (distance [rad], solve_time [s], controllability)."""
+    distance, solve_time, controllability = feedback
+    strain = 'n/a' if not math.isfinite(residual) else f'{residual:.1f} µε'
+    ctrl = ' '.join(f'{c:.3f}' for c in controllability) or 'n/a'
+    return (f't={t:5.1f}s  distance {distance:.4f} rad  solve {solve_time * 1e3:5.1f} ms  '
+            f'controllability {ctrl}  residual strain {strain}')

@@ -12,6 +12,9 @@ Thin wrapper around :class:`flexarm_nodes.planning.session.PlannerSession`
 - goals: JointState positions (names optional); an **empty** goal message cancels (smooth
   stop); invalid goals are rejected with a one-line reason on ``status`` and in the log, and
   nothing moves; a new goal preempts the old one;
+- the ``move_to_goal`` action (flexarm_interfaces/MoveToGoal, nodes/goal_action_server.py)
+  drives the same session: feedback (distance, controllability, solve time) every
+  ``feedback_period``, a result per goal; the newest goal from the action or the topic wins;
 - commanding: in timer mode no ``velocity_reference`` until the first goal (``status`` is
   published all the same); the first command continues from the measured joint velocity
   (see :mod:`flexarm_nodes.planning.session`); in lockstep every tick is answered;
@@ -39,8 +42,10 @@ from flexarm_msgs_py.errors import ContractError
 from flexarm_msgs_py.values import Level, Trajectory
 from flexarm_nodes.errors import ConfigError
 from flexarm_nodes.nodes.base import FlexarmNode, LockstepSettings, NodeSettings, RobotSettings
+from flexarm_nodes.nodes.goal_action_server import GoalActionServer
 from flexarm_nodes.nodes.streams import subscribe_latest
 from flexarm_nodes.parameters import param
+from flexarm_nodes.planning.goal_action import ActionGoals
 from flexarm_nodes.planning.session import REPEAT
 from flexarm_nodes.planning.settings import MpcSettings
 from flexarm_nodes.runtime.node_main import run_node
@@ -63,6 +68,9 @@ class PlannerNodeSettings(NodeSettings, LockstepSettings, RobotSettings):
     state_timeout: float = field(default=0.5, metadata=param(
         'no planning (decelerating command) when the latest joint_states is older than this '
         'on the node clock; 0 = off', 's', low=0.0, high=60.0))
+    feedback_period: float = field(default=0.1, metadata=param(
+        'least interval between move_to_goal feedback messages (wall time; they are sent '
+        'after planner ticks)', 's', low=0.0, high=10.0, read_only=True))
 
     @property
     def solve_deadline(self) -> float:
@@ -98,6 +106,8 @@ class MpcPlannerNode(FlexarmNode):
             self._watched('joint_states', self._on_joint_states))
         self._js_read = None
         self.subscribe('goal', self._on_goal, messages=True)
+        self._action = GoalActionServer(self, ActionGoals(self.session), s.feedback_period,
+                                        self._report_goal_event)
         self._stale_status_at = 0.0
         if not s.lockstep:
             self.create_timer(mpc.dt, self._on_timer)
@@ -176,6 +186,11 @@ class MpcPlannerNode(FlexarmNode):
 
     def _on_goal(self, msg) -> None:
         event = self.session.on_goal(list(msg.name), list(msg.position), msg.header.frame_id)
+        self._report_goal_event(event)
+        self._action.check()        # an action goal this message replaced ends
+
+    def _report_goal_event(self, event) -> None:
+        """A goal, cancel or rejection (topic or action) in the log and on status."""
         if event.kind == 'rejected':
             self.get_logger().error(f'goal {event.goal_id} rejected: {event.reason}')
             level, text = Level.ERROR, f'goal {event.goal_id} rejected: {event.reason}'
@@ -188,9 +203,10 @@ class MpcPlannerNode(FlexarmNode):
             log(f'goal {event.goal_id} accepted: [{goal_text}] rad')
             level, text = Level.OK, f'goal {event.goal_id} accepted'
         values = {'event': event.kind, 'goal_id': event.goal_id, 'reason': event.reason,
-                  'state': self.session.state, 'instance': self.session.instance}
+                  'state': self.session.state, 'instance': self.session.instance,
+                  'goal': ' '.join(f'{v:.6g}' for v in event.goal)}
         self.publish_status(self.get_clock().now().nanoseconds, level, text, values,
-                            self.get_fully_qualified_name())
+                            self.get_fully_qualified_name(), health=False)
 
     # ------------------------------------------------------------------ planning
     def _plan(self, stamp_ns: int) -> None:
@@ -204,6 +220,7 @@ class MpcPlannerNode(FlexarmNode):
             velocities = np.vstack([res.u, np.zeros((1, res.u.shape[1]))])
             traj = Trajectory(self.joint_names, np.arange(K + 1) * dt, res.x, velocities)
             self._traj_pub.publish(make_joint_trajectory(traj, stamp_ns))
+        self._action.after_tick(tick)
         if tick.warn:
             self.warn_throttled('tick', tick.warn)
         level = Level.WARN if tick.warn else Level.OK
@@ -211,6 +228,9 @@ class MpcPlannerNode(FlexarmNode):
             f'; {tick.warn}' if tick.warn else '')
         self.publish_status(stamp_ns, level, message, tick.values,
                             self.get_fully_qualified_name())
+
+    def close(self) -> None:
+        self._action.close()
 
     def _publish_reference(self, stamp_ns: int, u0) -> None:
         u0 = self.finite_or(u0, np.zeros(len(self.joint_names)), 'velocity reference')
