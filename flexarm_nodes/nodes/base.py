@@ -18,6 +18,11 @@
 - outputs: :meth:`finite_or` never lets a non-finite value out (counted, the node's safe
   value published instead, reported on status);
 - status: one StatusEntry per message, named after the node, every ``status_period``;
+- diagnostics: the node's latest health entry also goes to ``/diagnostics`` (the
+  diagnostic aggregator's and rqt_robot_monitor's topic) as one DiagnosticStatus named
+  ``'<fully qualified node name>: health'`` (diagnostic_updater's "node: task" form),
+  hardware_id = the robot, every DIAGNOSTICS_PERIOD_S and at once when its level changes;
+  events (``publish_status(..., health=False)``) stay on ``status`` only;
 - the process runner's interface (runtime/node_main.py): ``exit_code``, ``close()``,
   ``thread_priority``.
 """
@@ -43,6 +48,8 @@ from flexarm_nodes.parameters import param
 WARN_THROTTLE_S = 1.0
 INPUT_LOSS_S = 1.0        # a watched input silent this long (wall time) is reported lost
 DEFAULT_ROBOT = 'tudora3'
+DIAGNOSTICS_PERIOD_S = 1.0  # /diagnostics interval (wall time), diagnostic_updater's default
+DIAGNOSTICS_TASK = 'health'  # the task part of the DiagnosticStatus name '<node>: <task>'
 
 
 # ---------------------------------------------------------------- shared node settings
@@ -138,13 +145,18 @@ class FlexarmNode(CheckedParameters, Node):
         self._polled: list[tuple[str, PolledStream]] = []
         # created with the node, so subscribers have matched it before its first message
         self._status_pub = self.publisher('status') if self.publishes_status else None
+        self._diag_pub = self.publisher('diagnostics') if self.publishes_status else None
+        self._health: StatusEntry | None = None
         sources = (*self.core_settings, self.node_settings)
         self.config = SettingsSet(sources, declare_all(self, source_specs(sources),
                                                        self._on_parameters))
-        if isinstance(self.settings, StatusSettings):
-            from rclpy.clock import Clock, ClockType
+        from rclpy.clock import Clock, ClockType
 
+        if isinstance(self.settings, StatusSettings):
             self.create_timer(self.settings.status_period, self.periodic_status,
+                              clock=Clock(clock_type=ClockType.STEADY_TIME))
+        if self._diag_pub is not None:
+            self.create_timer(DIAGNOSTICS_PERIOD_S, self._publish_diagnostics,
                               clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     # ------------------------------------------------------------ settings
@@ -284,9 +296,11 @@ class FlexarmNode(CheckedParameters, Node):
         return Level.WARN if bad else Level.OK
 
     def publish_status(self, stamp_ns: int, level: Level, message: str,
-                       values: dict[str, Any], hardware_id: str = '') -> None:
+                       values: dict[str, Any], hardware_id: str = '', *,
+                       health: bool = True) -> None:
         """Publish one StatusEntry named after this node on `status` (a lost watched input
-        raises the level to WARN and is named in the message)."""
+        raises the level to WARN and is named in the message). A `health` entry (not an
+        event) is also the node's state on ``/diagnostics`` (module docstring)."""
         lost = self.lost_inputs()
         if lost:
             level = max(level, Level.WARN)
@@ -296,3 +310,32 @@ class FlexarmNode(CheckedParameters, Node):
         entry = StatusEntry(self.get_name(), level, message, hardware_id,
                             {str(k): str(v) for k, v in values.items()})
         self._status_pub.publish(make_status(stamp_ns, [entry]))
+        if health:
+            changed = self._health is None or self._health.level != entry.level
+            self._health = entry
+            if changed:
+                self._publish_diagnostics()
+
+    def diagnostic_status(self) -> StatusEntry:
+        """This node's DiagnosticStatus for ``/diagnostics``: the latest health entry (OK
+        'starting' before the first one) under '<fully qualified name>: health', with the
+        robot as hardware_id ('none' for a node without one)."""
+        robot = str(getattr(self.settings, 'robot', '') or '')
+        hardware_id = robot_name(robot) if robot else 'none'
+        name = f'{self.get_fully_qualified_name()}: {DIAGNOSTICS_TASK}'
+        h = self._health
+        if h is None:
+            return StatusEntry(name, Level.OK, 'starting', hardware_id, {})
+        return StatusEntry(name, h.level, h.message, hardware_id, h.values)
+
+    def _publish_diagnostics(self) -> None:
+        if self._diag_pub is not None:
+            self._diag_pub.publish(make_status(self.get_clock().now().nanoseconds,
+                                               [self.diagnostic_status()]))
+
+
+def robot_name(robot: str) -> str:
+    """A robot parameter (shipped name or path of a robot YAML) as a hardware id."""
+    from pathlib import PurePath
+
+    return PurePath(robot).stem if robot.endswith(('.yaml', '.yml')) else robot
