@@ -236,7 +236,12 @@ def follow_action(client, now: Callable[[], float], *, timeout: float, wait: boo
         if client.result is not None:
             code, message = client.result
             if client.feedback is not None:
-                emit(progress_line(t - start, client.feedback, residual()))
+                line = progress_line(t - start, client.feedback, residual())
+                if open_line:       # the live line, final
+                    print(f'\r{line}\x1b[K', flush=True)
+                    open_line = False
+                else:
+                    emit(line)
             if code == 0:
                 emit(f'goal reached ({message})')
                 return 0

@@ -129,8 +129,8 @@ class ActionGoals:
             return out, None
         res = tick.result
         F = np.asarray(res.controllability, float)
-        feedback = GoalFeedback(float(res.distance),
-                                tuple(float(v) for v in F.max(axis=0)) if F.size else (),
+        best = np.clip(F.max(axis=0), 0.0, 1.0) if F.size else ()   # √(·+ε) can pass 1
+        feedback = GoalFeedback(float(res.distance), tuple(float(v) for v in best),
                                 float(res.solve_time))
         if self.cancelling:
             if np.max(np.abs(tick.u0), initial=0.0) <= REST_TOLERANCE:

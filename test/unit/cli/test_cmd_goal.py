@@ -99,3 +99,121 @@ def test_restarted_planner_following_another_goal_preempts(capsys):
     assert sim.follow() == 1
     assert 'preempted by someone-else' in capsys.readouterr().err
     assert all(t < 2.0 for t in sim.sent)       # nothing resent over the other goal
+
+
+class FakeActionClient:
+    """The planner side of the action client (ROS-free): answers the request after
+    `answer_after` spins, feedback every spin (distance shrinking), then `result` after
+    `result_after` spins; `restart_at` spins: a restarted planner lost the goal once."""
+
+    def __init__(self, result=(0, 'reached: distance 0.0090 rad'), result_after=20,
+                 answer_after=1, restart_at=None) -> None:
+        self.t = 0.0
+        self.spins = 0
+        self.sent: list[float] = []
+        self.cancelled = 0
+        self._result, self.result_after, self.answer_after = result, result_after, answer_after
+        self.restart_at = restart_at
+        self.response = self.feedback = self.result = None
+        self.restarts = 0
+        self.goal_id = 'abcdef0123'
+        self._since = 0
+
+    def send(self) -> None:
+        self.sent.append(self.t)
+        self.response, self.feedback, self._since = None, None, 0
+        self.answer_after = max(self.answer_after - self.spins, 1)   # counted from now
+
+    def cancel(self) -> None:
+        self.cancelled += 1
+
+    def spin_once(self) -> None:
+        self.t += 0.05
+        self.spins += 1
+        self._since += 1
+        if self._since >= self.answer_after and self.sent:
+            self.response = True
+        if self.response:
+            self.feedback = (1.0 / self._since, 0.002, (0.9, 1.0))
+        if self.restart_at is not None and self.spins == self.restart_at:
+            self.restarts += 1
+        if self.response and self._since >= self.result_after:
+            self.result = self._result
+
+    def follow(self, wait=True, timeout=10.0, interrupted=lambda: False, tty=False) -> int:
+        return cmd_goal.follow_action(self, lambda: self.t, timeout=timeout, wait=wait,
+                                      tty=tty, interrupted=interrupted)
+
+
+def test_action_goal_reached_prints_progress_lines_and_exits_0(capsys):
+    client = FakeActionClient(result_after=60)
+    assert client.follow() == 0
+    out = capsys.readouterr().out
+    lines = [ln for ln in out.splitlines() if ln.startswith('t=')]
+    assert len(lines) >= 3 and all('distance' in ln and 'solve   2.0 ms' in ln for ln in lines)
+    assert 'controllability 0.900 1.000' in lines[0]
+    assert out.rstrip().endswith('goal reached (reached: distance 0.0090 rad)')
+
+
+def test_on_a_terminal_the_progress_line_is_redrawn_in_place(capsys):
+    assert FakeActionClient(result_after=30).follow(tty=True) == 0
+    out = capsys.readouterr().out
+    assert out.count('\r') >= 3 and out.count('\n') == 2      # the last line + the verdict
+
+
+@pytest.mark.parametrize('result, code, text', [
+    ((1, 'goal: joint2 = 1.5 rad outside its limits [-4, 0.8] rad'), 2, 'rejected by the '
+     'planner: goal: joint2 = 1.5 rad'),
+    ((5, 'preempted by goal 1234'), 1, 'ended by the planner: preempted by goal 1234'),
+    ((4, 'mpc_planner shutting down'), 1, 'mpc_planner shutting down'),
+])
+def test_action_goal_failures_exit_with_the_planners_reason(capsys, result, code, text):
+    assert FakeActionClient(result=result, result_after=3).follow() == code
+    err = capsys.readouterr().err
+    assert text in err and err.count('\n') == 1
+
+
+def test_without_wait_returns_once_the_goal_executes(capsys):
+    client = FakeActionClient()
+    assert client.follow(wait=False) == 0
+    assert 'accepted and executing (not waiting for it)' in capsys.readouterr().out
+    assert client.result is None
+
+
+def test_without_wait_an_invalid_goal_still_exits_2(capsys):
+    client = FakeActionClient(result=(1, 'goal: bad'), result_after=1)
+    client.spin_once_orig = client.spin_once
+
+    def spin():                     # the result arrives before any feedback
+        client.spin_once_orig()
+        client.feedback = None
+    client.spin_once = spin
+    assert client.follow(wait=False) == 2
+    assert 'rejected by the planner: goal: bad' in capsys.readouterr().err
+
+
+def test_timeout_cancels_the_goal_and_exits_1(capsys):
+    client = FakeActionClient(result_after=10 ** 6)
+    assert client.follow(timeout=2.0) == 1
+    assert client.cancelled == 1
+    assert 'timed out after 2 s (goal cancelled)' in capsys.readouterr().err
+
+
+def test_interrupt_cancels_the_goal_and_exits_1(capsys):
+    client = FakeActionClient(result_after=10 ** 6)
+    assert client.follow(interrupted=lambda: client.spins >= 10) == 1
+    assert client.cancelled == 1
+    assert 'interrupted: goal cancelled' in capsys.readouterr().err
+
+
+def test_unanswered_request_is_sent_again(capsys):
+    client = FakeActionClient(answer_after=25)      # 1.25 s: the first request is lost
+    assert client.follow() == 0
+    assert len(client.sent) >= 2 and client.sent[1] == pytest.approx(0.5, abs=0.06)
+
+
+def test_a_restarted_planner_gets_the_goal_again(capsys):
+    client = FakeActionClient(result_after=40, restart_at=10)
+    assert client.follow() == 0
+    assert 'restarted without the goal: resending it' in capsys.readouterr().out
+    assert len(client.sent) == 2
