@@ -148,3 +148,11 @@ def test_ctrl_c_cancels_the_goal_and_the_arm_comes_to_rest(stack, procs):
     _, v = joints(probe)
     assert np.max(np.abs(v)) < 0.02
     assert planner[-1]['state'] == 'idle'
+
+
+def test_result_codes_are_the_action_definitions():
+    from flexarm_nodes.planning.goal_action import ResultCode
+
+    cls = action('move_to_goal').action_class()
+    assert {c.name: c.value for c in ResultCode} == \
+        {c.name: getattr(cls.Result, c.name) for c in ResultCode}
