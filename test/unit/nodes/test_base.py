@@ -41,3 +41,23 @@ def test_output_guard_publishes_the_safe_value_and_counts(ros_context):
         assert node.exit_code == 3           # the first request wins
     finally:
         node.destroy_node()
+
+
+def test_diagnostic_status_is_the_latest_health_named_by_the_node(ros_context):
+    from flexarm_msgs_py.values import Level
+    from flexarm_nodes.nodes.base import robot_name
+    from flexarm_nodes.nodes.velocity_controller import VelocityControllerNode
+
+    node = VelocityControllerNode(context=ros_context, namespace='/arm2')
+    try:
+        first = node.diagnostic_status()
+        assert first.name == '/arm2/velocity_controller: health'
+        assert (first.level, first.message, first.hardware_id) == (Level.OK, 'starting',
+                                                                   'tudora3')
+        node.publish_status(0, Level.WARN, 'no joint_states', {'k': 1})
+        node.publish_status(0, Level.ERROR, 'an event', {'event': 'x'}, health=False)
+        d = node.diagnostic_status()
+        assert (d.level, d.message, d.values['k']) == (Level.WARN, 'no joint_states', '1')
+    finally:
+        node.destroy_node()
+    assert robot_name('/some/dir/my_arm.yaml') == 'my_arm' and robot_name('tudora3') == 'tudora3'
