@@ -124,3 +124,10 @@ def test_shutdown_ends_the_active_goal_planner_failed(goals):
     goals.start('a', (), [1.0, -0.3, 0.4])
     [out] = goals.shutdown()
     assert out.code == ResultCode.PLANNER_FAILED and goals.shutdown() == []
+
+
+def test_an_action_goal_replaces_a_topic_goal(goals):
+    goals.session.on_goal((), [1.0, -0.3, 0.4], 't')
+    assert goals.start('a', (), [0.5, -0.3, 0.4]) == []
+    assert goals.session.goal_id == 'a' and goals.check() == []
+    np.testing.assert_allclose(goals.session.planner.goal, [0.5, -0.3, 0.4])
