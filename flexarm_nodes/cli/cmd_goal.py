@@ -41,15 +41,19 @@ LINE_PERIOD_S = (0.1, 1.0)   # progress line interval on a terminal / otherwise 
 
 
 def register(sub) -> None:
-    p = sub.add_parser('goal', help='send a goal configuration to the MPC planner',
-                       description='Send a joint-space goal to mpc_planner ([EAMPC]). '
-                       'An empty goal (--cancel) stops the arm smoothly. Equivalent on a full '
-                       'ROS install: ros2 topic pub --once <ns>/goal sensor_msgs/msg/JointState '
-                       '"{position: [Q1, Q2, Q3]}"')
+    p = sub.add_parser('goal', help='move the arm to a goal configuration (MPC planner)',
+                       description='Send a joint-space goal to mpc_planner\'s move_to_goal '
+                       'action ([EAMPC]) and, with --wait, follow it with a live progress '
+                       'line; Ctrl-C cancels it. --cancel stops whatever goal is active, '
+                       'smoothly. Equivalent on a full ROS install: ros2 action send_goal '
+                       '--feedback <ns>/move_to_goal flexarm_interfaces/action/MoveToGoal '
+                       '"{positions: [Q1, Q2, Q3]}", or without feedback ros2 topic pub --once '
+                       '<ns>/goal sensor_msgs/msg/JointState "{position: [Q1, Q2, Q3]}"')
     p.add_argument('q', nargs='*', type=float, metavar='Q', help='joint angles (rad, or deg '
                    'with --deg), one per joint')
     p.add_argument('--deg', action='store_true', help='angles in degrees')
-    p.add_argument('--wait', action='store_true', help='follow the goal until reached')
+    p.add_argument('--wait', action='store_true', help='follow the goal until reached (else '
+                   'return once the planner executes it)')
     p.add_argument('--timeout', type=float, default=60.0, metavar='S',
                    help='give up after S seconds (default 60)')
     p.add_argument('--cancel', action='store_true', help='cancel the active goal')

@@ -15,7 +15,7 @@ import time
 from collections.abc import Callable
 
 from flexarm_msgs_py.topics import action
-from flexarm_nodes.planning.goal_action import ActionGoals, GoalFeedback, GoalOutcome
+from flexarm_nodes.planning.goal_action import ActionGoals, GoalFeedback, GoalOutcome, ResultCode
 from flexarm_nodes.planning.session import GoalEvent
 
 
@@ -66,7 +66,8 @@ class GoalActionServer:
         entry = self._handles.get(gid)
         if entry is None:          # not expected: every accepted goal is registered
             handle.abort()
-            return self._cls.Result(reached=False, error_code=4, message='unknown goal')
+            return self._cls.Result(reached=False, error_code=int(ResultCode.PLANNER_FAILED),
+                                    message='unknown goal')
         outcome: GoalOutcome = await entry[1]
         self._handles.pop(gid, None)
         {'succeeded': handle.succeed, 'canceled': handle.canceled}.get(
