@@ -278,7 +278,9 @@ def follow_action(client, now: Callable[[], float], *, timeout: float, wait: boo
             else:
                 print(line, flush=True)
     client.cancel()
-    emit(f'flexarm goal: timed out after {timeout:g} s (goal cancelled)', err=True)
+    why = ('accepted, but no feedback: is the planner receiving joint_states?'
+           if client.response and client.feedback is None else 'goal cancelled')
+    emit(f'flexarm goal: timed out after {timeout:g} s ({why})', err=True)
     return 1
 
 

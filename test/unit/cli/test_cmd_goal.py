@@ -217,3 +217,15 @@ def test_a_restarted_planner_gets_the_goal_again(capsys):
     assert client.follow() == 0
     assert 'restarted without the goal: resending it' in capsys.readouterr().out
     assert len(client.sent) == 2
+
+
+def test_timeout_without_feedback_names_the_likely_cause(capsys):
+    client = FakeActionClient(result_after=10 ** 6)
+    client.spin_once_orig = client.spin_once
+
+    def spin():                     # accepted, but the planner never ticks
+        client.spin_once_orig()
+        client.feedback = None
+    client.spin_once = spin
+    assert client.follow(wait=False, timeout=1.0) == 1
+    assert 'no feedback: is the planner receiving joint_states?' in capsys.readouterr().err
