@@ -106,6 +106,10 @@ class GoalActionServer:
         for outcome in outcomes:
             entry = self._handles.get(outcome.goal_id)
             text = f'action goal {outcome.goal_id[:8]} {outcome.status}: {outcome.message}'
-            (log.info if outcome.status != 'aborted' else log.warning)(text)
+            # one call site per severity: rclpy refuses a severity change at a call site
+            if outcome.status == 'aborted':
+                log.warning(text)
+            else:
+                log.info(text)
             if entry is not None and not entry[1].done():
                 entry[1].set_result(outcome)

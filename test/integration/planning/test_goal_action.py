@@ -66,7 +66,7 @@ def accepted(events, goal) -> bool:
 
 
 def test_cli_goal_is_reached_with_feedback_lines(stack, procs):
-    probe, _, planner, events = stack
+    probe, goal_pub, planner, events = stack
     goal = [0.3, -0.5, 0.6]
     c = cli(procs, 'cli', *goal, '--wait', '--timeout', WALL_S)
     assert probe.spin_until(lambda: c.proc.poll() is not None, WALL_S + 30), 'CLI hung'
@@ -78,6 +78,13 @@ def test_cli_goal_is_reached_with_feedback_lines(stack, procs):
     q, _ = joints(probe)
     np.testing.assert_allclose(q, goal, atol=0.03)
     assert any(e['event'] == 'accepted' for e in events)      # the action goal, on status
+    # the planner lives on through goals ending other ways (each end is logged)
+    again = cli(procs, 'cli_2', *Q0, '--wait', '--timeout', WALL_S)
+    assert probe.spin_until(lambda: accepted(events, Q0), 90), procs.log_text('cli_2')
+    goal_pub.publish(cv.make_joint_state([], 0, position=goal))
+    assert probe.spin_until(lambda: again.proc.poll() is not None, 60), 'not preempted'
+    assert again.proc.returncode == 1 and 'on the goal topic' in procs.log_text('cli_2')
+    assert next(c for c in procs.children if c.name == 'mpc').proc.poll() is None
 
 
 def test_invalid_action_goal_is_aborted_with_its_reason_and_nothing_moves(stack):
