@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 from flexarm_nodes.bag.recording import compile_regex
@@ -47,6 +46,7 @@ def run(args: argparse.Namespace) -> int:
     check_args(args)
     from rclpy.parameter import Parameter
 
+    from flexarm_nodes.cli.node_command import run_node_command
     from flexarm_nodes.nodes import recorder
 
     overrides = [Parameter('out', value=args.out),
@@ -54,9 +54,5 @@ def run(args: argparse.Namespace) -> int:
                  Parameter('exclude_regex', value=args.exclude),
                  Parameter('max_bytes', value=int(args.max_size)),
                  Parameter('max_duration', value=float(args.max_duration))]
-    argv = ['flexarm-record', '--ros-args', '-r', f'__ns:={args.namespace}']
-    if args.use_sim_time:
-        argv += ['-p', 'use_sim_time:=true']
-    code = recorder.main(argv, overrides)
-    sys.stderr.flush()
-    return code
+    return run_node_command(recorder.main, 'flexarm-record', args.namespace, args.use_sim_time,
+                            overrides)

@@ -3,7 +3,6 @@ graph's topics) until Ctrl-C / SIGTERM. docs/foxglove.md."""
 from __future__ import annotations
 
 import argparse
-import sys
 
 from flexarm_nodes.bag.recording import compile_regex
 from flexarm_nodes.errors import ConfigError
@@ -51,6 +50,7 @@ def run(args: argparse.Namespace) -> int:
     check_args(args)
     from rclpy.parameter import Parameter
 
+    from flexarm_nodes.cli.node_command import run_node_command
     from flexarm_nodes.nodes import foxglove_relay
 
     overrides = [Parameter('host', value=args.host), Parameter('port', value=int(args.port)),
@@ -58,9 +58,5 @@ def run(args: argparse.Namespace) -> int:
                  Parameter('exclude_regex', value=args.exclude),
                  Parameter('reliable', value=bool(args.reliable)),
                  Parameter('niceness', value=int(args.nice))]
-    argv = ['flexarm-view', '--ros-args', '-r', f'__ns:={args.namespace}']
-    if args.use_sim_time:
-        argv += ['-p', 'use_sim_time:=true']
-    code = foxglove_relay.main(argv, overrides)
-    sys.stderr.flush()
-    return code
+    return run_node_command(foxglove_relay.main, 'flexarm-view', args.namespace, args.use_sim_time,
+                            overrides)

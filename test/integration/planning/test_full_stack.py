@@ -7,49 +7,9 @@ import numpy as np
 import pytest
 
 from flexarm_msgs_py import convert as cv
+from test.integration.planning.conftest import NAMES
 
 pytestmark = pytest.mark.ros
-Q0 = [0.0, -0.3, 0.4]
-NAMES = ('joint1', 'joint2', 'joint3')
-
-
-@pytest.fixture
-def stack(procs, probe):
-    procs.start_node('plant', 'plant_sim', params={
-        'robot': 'tudora3', 'clock_mode': 'lockstep', 'initial_q': Q0, 'marker_rate': 0.0,
-        'lockstep_inputs': ['motor_effort']})
-    procs.start_node('vc', 'velocity_controller', params={
-        'robot': 'tudora3', 'lockstep': True, 'reference_period': 0.05})
-    procs.start_node('mpc', 'mpc_planner', params={'lockstep': True})
-    planner = []
-    events = []
-
-    def on_status(msg):
-        for e in cv.read_status(msg):
-            if e.name == 'mpc_planner':
-                (events if 'event' in e.values else planner).append(e.values)
-
-    probe.on('status', on_status)
-    goal_pub = probe.node.create_publisher(
-        cv_topic('goal').msg_class(), cv_topic('goal').name, cv_qos('goal'))
-    # the probe must hear the plant too: a lockstep run can finish a short move within the
-    # few seconds a missed discovery announcement can delay that
-    assert probe.spin_until(lambda: goal_pub.get_subscription_count() > 0 and
-                            len(planner) > 5 and probe.msgs['joint_states'], 60), \
-        'stack did not start'
-    return probe, goal_pub, planner, events
-
-
-def cv_topic(key):
-    from flexarm_msgs_py.topics import topic
-
-    return topic(key)
-
-
-def cv_qos(key):
-    from flexarm_msgs_py.qos import topic_qos
-
-    return topic_qos(key)
 
 
 def sim_time(probe) -> float:
