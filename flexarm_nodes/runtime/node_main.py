@@ -65,7 +65,6 @@ def run_nodes(factories: Sequence[Callable[[], ManagedNode]], prog: str,
     import rclpy
     from rclpy.executors import ExternalShutdownException
     from rclpy.experimental import EventsExecutor
-    from rclpy.task import Future
 
     from flexarm_nodes.runtime.stop_guard import StopGuard
 
@@ -96,12 +95,8 @@ def run_nodes(factories: Sequence[Callable[[], ManagedNode]], prog: str,
         executor = EventsExecutor()
         for node in nodes:
             executor.add_node(node)
-        # every event for SPIN_TIMEOUT_S inside the executor, then the flags: a Python loop
-        # around spin_once() costs ≈ 30 µs per event (measured at 2 kHz; ≈ 1500 events/s
-        # per 500 Hz node) — the flags are still seen within SPIN_TIMEOUT_S
-        never = Future()
         while rclpy.ok() and not stop:
-            executor.spin_until_future_complete(never, timeout_sec=SPIN_TIMEOUT_S)
+            executor.spin_once(timeout_sec=SPIN_TIMEOUT_S)
             codes = [n.exit_code for n in nodes if n.exit_code is not None]
             if codes:
                 code = int(codes[0])
