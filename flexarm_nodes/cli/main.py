@@ -13,10 +13,11 @@ import sys
 from flexarm_nodes.errors import ConfigError
 from flexarm_nodes.runtime.env import apply_ros_defaults
 
-# subcommand modules (flexarm_nodes.cli.cmd_<name>), in help order; every one must exist
+# subcommand modules (flexarm_nodes.cli.cmd_<name>, '-' spelt '_'), in help order; every one
+# must exist
 SUBCOMMANDS = (
     'demo', 'robots', 'bringup', 'goal', 'record', 'play', 'view', 'bag', 'report', 'identify',
-    'tune', 'cascade', 'peers', 'param', 'topic',
+    'calibrate-shaper', 'tune', 'cascade', 'peers', 'param', 'topic',
 )
 
 
@@ -33,7 +34,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog='flexarm', description='flexible-arm motion without ringing')
     sub = parser.add_subparsers(dest='command', metavar='COMMAND', parser_class=_Parser)
     for name in SUBCOMMANDS:
-        target = f'flexarm_nodes.cli.cmd_{name}'
+        target = f'flexarm_nodes.cli.cmd_{name.replace("-", "_")}'
         try:
             module = importlib.import_module(target)
         except ModuleNotFoundError as err:

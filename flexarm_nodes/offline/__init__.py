@@ -1,0 +1,12 @@
+"""Offline motion (ROS-free): moves planned before they start, so the arm arrives without
+ringing (docs/offline.md).
+
+- :mod:`.shapers`: :class:`Shaper` (impulse train), ZV / ZVD / EI / 2-hump EI from a
+  frequency and damping ratio, :func:`~.shapers.convolve` for several modes,
+  :func:`~.shapers.residual` (percent residual vibration) and :func:`~.shapers.apply` (a
+  shaped joint trajectory)
+- :mod:`.shaper_modes`: the modes to shape for: a plant's linearisation at the start and goal
+  poses, or a ``flexarm identify`` YAML; :func:`~.shaper_modes.shaper_for_modes`
+- :mod:`.shaper_calibration`: residual vibration over a band of frequency error per shaper,
+  and the recommendation rule of ``flexarm calibrate-shaper``
+"""
