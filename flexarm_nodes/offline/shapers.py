@@ -30,6 +30,7 @@ within the reference's extremes (a convex combination of shifted copies).
 """
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -164,32 +165,42 @@ def _extrema(times, amps, w0, zeta):
 def _solve(kind: str, f: float, zeta: float, amps0: np.ndarray, ratios0: np.ndarray,
            equations: Callable) -> Shaper:
     """Solve the EI-family constraints `equations(amps, times, ratios, w0, ζ)` for ζ > 0 by
-    continuation in ζ (steps ≤ 0.02) from the undamped closed form (see module doc)."""
+    continuation in ζ (steps ≤ 0.02) from the undamped closed form (see module doc). V
+    depends on ω t and ζ only: the solve is done at 1 Hz and the times scaled by 1/f."""
+    amps, times = _solve_unit(kind, float(zeta), amps0.tobytes(), ratios0.tobytes(),
+                              equations)
+    return Shaper(kind, times / f, amps.copy(), ((float(f), float(zeta)),))
+
+
+@functools.lru_cache(maxsize=256)
+def _solve_unit(kind: str, zeta: float, amps0_bytes: bytes, ratios0_bytes: bytes,
+                equations: Callable) -> tuple[np.ndarray, np.ndarray]:
     from scipy.optimize import root
 
+    amps0, ratios0 = np.frombuffer(amps0_bytes), np.frombuffer(ratios0_bytes)
     n = amps0.size
-    w0 = 2 * np.pi * f
+    w0 = 2 * np.pi
 
     def unpack(x):
         amps = np.append(x[:n - 1], 1.0 - x[:n - 1].sum())
         return amps, np.concatenate([[0.0], x[n - 1:2 * n - 2]]), x[2 * n - 2:]
 
-    x = np.concatenate([amps0[:-1], (0.5 / f) * np.arange(1, n), ratios0])
+    x = np.concatenate([amps0[:-1], 0.5 * np.arange(1, n), ratios0])
     steps = int(math.ceil(zeta / 0.02))
     for z in np.linspace(0.0, zeta, steps + 1)[1:]:
         sol = root(lambda x, z=z: equations(*unpack(x), w0, z), x, method='hybr',
-                   options={'xtol': 1e-13})
-        a, t, _r = unpack(sol.x)
-        bad = np.max(np.abs(equations(a, t, _r, w0, z))) > 1e-8 or np.any(a <= 0) or \
-            np.any(np.diff(t) <= 0)
-        if not sol.success or bad:
-            raise ShaperError(f'{kind} shaper: no solution for f = {f:g} Hz, zeta = {zeta:g} '
-                              f'(failed at zeta = {z:.3g})')
+                   options={'xtol': 1e-12})
+        a, t, r = unpack(sol.x)
+        if np.max(np.abs(equations(a, t, r, w0, z))) > 1e-8 or np.any(a <= 0) or \
+                np.any(np.diff(t) <= 0):
+            raise ShaperError(f'{kind} shaper: no solution for zeta = {zeta:g} (the '
+                              f'constraint solve failed at zeta = {z:.3g})')
         x = sol.x
     a, t, _r = unpack(x)
-    return Shaper(kind, t, a, ((float(f), float(zeta)),))
+    return a, t
 
 
+@functools.lru_cache(maxsize=64)
 def _ei_equations(vtol):
     def equations(a, t, r, w0, z):
         return np.concatenate([
@@ -198,6 +209,7 @@ def _ei_equations(vtol):
     return equations
 
 
+@functools.lru_cache(maxsize=64)
 def _two_hump_equations(vtol):
     def equations(a, t, r, w0, z):
         h1, h2, z1, z2 = r * w0
