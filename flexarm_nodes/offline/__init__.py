@@ -6,7 +6,9 @@ ringing (docs/offline.md).
   :func:`~.shapers.residual` (percent residual vibration) and :func:`~.shapers.apply` (a
   shaped joint trajectory)
 - :mod:`.shaper_modes`: the modes to shape for: a plant's linearisation at the start and goal
-  poses, or a ``flexarm identify`` YAML; :func:`~.shaper_modes.shaper_for_modes`
+  poses, or a ``flexarm identify`` YAML; :func:`~.shaper_modes.shaper_for_modes`,
+  :func:`~.shaper_modes.shaper_for_move` (linearisation),
+  :func:`~.shaper_modes.shaper_for_identified_move` (identify YAML)
 - :mod:`.shaper_calibration`: residual vibration over a band of frequency error per shaper,
   and the recommendation rule of ``flexarm calibrate-shaper``
 """

@@ -5,7 +5,9 @@ for a move between two poses (docs/offline.md).
 Linearisation (joints clamped, q fixed): K_ee φ = ω² M_ee φ with mass-normalised φ; the
 modal damping ratio is ζ_k = φ_kᵀ D_ee φ_k / (2 ω_k) (D_ee projected on the mode).
 
-Start and goal poses (pose-dependent frequencies, e.g. tudora3): mode k is paired by index.
+Start and goal poses (pose-dependent frequencies, e.g. tudora3): the modes at each pose come
+from the linearisation there, or from an identify document's resting pose nearest to it
+(:func:`modes_near`); mode k (ascending frequency) is paired by index.
 When the two frequencies differ by at most `merge_spread` (default 5 %) of their mean, one
 shaper at the mean frequency (and mean ζ) is used; otherwise the shapers designed at both
 frequencies are convolved, so both are cancelled (at twice the added time).
@@ -148,3 +150,27 @@ def shaper_for_move(kind: str, plant, q_start: Sequence[float], q_goal: Sequence
     modes = pose_pair_modes(plant_modes(plant, q_start, n_modes),
                             plant_modes(plant, q_goal, n_modes), merge_spread)
     return shaper_for_modes(kind, modes, vtol)
+
+
+def modes_near(modes: Sequence[Mode], q: Sequence[float]) -> list[Mode]:
+    """The identified modes of the resting pose nearest to q (Euclidean distance in joint
+    space over the poses in `modes`), ascending in frequency. Raises ShaperError when no
+    mode has a pose of q's length."""
+    q = np.asarray(q, dtype=float).reshape(-1)
+    poses = sorted({m.joint_positions for m in modes if len(m.joint_positions) == q.size})
+    if not poses or not np.all(np.isfinite(q)):
+        raise ShaperError(f'no identified pose with {q.size} joint positions to match '
+                          f'{q.tolist()}')
+    best = min(poses, key=lambda p: float(np.linalg.norm(np.asarray(p) - q)))
+    return sorted((m for m in modes if m.joint_positions == best),
+                  key=lambda m: m.frequency_hz)
+
+
+def shaper_for_identified_move(kind: str, modes: Sequence[Mode], q_start: Sequence[float],
+                               q_goal: Sequence[float], vtol: float = 0.05,
+                               merge_spread: float = 0.05) -> Shaper:
+    """One shaper for a move q_start → q_goal from identified modes (:func:`modes_near` at
+    both poses, paired by :func:`pose_pair_modes`, convolved)."""
+    pair = pose_pair_modes(modes_near(modes, q_start), modes_near(modes, q_goal),
+                           merge_spread)
+    return shaper_for_modes(kind, pair, vtol)

@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import functools
 import math
+import numbers
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -48,7 +49,7 @@ VTOL_RANGE = (0.01, 0.1)
 SUM_TOLERANCE = 1e-9
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Shaper:
     """An impulse train: times [s] (first 0, non-decreasing), amplitudes (sum 1).
 
@@ -84,16 +85,16 @@ class Shaper:
 
 
 def _check_mode(kind: str, f: float, zeta: float) -> None:
-    if not (isinstance(f, (int, float)) and math.isfinite(f) and f > 0):
+    if not (isinstance(f, numbers.Real) and math.isfinite(f) and f > 0):
         raise ShaperError(f'{kind} shaper: frequency {f!r} Hz must be finite and > 0')
     hi = MAX_DAMPING[kind]
-    if not (isinstance(zeta, (int, float)) and math.isfinite(zeta) and 0 <= zeta <= hi):
+    if not (isinstance(zeta, numbers.Real) and math.isfinite(zeta) and 0 <= zeta <= hi):
         raise ShaperError(f'{kind} shaper: damping ratio {zeta!r} outside [0, {hi:g}]')
 
 
 def _check_vtol(kind: str, vtol: float) -> None:
     lo, hi = VTOL_RANGE
-    if not (isinstance(vtol, (int, float)) and math.isfinite(vtol) and lo <= vtol <= hi):
+    if not (isinstance(vtol, numbers.Real) and math.isfinite(vtol) and lo <= vtol <= hi):
         raise ShaperError(f'{kind} shaper: vtol {vtol!r} outside [{lo:g}, {hi:g}] '
                           '(fraction of the unshaped vibration)')
 
@@ -323,13 +324,14 @@ def apply(shaper: Shaper, traj: Trajectory, dt: float = 0.002) -> Trajectory:
     ts = np.arange(0.0, total, dt)
     ts = np.append(ts[ts < total - 1e-9 * max(1.0, total)], total)
     n = len(splines)
+    derivs = [(s, s.derivative(1), s.derivative(2)) for s in splines]
     out = [np.zeros((ts.size, n)) for _ in range(3)]
     for ti, ai in zip(shaper.times, shaper.amplitudes):
         tau = ts - ti
         inside = (tau >= 0) & (tau <= T)
         tc = np.clip(tau, 0.0, T)
-        for j, s in enumerate(splines):
-            out[0][:, j] += ai * s(tc)
+        for j, d in enumerate(derivs):
+            out[0][:, j] += ai * d[0](tc)
             for k in (1, 2):
-                out[k][:, j] += ai * np.where(inside, s.derivative(k)(tc), 0.0)
+                out[k][:, j] += ai * np.where(inside, d[k](tc), 0.0)
     return Trajectory(tuple(traj.joint_names), ts, out[0], out[1], out[2])

@@ -12,8 +12,10 @@ from flexarm_nodes.offline.shaper_modes import (
     Mode,
     distinct_modes,
     identified_modes,
+    modes_near,
     plant_modes,
     pose_pair_modes,
+    shaper_for_identified_move,
     shaper_for_modes,
     shaper_for_move,
 )
@@ -92,3 +94,20 @@ def test_malformed_identify_documents_are_rejected_naming_the_entry(mutate, mess
     with pytest.raises(ShaperError) as err:
         identified_modes(doc)
     assert message in str(err.value)
+
+
+def test_identified_modes_at_the_nearest_resting_pose_shape_a_move():
+    modes = identified_modes(modes_yaml([
+        ModeEstimate('gauge1', (-0.5, -0.5, -0.5), 2.594, 0.0107, 2.59, 9.0, 0.5, 4.0, 0.05),
+        ModeEstimate('gauge2', (-0.5, -0.5, -0.5), 3.923, 0.0102, 3.92, 9.0, 0.5, 4.0, 0.05),
+        ModeEstimate('gauge1', (0.3, 0.3, 0.3), 2.579, 0.0102, 2.58, 9.0, 6.0, 4.0, 0.05),
+        ModeEstimate('gauge2', (0.3, 0.3, 0.3), 4.035, 0.0100, 4.03, 9.0, 6.0, 4.0, 0.05),
+    ], 'run.mcap'))
+    near = modes_near(modes, [0.2, 0.4, 0.3])
+    assert [m.frequency_hz for m in near] == [2.579, 4.035]
+    s = shaper_for_identified_move('ZVD', modes, [-0.5] * 3, [0.3] * 3)
+    assert len(s.modes) == 2          # both modes within 5 % between the poses: the means
+    for m in modes:
+        assert residual(s, m.frequency_hz, m.damping_ratio) < 1.0
+    with pytest.raises(ShaperError, match='no identified pose with 2 joint positions'):
+        modes_near(modes, [0.0, 0.0])
