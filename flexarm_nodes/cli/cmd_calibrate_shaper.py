@@ -17,9 +17,9 @@ PNG_NAME = 'shaper_calibration.png'
 def register(sub) -> None:
     p = sub.add_parser('calibrate-shaper', help='compare input shapers at identified modes',
                        description='For the modes of a `flexarm identify` YAML (the same mode '
-                       'seen by several gauges or poses merged within 5 %%): ZV, ZVD, EI and '
-                       '2-hump EI shapers convolved over the modes; remaining vibration (%% of '
-                       'unshaped) over ±BAND frequency error, the worst case within ±10 %% and '
+                       'seen by several gauges or poses merged within 5 %): ZV, ZVD, EI and '
+                       '2-hump EI shapers convolved over the modes; remaining vibration (% of '
+                       'unshaped) over ±BAND frequency error, the worst case within ±10 % and '
                        '±BAND, the added move time, a recommendation and a PNG.')
     p.add_argument('modes', metavar='MODES.yaml', help='the YAML `flexarm identify` writes')
     p.add_argument('--out', metavar='DIR', default='',
