@@ -1,0 +1,1 @@
+"""Offline trajectory planning (ROS-free): moves planned before they start."""
