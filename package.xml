@@ -31,6 +31,8 @@
   <!-- foxglove-sdk (`flexarm view`) has no rosdep key either; the key below follows rosdep's
        pip convention (python3-<name>-pip) and needs a rosdep source entry until rosdistro has it -->
   <exec_depend>python3-foxglove-sdk-pip</exec_depend>
+  <!-- deap (offline GA-optimised moves) -->
+  <exec_depend>python3-deap</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>mcap-ros2-support</test_depend>
