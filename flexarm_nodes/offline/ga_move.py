@@ -14,7 +14,7 @@ settled (past the paper's settling threshold the energy left is below 1e-4 of th
 Constraints:
   |θ̈_d| ≤ acceleration_limit — static penalty: penalty_weight · J_quintic · excess, with
   excess = max(0, max_t |θ̈_d(t)| / acceleration_limit − 1) of the planned move (J_quintic:
-  the fitness of δ = 0, so the penalty is commensurate with the objective);
+  the unpenalised fitness of δ = 0, so the penalty is commensurate with the objective);
   |V| ≤ voltage_limit — repair: the PZT law saturates at the limit (the plant clips too), so
   every evaluated move meets it; the unsaturated command is reported.
 """
@@ -102,8 +102,13 @@ class MoveProblem:
         self.basis = KnotBasis(move, self.t)
         self.fine = KnotBasis(move, np.linspace(0.0, move.duration, 1001))
         self.evaluations = 0
-        self.quintic_fitness = 1.0          # placeholder for the penalty scale, set below
-        self.quintic_fitness = float(self.parts(np.zeros((1, move.n_knots))).total[0])
+        zero = np.zeros((1, move.n_knots))
+        self._penalty_scale = 0.0
+        #: J of δ = 0 without penalty: the scale of the acceleration penalty
+        self.penalty_scale = float(self.parts(zero).total[0])
+        self._penalty_scale = self.penalty_scale
+        #: J of the plain quintic (δ = 0), penalised if it breaks the acceleration limit
+        self.quintic_fitness = float(self.parts(zero).total[0])
 
     @property
     def n(self) -> int:
@@ -133,7 +138,7 @@ class MoveProblem:
         e_res = r.energy[:, self.n_move:].sum(axis=1) * dt + self.batch.tail_energy(r.final)
         a_peak = np.max(np.abs(self.fine.evaluate(D)[2]), axis=1)
         excess = np.maximum(a_peak / s.acceleration_limit - 1.0, 0.0)
-        pen = s.penalty_weight * self.quintic_fitness * excess
+        pen = s.penalty_weight * self._penalty_scale * excess
         total = s.w_move * e_move + s.w_residual * e_res + pen
         self.evaluations += len(D)
         return FitnessParts(e_move, e_res, pen, total, a_peak, r.peak_voltage_command,

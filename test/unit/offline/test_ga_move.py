@@ -82,3 +82,12 @@ def test_bad_deviations_are_rejected(problem):
         problem.fitness(np.zeros((2, 3)))
     with pytest.raises(MoveSpecError, match='non-finite'):
         problem.fitness(np.full((1, 4), np.inf))
+
+
+def test_an_infeasible_quintic_is_penalised_on_the_unpenalised_scale(plant):
+    p = MoveProblem(plant, KnotMove(n_knots=4), FitnessSpec(acceleration_limit=30.0,
+                                                             penalty_weight=1.0))
+    parts = p.parts(np.zeros((1, 4)))
+    excess = parts.peak_acceleration[0] / 30.0 - 1.0
+    assert parts.penalty[0] == pytest.approx(p.penalty_scale * excess)
+    assert p.quintic_fitness == pytest.approx(p.penalty_scale * (1.0 + excess))
