@@ -53,6 +53,40 @@ def ga_once(problem: MoveProblem, settings: GaSettings, bar: bool) -> OptimResul
     return r
 
 
+def own_operators_ms(settings: GaSettings, n: int, repeats: int) -> float:
+    """ms per generation of the same operators (tournament, BLX-α, Gaussian mutation,
+    clipping, elitism) written directly in numpy over the population: what an own GA
+    would pay instead of DEAP's operators (median of repeats, random fitness values)."""
+    s, P = settings, settings.population
+    rng = np.random.default_rng(0)
+    lo, hi = -np.ones(n), np.ones(n)
+    sigma0 = s.sigma * (hi - lo)
+    out = []
+    for _ in range(repeats):
+        X, f = rng.uniform(lo, hi, (P, n)), rng.random(P)
+        t0 = time.perf_counter()
+        sigma = sigma0.copy()
+        for _g in range(s.generations):
+            elite = X[np.argsort(f)[:s.elite]]
+            m = P - s.elite
+            cand = rng.integers(0, P, (m, s.tournament))
+            kids = X[cand[np.arange(m), np.argmin(f[cand], axis=1)]].copy()
+            a, b = kids[0:m - 1:2], kids[1:m:2]
+            cross = rng.random(len(a)) < s.crossover
+            g = (1 + 2 * s.alpha) * rng.random(a.shape) - s.alpha
+            a2, b2 = (1 - g) * a + g * b, g * a + (1 - g) * b
+            a[cross], b[cross] = a2[cross], b2[cross]
+            kids[0:m - 1:2], kids[1:m:2] = a, b
+            mut = (rng.random((m, 1)) < s.mutation) & (rng.random((m, n)) < s.gene_mutation)
+            kids += mut * rng.normal(0.0, 1.0, (m, n)) * sigma
+            np.clip(kids, lo, hi, out=kids)
+            X = np.vstack([elite, kids])
+            f = rng.random(P)
+            sigma *= s.sigma_decay
+        out.append((time.perf_counter() - t0) / s.generations * 1e3)
+    return statistics.median(out)
+
+
 def batch_speedup(problem: MoveProblem, D: np.ndarray, repeats: int) -> tuple[float, float]:
     """(median one-at-a-time / batch wall time, max |difference| of the fitness values)."""
     tb, ts, diff = [], [], 0.0
@@ -118,6 +152,10 @@ def main() -> None:
           f'{ops_ms:.2f} ms per generation = '
           f'{100 * (1 - statistics.median(x.fitness_seconds / x.seconds for x in runs)):.1f} '
           '% of the GA time')
+    own_ms = own_operators_ms(settings, problem.n, max(a.repeats, 1))
+    print(f'  the same operators in plain numpy: {own_ms:.2f} ms per generation (DEAP '
+          f'{ops_ms:.2f} ms): an own GA would save at most '
+          f'{(ops_ms - own_ms) * (settings.generations + 1) / 1e3:.3f} s of {ga_s:.2f} s')
     print(f'  parts [J·s]: move {parts.move[0]:.3e} (quintic {qp.move[0]:.3e}), residual '
           f'{parts.residual[0]:.3e} (quintic {qp.residual[0]:.3e}); peak |accel| '
           f'{parts.peak_acceleration[0]:.1f} rad/s² (limit {problem.spec.acceleration_limit:g},'
