@@ -51,8 +51,9 @@ class BatchSpecError(ConfigError):
 
 @dataclass(frozen=True)
 class LoopSpec:
-    """The inner loop simulated around each move (the values flexarm uses for piezo_link in
-    `flexarm cascade`)."""
+    """The inner loop simulated around each move: the velocity_controller's law with the
+    values `flexarm cascade` and the piezo_link cascade test give it (PI at 10 Hz; the
+    node's own default is 8 Hz), and the pzt_velocity law's."""
 
     dt: float = field(default=0.002, metadata=param(
         'sample period of the loop (the 500 Hz sensor rate)', 's', low=1e-4, high=0.05))
@@ -178,7 +179,7 @@ class PiezoLinkBatch:
         vmax, step = s.velocity_max, s.acceleration_max * dt
         vl, gain, tau_d = self.voltage_limit, s.pzt_gain, self.tau_d
         c = self.c_strain
-        Kh = 0.5 * np.diag(self.plant.K)[1:]         # K_ηη and M_ηη are diagonal (modal)
+        Kh = 0.5 * np.diag(self.plant.K)[1:]         # a modal plant (piezo_link): diagonal
         Mh = 0.5 * np.diag(self.plant.M)[1:]
         modal = np.allclose(self.plant.K[1:, 1:], np.diag(np.diag(self.plant.K)[1:])) and \
             np.allclose(self.plant.M[1:, 1:], np.diag(np.diag(self.plant.M)[1:]))
