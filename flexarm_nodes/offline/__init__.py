@@ -11,4 +11,9 @@ ringing (docs/offline.md).
   :func:`~.shaper_modes.shaper_for_identified_move` (identify YAML)
 - :mod:`.shaper_calibration`: residual vibration over a band of frequency error per shaper,
   and the recommendation rule of ``flexarm calibrate-shaper``
+- :mod:`.knot_move`: the quintic point-to-point move with smooth deviations at n knots
+  ([OptPZT]); :mod:`.batch_sim`: the closed loop on piezo_link for a whole population at once;
+  :mod:`.ga_move`: the fitness (vibration energy during the move and residual) and its
+  constraints; :mod:`.optimisers`: the GA (DEAP operators) and L-BFGS-B on it
+  (docs/offline_ga.md)
 """
