@@ -66,7 +66,7 @@ def run_scenario(sc: Scenario, out: Path, duration: float, *, record: bool = Fal
         from flexarm_nodes.errors import ConfigError
 
         raise ConfigError(f'{sc.path.name}: --until-reached needs at least one goal')
-    sender = _Sender(sc, say) if events or until_reached else None
+    sender = _Sender(sc, say, record) if events or until_reached else None
     limit = (timeout or duration) if until_reached else duration
     stop = {'now': False}
     # Ctrl-C and SIGTERM only set a flag: a KeyboardInterrupt raised inside the executor's
@@ -150,7 +150,8 @@ class _Sender:
     """A small rclpy node in the bringup process publishing the scenario's goals and
     disturbances and following the goals on the planner's status."""
 
-    def __init__(self, sc: Scenario, say: Callable[[str], None] = print) -> None:
+    def __init__(self, sc: Scenario, say: Callable[[str], None] = print,
+                 recording: bool = False) -> None:
         import rclpy
         from rclpy.experimental import EventsExecutor
 
@@ -180,6 +181,7 @@ class _Sender:
         self.warned: set[int] = set()
         self.tag = f'bringup-{time.time_ns()}'
         self.say = say
+        self.recording = recording
 
     def send(self, what, late: float) -> bool:
         """Publish a due event once its topic has a subscriber; False: try again later."""
@@ -193,11 +195,12 @@ class _Sender:
 
         key = 'goal' if isinstance(what, TimedGoal) else 'disturbance'
         pub = self.pubs[key]
-        if pub.get_subscription_count() == 0:
+        waiting = 'a subscriber on ' + topic(key).name if pub.get_subscription_count() == 0 \
+            else self._recorder_missing(key)
+        if waiting:
             if late > LATE_WARN_S and id(what) not in self.warned:
                 self.warned.add(id(what))
-                print(f'{key} at {what.at:g} s still waiting for a subscriber on '
-                      f'{topic(key).name}', file=sys.stderr)
+                print(f'{key} at {what.at:g} s still waiting for {waiting}', file=sys.stderr)
             return False
         if key == 'goal':
             msg = cv.make_joint_state([], 0, position=list(what.q))
@@ -211,6 +214,22 @@ class _Sender:
                                               np.array(what.torque))))
             self.say(f'disturbance on {what.link} sent ({late:.2f} s late)')
         return True
+
+    def _recorder_missing(self, key: str) -> str:
+        """'' once the recorder (when recording) reads the event's topic and the status and
+        joint_states topics, so the bag holds the event and what the planner said of it; else
+        what is still missing (a recorder subscribes on discovery, seconds late on a loaded
+        machine)."""
+        from flexarm_msgs_py.topics import topic
+
+        if not self.recording:
+            return ''
+        for k in (key, 'status', 'joint_states'):
+            name = self.node.resolve_topic_name(topic(k).name)
+            if not any(i.node_name == 'recorder'
+                       for i in self.node.get_subscriptions_info_by_topic(name)):
+                return f'the recorder on {name}'
+        return ''
 
     def last_outcome(self) -> str:
         return self.progress[-1].outcome if self.progress else 'pending'

@@ -48,7 +48,10 @@ def goal_run_figures(run, gauge: str = 'gauge1', threshold: float = 5.0) -> Goal
     t_acc = t_reach = None
     f11 = []
     for t, v in _planner_entries(run.status):
-        if v.get('event') == 'accepted' and t_acc is None:
+        # the acceptance event, or (a recorder that subscribed to status after it) the first
+        # periodic entry that carries a goal id
+        if t_acc is None and (v.get('event') == 'accepted' or
+                              ('event' not in v and v.get('goal_id'))):
             t_acc = t
         if 'f11' in v:
             try:
@@ -118,7 +121,7 @@ class ResponseFigures:
 
 def _accepted_at(run) -> float:
     for t, v in _planner_entries(run.status):
-        if v.get('event') == 'accepted':
+        if v.get('event') == 'accepted' or ('event' not in v and v.get('goal_id')):
             return t
     return float(run.strain.t[0])
 
