@@ -13,6 +13,18 @@ NAMES = ('joint1', 'joint2', 'joint3')
 START_S = 90.0          # wall seconds the stack may take to come up on a loaded host
 
 
+def sim_time(probe) -> float:
+    """Stamp of the probe's newest joint_states [s] (-1 before the first)."""
+    js = probe.msgs['joint_states']
+    return cv.stamp_to_ns(js[-1].header.stamp) / 1e9 if js else -1.0
+
+
+def joints(probe):
+    """(positions, velocities) of the probe's newest joint_states."""
+    m = probe.msgs['joint_states'][-1]
+    return (cv.read_joint_field(m, 'position', NAMES), cv.read_joint_field(m, 'velocity', NAMES))
+
+
 @pytest.fixture
 def stack(procs, probe):
     """(probe, goal publisher, planner status values, planner events) of a running stack."""

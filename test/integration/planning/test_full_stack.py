@@ -7,19 +7,9 @@ import numpy as np
 import pytest
 
 from flexarm_msgs_py import convert as cv
-from test.integration.planning.conftest import NAMES
+from test.integration.planning.conftest import NAMES, joints, sim_time
 
 pytestmark = pytest.mark.ros
-
-
-def sim_time(probe) -> float:
-    js = probe.msgs['joint_states']
-    return cv.stamp_to_ns(js[-1].header.stamp) / 1e9 if js else -1.0
-
-
-def joints(probe):
-    m = probe.msgs['joint_states'][-1]
-    return (cv.read_joint_field(m, 'position', NAMES), cv.read_joint_field(m, 'velocity', NAMES))
 
 
 def send(goal_pub, positions, names=()):

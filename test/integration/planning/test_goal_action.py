@@ -12,20 +12,10 @@ import pytest
 
 from flexarm_msgs_py import convert as cv
 from flexarm_msgs_py.topics import action
-from test.integration.planning.conftest import NAMES, Q0
+from test.integration.planning.conftest import Q0, joints, sim_time
 
 pytestmark = pytest.mark.ros
 WALL_S = 240.0          # wall seconds any wait may take on a loaded host
-
-
-def sim_time(probe) -> float:
-    js = probe.msgs['joint_states']
-    return cv.stamp_to_ns(js[-1].header.stamp) / 1e9 if js else -1.0
-
-
-def joints(probe):
-    m = probe.msgs['joint_states'][-1]
-    return (cv.read_joint_field(m, 'position', NAMES), cv.read_joint_field(m, 'velocity', NAMES))
 
 
 def cli(procs, name, *argv):

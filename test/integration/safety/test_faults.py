@@ -78,6 +78,9 @@ def test_planner_killed_mid_move_decelerates_and_a_restarted_planner_reaches_the
 
 def test_plant_killed_the_controllers_go_quiet_and_keep_running(arm):
     _moving(arm)
+    # the observer must have heard the controller's commands before the loss (its
+    # motor_effort reader can match seconds after joint_states' on a loaded machine)
+    assert arm.wait(lambda: bool(arm.effort_stamps), 30), 'no motor_effort observed'
     arm.kill('plant_sim')
     arm.watch(1.5)
     last_sample = arm.samples[-1][1]
