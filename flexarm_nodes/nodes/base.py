@@ -320,7 +320,7 @@ class FlexarmNode(CheckedParameters, Node):
         """This node's DiagnosticStatus for ``/diagnostics``: the latest health entry (OK
         'starting' before the first one) under '<fully qualified name>: health', with the
         robot as hardware_id ('none' for a node without one)."""
-        robot = str(getattr(self.settings, 'robot', '') or '')
+        robot = self.settings.robot if isinstance(self.settings, RobotSettings) else ''
         hardware_id = robot_name(robot) if robot else 'none'
         name = f'{self.get_fully_qualified_name()}: {DIAGNOSTICS_TASK}'
         h = self._health
