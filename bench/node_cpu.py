@@ -14,11 +14,18 @@ time each:
 Per process: CPU = utime + stime (/proc/<pid>/stat, all threads) over the window; % of a core
 = CPU / wall; µs per cycle = CPU / joint_states samples the observer received in the window.
 The graph's total is the sum of the four. Median over --repeats runs (a fresh graph each).
+The host's speed, measured in the same invocation before each run while no node runs:
+`host_rtf`, the in-process tudora3 SimLoop real-time factor of `bench/plant_speed.py` (fastest
+of 3 repeats of 1 sim s). This host's speed moves 2-3x from day to day; the graph's CPU per
+cycle over the SimLoop's own CPU per cycle (2 ms / host_rtf) is a ratio that moves far less,
+and `slow_host_pct` scales the graph's share of a core to a host with --slow-rtf (default 20,
+slower than any day measured here).
 Every process started here is stopped on exit, on error, on Ctrl-C / SIGTERM and when
 --time-limit passes. Last line:
 
     graph_core_pct=<idle>/<moving> plant_us=<idle>/<moving> controller_us=… damping_us=…
-    planner_us=… samples_per_s=<idle>/<moving>
+    planner_us=… samples_per_s=<idle>/<moving> host_rtf=<x> graph_simloop_cycles=<idle>/<moving>
+    slow_host_pct=<idle>/<moving>
 
     .venv/bin/python bench/node_cpu.py [--repeats 3] [--window 10] [--time-limit 600]
         [--baseline TREE]   # also run the nodes from TREE, interleaved; ratios this/TREE
@@ -45,6 +52,17 @@ LAYOUTS = {'split': NODES,
            'composed': ('plant_sim', 'inner_cascade', 'mpc_planner')}
 COMPOSED = {'split': (), 'composed': ('vibration_damping', 'velocity_controller')}
 PHASES = ('idle', 'moving')
+
+
+PERIOD_S = 0.002                                # the graph's 500 Hz cycle
+
+
+def host_rtf() -> float:
+    """The host's speed now: the in-process tudora3 SimLoop real-time factor (the figure of
+    bench/plant_speed.py), the fastest of 3 repeats of 1 sim s."""
+    from plant_speed import sim_loop
+
+    return sim_loop('tudora3', 1.0, 3)[3]
 
 
 class TimeLimit(Exception):
@@ -226,6 +244,9 @@ def main() -> int:
     ap.add_argument('--layout', choices=sorted(LAYOUTS), default='split',
                     help='split: a process per node; composed: vibration_damping and '
                     'velocity_controller in one inner_cascade process [split]')
+    ap.add_argument('--slow-rtf', type=float, default=20.0,
+                    help='scale the graph\'s share of a core to a host whose in-process '
+                    'tudora3 SimLoop runs at this real-time factor [20]')
     ap.add_argument('--keep', default='', metavar='DIR', help='keep node logs in DIR')
     ap.add_argument('--baseline', default='', metavar='TREE',
                     help='also run the graph from the source tree TREE (e.g. an export of the '
@@ -234,6 +255,7 @@ def main() -> int:
     args = ap.parse_args()
     procs = LAYOUTS[args.layout]
     for name, v in (('--repeats', args.repeats), ('--window', args.window),
+                    ('--slow-rtf', args.slow_rtf),
                     ('--time-limit', args.time_limit)):
         if not v > 0:
             print(f'node_cpu: {name} {v}: must be > 0', file=sys.stderr)
@@ -257,6 +279,7 @@ def main() -> int:
     rclpy.init(context=ctx, args=['node_cpu'])
     runs: list = []
     base: list = []
+    host: list[float] = []
     try:
         with tempfile.TemporaryDirectory(prefix='bench_node_cpu_') as tmp_dir:
             work = Path(args.keep or tmp_dir)
@@ -265,6 +288,7 @@ def main() -> int:
                 if args.baseline:
                     order.append(('baseline', args.baseline, base))
                     order = order if k % 2 else order[::-1]
+                host.append(host_rtf())
                 for label, tree, into in order:
                     r = one_run(args, ctx, work, len(runs) + len(base), tree)
                     into.append(r)
@@ -305,9 +329,19 @@ def main() -> int:
     def pair(key: str, fmt: str) -> str:
         return '/'.join(format(med[ph][key], fmt) for ph in PHASES)
 
+    rtf = statistics.median(host)
+    simloop_us = 1e6 * PERIOD_S / rtf
+    cycles = '/'.join(f'{med[ph]["graph_us"] / simloop_us:.1f}' for ph in PHASES)
+    slow = '/'.join(f'{med[ph]["graph_us"] * 1e-6 / PERIOD_S * rtf / args.slow_rtf * 100:.0f}'
+                    for ph in PHASES)
+    print(f'host: in-process tudora3 SimLoop rtf {rtf:.1f} (runs: '
+          + ' '.join(f'{h:.1f}' for h in host) + f'), {simloop_us:.0f} µs per 500 Hz cycle; '
+          f'the graph costs {cycles} SimLoop cycles per cycle; on a host at rtf '
+          f'{args.slow_rtf:g}: {slow} % of a core (idle/moving)')
     print(f'graph_core_pct={pair("graph_pct", ".1f")} '
           + ' '.join(f'{SHORT[n]}_us={pair(n + "_us", ".0f")}' for n in procs)
-          + f' samples_per_s={pair("samples_per_s", ".0f")} (idle/moving)')
+          + f' samples_per_s={pair("samples_per_s", ".0f")} (idle/moving) host_rtf={rtf:.1f}'
+          f' graph_simloop_cycles={cycles} slow_host_pct={slow}')
     return 0
 
 

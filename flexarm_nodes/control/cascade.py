@@ -78,6 +78,17 @@ class LawSettings:
     static_strain: bool = field(default=True, metadata=param(
         "strain_feedback: subtract the model's static strain at the measured configuration "
         'before the high-pass (robots whose model gives it)'))
+    strain_gain_schedule: bool = field(default=True, metadata=param(
+        "strain_feedback: scale each gain k_ji by the sign of the model's joint-to-gauge "
+        'coupling at the measured configuration relative to strain_gain_pose, fading to 0 '
+        'where the coupling vanishes (a fixed gain turns into positive feedback where the '
+        'coupling flips)'))
+    strain_gain_pose: tuple[float, ...] = field(default=(), metadata=param(
+        'strain_feedback: the configuration the gains were tuned at (empty = all joints 0)',
+        'rad'))
+    strain_gain_taper: float = field(default=0.2, metadata=param(
+        'strain_feedback: coupling (fraction of its value at strain_gain_pose) below which '
+        'the scheduled gain fades linearly to 0', '', low=0.01, high=1.0))
     pzt_gains: tuple[float, ...] = field(default=(), metadata=param(
         'pzt_velocity gains k, row-major n_pzt x n_gauges (V = −k·strain rate; empty = '
         'zeros)', 'V·s/µε'))
@@ -156,9 +167,11 @@ def build_controller(joint_names, inertia, actuator_limits, pi: PiSettings,
 
 
 def build_law(s: LawSettings, lm: LinearModel, n_gauges: int,
-              static_strain=None) -> DampingLaw:
+              static_strain=None, coupling=None) -> DampingLaw:
     """The damping law named by s.law for a robot with this linear model; `static_strain`
-    (q -> ε_s(q) [µε], optional) is what strain_feedback removes before its high-pass."""
+    (q -> ε_s(q) [µε], optional) is what strain_feedback removes before its high-pass, and
+    `coupling` (q -> S(q), optional: configuration_model.strain_coupling_model) schedules its
+    gains when s.strain_gain_schedule."""
     nj = lm.n_joints
     npzt = lm.B.shape[1] - nj
     if s.law not in LAWS:
@@ -168,7 +181,9 @@ def build_law(s: LawSettings, lm: LinearModel, n_gauges: int,
     if s.law == 'strain_feedback':
         gains = s.strain_gains if len(s.strain_gains) else np.zeros(nj * n_gauges)
         return StrainFeedback(gains, nj, n_gauges, npzt, s.highpass_hz,
-                              static_strain if s.static_strain else None)
+                              static_strain if s.static_strain else None,
+                              coupling if s.strain_gain_schedule else None,
+                              s.strain_gain_pose, s.strain_gain_taper)
     if s.law == 'pzt_velocity':
         if npzt == 0:
             raise ControlConfigError('law pzt_velocity: this robot has no PZT actuator')

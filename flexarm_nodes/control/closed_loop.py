@@ -22,7 +22,7 @@ from flexarm_nodes.control.cascade import (
     build_controller,
     build_law,
 )
-from flexarm_nodes.control.configuration_model import static_strain_model
+from flexarm_nodes.control.configuration_model import static_strain_model, strain_coupling_model
 from flexarm_nodes.control.damping import DampingInput
 from flexarm_nodes.estimation.estimator import ModalEstimator
 from flexarm_nodes.estimation.modal import modal_coordinates
@@ -94,7 +94,8 @@ def run_closed_loop(plant: Plant, spec: RunSpec) -> RunResult:
     T = sim.period
     lm = plant.linearize(spec.q0)
     n_gauges = len(plant.gauge_names)
-    law = build_law(spec.law, lm, n_gauges, static_strain_model(plant))
+    law = build_law(spec.law, lm, n_gauges, static_strain_model(plant),
+                    strain_coupling_model(plant))
     estimator = None
     if law.trigger == 'estimate':
         estimator = ModalEstimator(lm, spec.law.estimator)

@@ -55,3 +55,12 @@ def static_strain_model(plant, refresh: float = 0.005) -> ConfigurationModel | N
         return None
     return ConfigurationModel(plant.static_strain, len(plant.gauge_names), refresh,
                               'static strain')
+
+
+def strain_coupling_model(plant, refresh: float = 0.01) -> ConfigurationModel:
+    """The plant's joint-to-gauge coupling S(q) (`LinearModel.strain_per_acceleration` of its
+    linearisation at q, n_gauges x n_joints flattened) as a ConfigurationModel: the strain
+    feedback's gain schedule (control/strain_feedback.py)."""
+    n = len(plant.gauge_names) * plant.n_joints
+    return ConfigurationModel(lambda q: plant.linearize(q).strain_per_acceleration(), n,
+                              refresh, 'strain coupling')

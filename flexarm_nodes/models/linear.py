@@ -76,6 +76,13 @@ class LinearModel:
         return (self.M[e, e], self.D[e, e], self.K[e, e], -self.M[e, j],
                 self.B[e, self.n_joints:])
 
+    def strain_per_acceleration(self) -> np.ndarray:
+        """S[g, j] = C_ε,e K_ee⁻¹ G [µε/(rad/s²)]: the quasi-static gauge strain per unit joint
+        acceleration. By the reciprocity of collocated input and output it is also the sign
+        and size of joint j's leverage on the vibration gauge g sees."""
+        _, _, K, G, _ = self.joint_accel_form()
+        return self.C_strain[:, self.elastic] @ np.linalg.solve(K, G)
+
     def state_space(self) -> tuple[np.ndarray, np.ndarray]:
         """Continuous first-order form ẋ = A x + B_c u with x = [z; ż]."""
         n = self.n

@@ -25,7 +25,7 @@ from flexarm_msgs_py.convert import (
 )
 from flexarm_msgs_py.errors import ContractError
 from flexarm_nodes.control.cascade import LawSettings, build_law
-from flexarm_nodes.control.configuration_model import static_strain_model
+from flexarm_nodes.control.configuration_model import static_strain_model, strain_coupling_model
 from flexarm_nodes.control.damping import DampingInput
 from flexarm_nodes.control.errors import ControlConfigError, DesignError
 from flexarm_nodes.control.strain_feedback import StrainFeedback
@@ -71,7 +71,8 @@ class VibrationDampingNode(FlexarmNode):
         s = replace(config[LawSettings], estimator=config[EstimatorSettings])
         try:
             return build_law(s, self.robot.lm, len(self.robot.gauge_names),
-                             static_strain_model(self.robot.plant))
+                             static_strain_model(self.robot.plant),
+                             strain_coupling_model(self.robot.plant))
         except (ControlConfigError, DesignError, EstimationError) as err:
             raise ConfigError(str(err)) from None
 
@@ -86,9 +87,10 @@ class VibrationDampingNode(FlexarmNode):
         return dt
 
     def _joints(self) -> np.ndarray | None:
-        """The newest joint positions (static strain model), or the last good ones."""
+        """The newest joint positions (static strain model, gain schedule), or the last good
+        ones."""
         law = self.law
-        if not (isinstance(law, StrainFeedback) and law.static_strain is not None):
+        if not (isinstance(law, StrainFeedback) and law.needs_joints):
             return self.q
         js = self.poll(self._js)
         if js.data is not None and js.data is not self._js_read:

@@ -48,9 +48,9 @@ FULL_ABOVE = 0.5
 
 
 def strain_per_acceleration(lin: LinearModel) -> np.ndarray:
-    """S[g, j] = C_ε,e K_ee⁻¹ G [µε/(rad/s²)] (quasi-static gauge strain per joint accel)."""
-    _, _, K, G, _ = lin.joint_accel_form()
-    return lin.C_strain[:, lin.elastic] @ np.linalg.solve(K, G)
+    """S[g, j] = C_ε,e K_ee⁻¹ G [µε/(rad/s²)] (quasi-static gauge strain per joint accel;
+    :meth:`LinearModel.strain_per_acceleration`)."""
+    return lin.strain_per_acceleration()
 
 
 @dataclass

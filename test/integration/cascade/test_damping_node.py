@@ -1,5 +1,7 @@
 """vibration_damping over DDS: runtime gain changes validated with reasons; NaN strain is
-ignored and counted, a finite ξ stamped t_k answers each valid strain(t_k)."""
+ignored and counted, a finite ξ stamped t_k answers each valid strain(t_k). The strain
+feedback's gain schedule needs the configuration, so the test gives the node one
+joint_states sample first (a scheduled law answers ξ = 0 until it knows q)."""
 from __future__ import annotations
 
 import math
@@ -44,8 +46,12 @@ def test_gain_changes_validated_and_nan_strain_ignored(procs, probe, extra):
 
     extra.listen('damping_velocity')
     strain = extra.publisher('strain')
+    joints = extra.publisher('joint_states')
     names = ('gauge1', 'gauge2')
-    assert probe.spin_until(lambda: strain.get_subscription_count() > 0, 30)
+    assert probe.spin_until(lambda: strain.get_subscription_count() > 0
+                            and joints.get_subscription_count() > 0, 30)
+    joints.publish(cv.make_joint_state(('joint1', 'joint2', 'joint3'), 0,
+                                       position=[0.0, 0.0, 0.0]))
 
     def answered(stamp):
         return any(cv.stamp_to_ns(m.header.stamp) == stamp for m in probe.msgs['damping_velocity'])
