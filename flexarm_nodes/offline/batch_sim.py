@@ -75,6 +75,9 @@ class LoopSpec:
         'cutoff of the strain differentiator', 'Hz', low=0.1, high=1e4))
     voltage_limit: float = field(default=150.0, metadata=param(
         'PZT voltage limit |V| ≤ V_max', 'V', low=1e-3, high=1e4))
+    ideal_hub: bool = field(default=False, metadata=param(
+        'the hub follows q_d exactly (no velocity loop: [OptPZT] §4\'s simulation; '
+        'simulated by offline.prescribed_hub)'))
 
     def __post_init__(self) -> None:
         for name in ('dt', 'bandwidth_hz', 'pi_damping', 'velocity_max', 'acceleration_max',
@@ -127,6 +130,9 @@ class PiezoLinkBatch:
                                  'LtiSingleLinkPlant (piezo_link, fem_link)')
         if spec.pzt and plant.nu < 2:
             raise BatchSpecError(f'pzt = True: robot {plant.name} has no PZT')
+        if spec.ideal_hub:
+            raise BatchSpecError('ideal_hub = True: the velocity loop is not simulated; use '
+                                 'offline.prescribed_hub.batch_for (PrescribedHubBatch)')
         self.plant, self.spec = plant, spec
         n = plant.n
         self.n, self.nx = n, 2 * n

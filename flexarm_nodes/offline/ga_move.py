@@ -27,8 +27,9 @@ import numpy as np
 
 from flexarm_nodes.control.closed_loop import settling_time
 from flexarm_nodes.models.lti_plant import LtiSingleLinkPlant
-from flexarm_nodes.offline.batch_sim import LoopSpec, PiezoLinkBatch
+from flexarm_nodes.offline.batch_sim import LoopSpec
 from flexarm_nodes.offline.knot_move import KnotBasis, KnotMove, MoveSpecError
+from flexarm_nodes.offline.prescribed_hub import batch_for
 from flexarm_nodes.parameters import param
 
 
@@ -94,7 +95,7 @@ class MoveProblem:
                  fitness: FitnessSpec | None = None, loop: LoopSpec | None = None) -> None:
         move, fitness, loop = move or KnotMove(), fitness or FitnessSpec(), loop or LoopSpec()
         self.move, self.spec, self.loop = move, fitness, loop
-        self.batch = PiezoLinkBatch(plant, loop)
+        self.batch = batch_for(plant, loop)
         dt = loop.dt
         self.n_move = int(math.ceil(move.duration / dt - 1e-9))
         n_after = int(round(fitness.residual_window / dt))
