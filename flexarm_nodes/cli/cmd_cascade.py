@@ -16,8 +16,21 @@ def register(sub) -> None:
                        'predicted state, estimated or true state, at 2 and 5 ms ([DelayKF]), '
                        'tudora3 strain_feedback '
                        'decay over q2 ([EAMPC]); prints each beside the paper figure.')
-    p.add_argument('--only', choices=('piezo', 'fem', 'tudora'), action='append',
-                   help='run only these studies (repeatable)')
+    p.add_argument('--only', choices=('piezo', 'fem', 'tudora', 'table3'), action='append',
+                   help='run only these studies (repeatable); table3 ([OptPZT] Table 3: '
+                   'quintic vs GA vs GA + PZT and ZV/ZVD/EI-shaped quintics on the model and '
+                   'on a rig) runs only when named')
+    p.add_argument('--generations', type=int, default=60,
+                   help='table3: GA generations (default 60)')
+    p.add_argument('--population', type=int, default=50,
+                   help='table3: GA population (default 50)')
+    p.add_argument('--ga-seed', type=int, default=0, help='table3: GA seed (default 0)')
+    p.add_argument('--rig-freq-scale', type=float, default=1.05,
+                   help='table3 case (b): first clamped frequency x this (default 1.05)')
+    p.add_argument('--rig-damping-scale', type=float, default=1.5,
+                   help='table3 case (b): modal damping ratio x this (default 1.5)')
+    p.add_argument('--rig-bandwidth', type=float, default=10.0,
+                   help='table3 case (b): hub PI velocity-loop bandwidth [Hz] (default 10)')
     p.add_argument('--lqr-q0', type=float, default=1e10,
                    help='fem study: LQR state weight Q0 (default 1e10)')
     p.add_argument('--strain-gains', type=float, nargs=6, metavar='K',
@@ -34,6 +47,7 @@ def run(args: argparse.Namespace) -> int:
     if not (np.isfinite(args.lqr_q0) and args.lqr_q0 > 0):
         print('flexarm cascade: --lqr-q0 must be > 0')
         return 2
+    table3 = table3_settings(args) if 'table3' in only else None   # bad values: exit 2 first
     if 'piezo' in only:
         print('[OptPZT] / piezo_link: quintic 0 -> pi/2 rad in 0.5 s, settling of the root '
               'strain to 1 µε (0.1 V)')
@@ -86,4 +100,30 @@ def run(args: argparse.Namespace) -> int:
         for q2, (off, sf) in res.items():
             print(f'  q2 = {q2:+.3f} rad (|cos q2| = {abs(np.cos(q2)):.2f}): off {off:.2f} 1/s,'
                   f' strain_feedback {sf:.2f} 1/s')
+    if table3 is not None:
+        run_table3_text(table3)
     return 0
+
+
+def table3_settings(args: argparse.Namespace):
+    """The Table 3 study's settings from the options; ConfigError (exit 2) naming a bad
+    value and its range."""
+    from flexarm_nodes.offline.optimisers import GaSettings
+    from flexarm_studies.optpzt_table3 import Table3Settings
+
+    ga = GaSettings(population=args.population, generations=args.generations,
+                    seed=args.ga_seed)
+    return Table3Settings(ga=ga, freq_scale=args.rig_freq_scale,
+                          damping_scale=args.rig_damping_scale, bandwidth_hz=args.rig_bandwidth)
+
+
+def run_table3_text(settings) -> None:
+    """Run the study with a progress bar over the GA's generations (stderr), print the table."""
+    from flexarm_nodes.cli.progress_bar import ProgressBar
+    from flexarm_studies.optpzt_table3 import run_table3
+    from flexarm_studies.optpzt_table3_text import table3_lines
+
+    bar = ProgressBar(settings.ga.generations + 1, 'GA')
+    res = run_table3(settings, lambda g, best, mean: bar.update(g + 1, f'best={best:.3e}'))
+    bar.close()
+    print('\n'.join(table3_lines(res)))

@@ -38,8 +38,8 @@ class PrescribedHubBatch:
     is not an LtiSingleLinkPlant, has no PZT while spec.pzt is set, or couples θ to η
     through K or D."""
 
-    def __init__(self, plant: LtiSingleLinkPlant, spec: LoopSpec = LoopSpec(ideal_hub=True)
-                 ) -> None:
+    def __init__(self, plant: LtiSingleLinkPlant, spec: LoopSpec | None = None) -> None:
+        spec = spec if spec is not None else LoopSpec(ideal_hub=True)
         if not isinstance(plant, LtiSingleLinkPlant):
             raise BatchSpecError(f'plant {type(plant).__name__}: expected an '
                                  'LtiSingleLinkPlant (piezo_link, fem_link)')
@@ -188,8 +188,9 @@ class PrescribedHubBatch:
         return np.einsum('pi,ij,pj->p', final, P, final) * self.spec.dt
 
 
-def batch_for(plant: LtiSingleLinkPlant, spec: LoopSpec = LoopSpec()
+def batch_for(plant: LtiSingleLinkPlant, spec: LoopSpec | None = None
               ) -> PiezoLinkBatch | PrescribedHubBatch:
-    """The population simulator `spec` asks for: PrescribedHubBatch if spec.ideal_hub, else
-    the closed velocity loop of PiezoLinkBatch."""
+    """The population simulator `spec` (default LoopSpec()) asks for: PrescribedHubBatch if
+    spec.ideal_hub, else the closed velocity loop of PiezoLinkBatch."""
+    spec = spec if spec is not None else LoopSpec()
     return PrescribedHubBatch(plant, spec) if spec.ideal_hub else PiezoLinkBatch(plant, spec)
