@@ -108,13 +108,25 @@ def run(args: argparse.Namespace) -> int:
 def table3_settings(args: argparse.Namespace):
     """The Table 3 study's settings from the options; ConfigError (exit 2) naming a bad
     value and its range."""
+    from flexarm_nodes.errors import ConfigError
     from flexarm_nodes.offline.optimisers import GaSettings
     from flexarm_studies.optpzt_table3 import Table3Settings
 
-    ga = GaSettings(population=args.population, generations=args.generations,
-                    seed=args.ga_seed)
-    return Table3Settings(ga=ga, freq_scale=args.rig_freq_scale,
-                          damping_scale=args.rig_damping_scale, bandwidth_hz=args.rig_bandwidth)
+    try:
+        ga = GaSettings(population=args.population, generations=args.generations,
+                        seed=args.ga_seed)
+        return Table3Settings(ga=ga, freq_scale=args.rig_freq_scale,
+                              damping_scale=args.rig_damping_scale,
+                              bandwidth_hz=args.rig_bandwidth)
+    except ConfigError as err:                   # the message names the field: name the flag
+        msg = str(err)
+        key = msg.split(' ', 1)[0]
+        raise ConfigError(_TABLE3_FLAGS.get(key, key) + msg[len(key):]) from None
+
+
+_TABLE3_FLAGS = {'population': '--population', 'generations': '--generations',
+                 'seed': '--ga-seed', 'freq_scale': '--rig-freq-scale',
+                 'damping_scale': '--rig-damping-scale', 'bandwidth_hz': '--rig-bandwidth'}
 
 
 def run_table3_text(settings) -> None:

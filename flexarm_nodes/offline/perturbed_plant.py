@@ -37,7 +37,7 @@ from flexarm_nodes.models.spec import load_robot_fields
 
 #: accepted ranges of the scales and the payload
 FREQ_SCALE_RANGE = (0.5, 2.0)
-DAMPING_SCALE_RANGE = (0.0, 20.0)
+DAMPING_SCALE_RANGE = (0.0, 100.0)
 PAYLOAD_RANGE = (0.0, 10.0)     # kg
 
 
@@ -79,8 +79,9 @@ def perturbed_piezo_link(freq_scale: float = 1.0, damping_scale: float = 1.0,
                          payload: float = 0.0, robot: str = 'piezo_link'
                          ) -> LtiSingleLinkPlant:
     """The `assumed_modes` robot (default piezo_link) with a tip payload [kg] (added to the
-    file's tip mass) and its first clamped frequency scaled by `freq_scale` ∈ [0.5, 2] and its
-    modal damping by `damping_scale` ∈ [0, 20] (module docstring); payload ∈ [0, 10] kg.
+    file's tip mass) and its first clamped frequency scaled by `freq_scale` ∈ [0.5, 2] and
+    its modal damping by `damping_scale` ∈ [0, 100] (ζ × scale < 1) (module docstring);
+    payload ∈ [0, 10] kg.
     Raises PlantErrorSpecError for a bad scale or payload, ConfigError for a robot file that
     is not an assumed-mode model."""
     _check('payload', payload, *PAYLOAD_RANGE, 'kg')
