@@ -36,7 +36,7 @@ from flexarm_nodes.control.closed_loop import settling_time
 from flexarm_nodes.errors import ConfigError
 from flexarm_nodes.models.registry import build_plant
 from flexarm_nodes.offline import shapers
-from flexarm_nodes.offline.batch_sim import LoopSpec, PiezoLinkBatch
+from flexarm_nodes.offline.batch_sim import LoopSpec
 from flexarm_nodes.offline.ga_move import MoveProblem
 from flexarm_nodes.offline.knot_move import KnotBasis, KnotMove
 from flexarm_nodes.offline.optimisers import GaSettings, OptimResult, run_ga
@@ -114,14 +114,14 @@ class Table3Row:
 class Table3Result:
     """rows: case (a) then (b), each quintic, quintic + PZT, GA, GA + PZT, ZV, ZVD, EI;
     ga: the GA's result (x: the knot deviations [rad]); design_mode: (f₁ [Hz], ζ₁) the
-    shapers are designed on; rig_mode: (f [Hz], ζ) of the case (b) link's first mode with
-    the hub in its velocity loop (the lightest-damped closed-loop pole near f₁);
+    shapers are designed on; modes: (case, pzt) -> (f [Hz], ζ) of the link's first mode in
+    that case's loop after the move (:func:`loop_mode`; ('a', False) is design_mode);
     quintic_fitness: the GA's objective at δ = 0; settings."""
 
     rows: tuple[Table3Row, ...]
     ga: OptimResult
     design_mode: tuple[float, float]
-    rig_mode: tuple[float, float]
+    modes: dict[tuple[str, bool], tuple[float, float]]
     quintic_fitness: float
     settings: Table3Settings
 
@@ -139,12 +139,12 @@ def optimiser_problem(plant=None, loop: LoopSpec | None = None) -> MoveProblem:
     return MoveProblem(plant, KnotMove(), loop=loop or LoopSpec(ideal_hub=True, pzt=True))
 
 
-def rig_mode(plant, bandwidth_hz: float, near_hz: float) -> tuple[float, float]:
-    """(f [Hz], ζ) of the closed velocity loop's lightest-damped pole pair within a factor 2
-    of near_hz (the link's first mode as the rig sees it)."""
-    b = PiezoLinkBatch(plant, LoopSpec(bandwidth_hz=bandwidth_hz))
-    z = np.linalg.eigvals(b.closed_loop_matrix())
-    lam = np.log(z[np.abs(z) > 1e-12].astype(complex)) / b.spec.dt
+def loop_mode(batch, near_hz: float) -> tuple[float, float]:
+    """(f [Hz], ζ) of the lightest-damped pole pair within a factor 2 of near_hz of a batch
+    simulator's linear loop after the move (`closed_loop_matrix`, z = e^{λ dt}): the link's
+    first mode as that loop sees it."""
+    z = np.linalg.eigvals(batch.closed_loop_matrix())
+    lam = np.log(z[np.abs(z) > 1e-12].astype(complex)) / batch.spec.dt
     f = np.abs(lam) / (2 * math.pi)
     pick = (lam.imag > 0) & (f > near_hz / 2) & (f < 2 * near_hz)
     lam, f = lam[pick], f[pick]
@@ -219,10 +219,12 @@ def run_table3(settings: Table3Settings = Table3Settings(),
                                                       for sh in shaped])
     names = ['quintic', 'GA', *SHAPER_KINDS]
     rig = perturbed_piezo_link(s.freq_scale, s.damping_scale)
-    rows = _case_rows('a', nominal, LoopSpec(ideal_hub=True), LoopSpec(ideal_hub=True, pzt=True),
-                      move, t, q, v, ends, names)
-    rows += _case_rows('b', rig, LoopSpec(bandwidth_hz=s.bandwidth_hz),
-                       LoopSpec(bandwidth_hz=s.bandwidth_hz, pzt=True), move, t, q, v, ends,
-                       names)
-    return Table3Result(tuple(rows), ga, design, rig_mode(rig, s.bandwidth_hz, design[0]),
-                        problem.quintic_fitness, s)
+    cases = {'a': (nominal, LoopSpec(ideal_hub=True), LoopSpec(ideal_hub=True, pzt=True)),
+             'b': (rig, LoopSpec(bandwidth_hz=s.bandwidth_hz),
+                   LoopSpec(bandwidth_hz=s.bandwidth_hz, pzt=True))}
+    rows, modes = [], {}
+    for case, (plant, off, on) in cases.items():
+        rows += _case_rows(case, plant, off, on, move, t, q, v, ends, names)
+        for pzt, loop in ((False, off), (True, on)):
+            modes[(case, pzt)] = loop_mode(batch_for(plant, loop), design[0])
+    return Table3Result(tuple(rows), ga, design, modes, problem.quintic_fitness, s)

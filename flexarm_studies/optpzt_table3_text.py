@@ -38,7 +38,8 @@ def table3_lines(res: Table3Result) -> list[str]:
     """The header lines and one line per move: case (a) | case (b) | [OptPZT]."""
     s, ga = res.settings, res.ga
     f1, z1 = res.design_mode
-    fr, zr = res.rig_mode
+    fr, zr = res.modes[('b', False)]
+    pa, pb = res.modes[('a', True)], res.modes[('b', True)]
     out = [
         f'[OptPZT] Table 3 / piezo_link: quintic 0 -> pi/2 rad in 0.5 s vs the GA move '
         f'(population {s.ga.population} x {s.ga.generations} generations, seed {s.ga.seed}, '
@@ -56,6 +57,8 @@ def table3_lines(res: Table3Result) -> list[str]:
         f'damping x {s.damping_scale:g} (zeta {z1 * s.damping_scale:.4f}), hub in the PI '
         f'velocity loop at {s.bandwidth_hz:g} Hz (first mode as the loop sees it: '
         f'{fr:.3f} Hz, zeta {zr:.4f})',
+        f'  with the PZT feedback the first mode is {pa[0]:.3f} Hz, zeta {pa[1]:.4f} in (a), '
+        f'{pb[0]:.3f} Hz, zeta {pb[1]:.4f} in (b)',
     ]
     w = len(_cell(res.rows[0]))
     head = f'  {"move":26}| {"(a) model = plant":{w}} | {"(b) rig":{w}} | [OptPZT] Table 3 ' \
