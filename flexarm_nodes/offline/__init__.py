@@ -16,4 +16,8 @@ ringing (docs/offline.md).
   :mod:`.ga_move`: the fitness (vibration energy during the move and residual) and its
   constraints; :mod:`.optimisers`: the GA (DEAP operators) and L-BFGS-B on it
   (docs/offline_ga.md)
+- :mod:`.prescribed_hub`: the link under a hub that follows its plan exactly ([OptPZT] §4's
+  simulation) and :func:`~.prescribed_hub.batch_for`; :mod:`.perturbed_plant`:
+  :func:`~.perturbed_plant.perturbed_piezo_link`, a plant whose first frequency and damping
+  differ from the model's (docs/offline_ga.md, Table 3)
 """
