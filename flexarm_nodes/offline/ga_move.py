@@ -2,7 +2,8 @@
 population at once.
 
 Fitness of a move q(t; δ) (:mod:`.knot_move`) simulated in the closed loop
-(:mod:`.batch_sim`: velocity loop, optionally the L-type PZT feedback):
+(:mod:`.batch_sim`: velocity loop, optionally the L-type PZT feedback; with
+`LoopSpec.ideal_hub` the hub follows the move exactly, :mod:`.prescribed_hub`):
 
     J(δ) = w_move ∫_0^T E_v dt + w_residual ∫_T^∞ E_v dt + penalty(δ)
 

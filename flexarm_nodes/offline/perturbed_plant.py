@@ -31,7 +31,7 @@ from flexarm_nodes.errors import ConfigError
 from flexarm_nodes.models import lti_fields as lf
 from flexarm_nodes.models.assumed_modes import ModalModel, assemble
 from flexarm_nodes.models.assumed_modes_plant import plant_from_model, read_link, strip_segments
-from flexarm_nodes.models.lti_plant import LtiSingleLinkPlant
+from flexarm_nodes.models.lti_plant import LTI_INTERNAL_STEP, LtiSingleLinkPlant
 from flexarm_nodes.models.plant import check_plant
 from flexarm_nodes.models.spec import load_robot_fields
 
@@ -95,10 +95,11 @@ def perturbed_piezo_link(freq_scale: float = 1.0, damping_scale: float = 1.0,
     if payload:
         link = replace(link, tip_mass=link.tip_mass + float(payload))
     model = scale_first_mode(assemble(link), freq_scale, damping_scale)
+    limits = lf.read_limits(fields, hub.torque_limit)
+    lf.check_contact(fields, limits, model.M, LTI_INTERNAL_STEP)
     plant = plant_from_model(name, link_name, model, hub,
                              lf.read_gauges(fields, link.length), lf.read_accelerometer(fields),
-                             lf.read_gravity(fields), n_report=link.n_modes,
-                             limits=lf.read_limits(fields, hub.torque_limit))
+                             lf.read_gravity(fields), n_report=link.n_modes, limits=limits)
     plant.closed_form_note = (f'Euler-Bernoulli characteristic equation, first mode x '
                               f'{float(freq_scale):g}, damping x {float(damping_scale):g}')
     plant.seed = 0
