@@ -166,7 +166,9 @@ class _Sender:
                                                    topic_qos(k))
                      for k in ('goal', 'disturbance')}
         self.progress: list = []
-        self.unacked: list = []  # [msg, last send time, progress] of goals not yet accepted
+        # [msg, last send time, progress, restarts seen] of the newest goal while it is not
+        # done: resent while pending (not yet acknowledged, or lost by a restarted planner)
+        self.active: list | None = None
 
         def on_status(msg) -> None:
             for entry in read_status(msg):
@@ -206,7 +208,7 @@ class _Sender:
             msg = cv.make_joint_state([], 0, position=list(what.q))
             msg.header.frame_id = f'{self.tag}-{len(self.progress)}'
             self.progress.append(GoalProgress(msg.header.frame_id))
-            self.unacked.append([msg, time.monotonic(), self.progress[-1]])
+            self.active = [msg, time.monotonic(), self.progress[-1], 0]
             pub.publish(msg)
             self.say(f'goal {list(what.q)} sent ({late:.2f} s late)')
         else:
@@ -245,13 +247,19 @@ class _Sender:
     def spin(self, timeout: float) -> None:
         self.executor.spin_once(timeout_sec=timeout)
         # a message published right after discovery can be lost before the reader has
-        # matched the writer: resend until the planner's status acknowledges the goal id
+        # matched the writer, and a restarted planner has lost its goal: resend the newest
+        # goal (same id) while the planner's status does not acknowledge it
+        u = self.active
+        if u is None or u[2].done:
+            self.active = None
+            return
+        if u[2].restarts > u[3]:
+            u[3] = u[2].restarts
+            self.say('the planner restarted without the goal: resending it')
         now = time.monotonic()
-        self.unacked = [u for u in self.unacked if u[2].outcome == 'pending']
-        for u in self.unacked:
-            if now - u[1] >= GOAL_RESEND_S:
-                self.pubs['goal'].publish(u[0])
-                u[1] = now
+        if u[2].outcome == 'pending' and now - u[1] >= GOAL_RESEND_S:
+            self.pubs['goal'].publish(u[0])
+            u[1] = now
 
     def close(self) -> None:
         self.executor.shutdown()
