@@ -18,7 +18,10 @@ t_k; once, latched: ``/tf_static`` (world → base_link, tip and sensor frames) 
 - lockstep: /clock; advance t_k → t_{k+1} only when every topic in ``lockstep_inputs`` has
   delivered a message stamped t_k; republish the t_k set every ``lockstep_resend`` s while
   waiting; after ``lockstep_timeout`` s (0 = never) proceed with the held inputs (a miss).
-- freerun: /clock; simulate as fast as possible, held inputs (zero-order hold).
+- freerun: /clock; simulate as fast as possible, held inputs (zero-order hold); with a torque
+  loop present the command gate paces it as in realtime (a controller slower than the plant
+  holds sim time instead of being integrated over stale periods; a silent stream is braked
+  and the plant runs free). With ``command_timeout`` 0 (no watchdog) inputs are held ungated.
 
 The plant owns sim time: it never uses sim time itself (``use_sim_time`` is forced off, so it
 never subscribes to /clock). The watchdog clock is sim time in realtime/lockstep and the
@@ -93,11 +96,13 @@ class PlantSimSettings(StatusSettings, RobotSettings):
         'freerun: cap the real-time factor, e.g. so recorders keep up (0 = as fast as '
         'possible)', '', low=0.0, high=1e4, read_only=True))
     gate_commands: bool = field(default=True, metadata=param(
-        'realtime: integrate only while motor_effort keeps up (hold sim time for a late '
-        'answer instead of integrating stale commands; a stream silent for command_timeout '
-        'is braked at once and the plant runs on at wall pace)', read_only=True))
+        'realtime and freerun: integrate only while motor_effort keeps up (hold sim time for '
+        'a late answer instead of integrating stale commands; a stream silent for '
+        'command_timeout is braked at once and the plant runs on: at wall pace in realtime, '
+        'free in freerun; freerun with command_timeout 0 holds its inputs ungated)',
+        read_only=True))
     max_command_lag: int = field(default=1, metadata=param(
-        'realtime, gate_commands: integrate [t_k, t_k+1) only once a motor_effort stamped '
+        'realtime/freerun, gate_commands: integrate [t_k, t_k+1) only once a motor_effort stamped '
         't_k-L or later has arrived', 'samples', low=0, high=100, read_only=True))
     max_catchup: int = field(default=20, metadata=param(
         'realtime: most sensor periods simulated per timer tick; a larger backlog is skipped '
@@ -184,7 +189,8 @@ class PlantSim(FlexarmNode):
         self.gate = LockstepGate(p.lockstep_inputs, p.lockstep_resend, p.lockstep_timeout)
         self.cmd_gate = CommandGate(config.period_ns, p.max_command_lag,
                                     config.command_timeout or GATE_WAIT_S) \
-            if self.mode == 'realtime' and p.gate_commands else None
+            if p.gate_commands and (self.mode == 'realtime' or (
+                self.mode == 'freerun' and config.command_timeout > 0)) else None
         self._publish_sample(self.loop.sample())
         if self.mode == 'realtime':
             self.pacer.start = time.monotonic()
@@ -274,6 +280,9 @@ class PlantSim(FlexarmNode):
             if key == 'motor_effort' and self.cmd_gate is not None:
                 self.cmd_gate.answered(stamp - self.stamp_base_ns)
                 self._realtime_catch_up()
+        elif self.mode == 'freerun' and key == 'motor_effort' and self.cmd_gate is not None:
+            self.cmd_gate.answered(stamp - self.stamp_base_ns)
+            self._freerun_tick()        # run on at once: the answer releases the next periods
         if self.mode == 'lockstep' and self.gate.arrive(key, stamp) and self.gate.ready():
             self._lockstep_step()
 
@@ -383,8 +392,14 @@ class PlantSim(FlexarmNode):
         if self._waiting_for_subscribers():
             return
         end = time.monotonic() + FREERUN_BATCH_S
-        cap = self.rtf_cap
+        cap, gate = self.rtf_cap, self.cmd_gate
         while self._running:
+            if gate is not None:
+                # as in realtime: wait for the torque loop (it paces the plant) rather than
+                # integrate on a stale command; a silent stream is braked, and runs free
+                if not gate.may_step(self.loop.t_ns, time.monotonic()):
+                    break
+                self.loop.commands_absent = gate.absent
             if cap is not None:
                 if cap.due(time.monotonic()) == 0:
                     break

@@ -125,6 +125,34 @@ def test_stale_torque_brakes_the_arm_to_rest(procs, probe):
     assert max(brake) > 0  # the brake torque acted, reported as applied effort
 
 
+@pytest.mark.parametrize('gated', [True, False])
+def test_freerun_is_paced_by_a_present_torque_loop(procs, probe, gated):
+    """freerun with a torque loop answering every sample: the command gate holds sim time for
+    each answer, so the torque applied at sample k is the answer to k − 1 or k − 2
+    (max_command_lag 1); an ungated plant runs on, applying ever older answers."""
+    start_plant(procs, clock_mode='freerun', command_timeout=0.5, gate_commands=gated)
+    names = joint_names()
+    unit = 1e-5                # N·m per sample index: the answer says which sample it answers
+    lags: list[int] = []
+
+    def controller(msg):
+        k = cv.stamp_to_ns(msg.header.stamp) // PERIOD_NS
+        if msg.effort[0] > 0:
+            lags.append(k - round(msg.effort[0] / unit))
+        if len(lags) < 300:
+            probe.pub['motor_effort'].publish(cv.make_joint_state(
+                names, cv.stamp_to_ns(msg.header.stamp), effort=[unit * k] * len(names)))
+
+    probe.on('joint_states', controller)
+    assert probe.spin_until(lambda: len(lags) >= 300, 60)
+    lag = max(lags[50:])       # after the first answers matched the plant's reader
+    print(f'gated={gated}: sample k applied the answer to k − {lag} at most')
+    if gated:
+        assert lag <= 2
+    else:
+        assert lag > 2
+
+
 def test_nan_and_malformed_torques_never_reach_the_model(procs, probe):
     start_plant(procs, clock_mode='freerun', command_timeout=0.0)
     names = list(joint_names())
