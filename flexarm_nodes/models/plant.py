@@ -82,6 +82,9 @@ class Capability(str, enum.Enum):
     #: ``static_strain(q=None) -> (len(gauge_names),)`` [µε]: the true strain at each gauge
     #: with the arm at rest at q (e.g. gravity bending), what strain feedback removes
     STATIC_STRAIN = 'static_strain'
+    #: ``pose_frequencies() -> tuple[PoseModes, ...]``: natural frequencies at the robot
+    #: file's named poses next to single-joint closed forms (models/pose_modes.py)
+    POSE_FREQUENCIES = 'pose_frequencies'
 
 
 class CapabilityError(ModelError, NotImplementedError):
@@ -174,6 +177,10 @@ class Plant(abc.ABC):
     def reduced_model(self, clamped: bool = False):
         """Capability REDUCED_MODEL: (LinearModel, Reduction) of a reduced-order model."""
         raise self._missing(Capability.REDUCED_MODEL)
+
+    def pose_frequencies(self) -> tuple:
+        """Capability POSE_FREQUENCIES: a PoseModes per named pose of the robot file."""
+        raise self._missing(Capability.POSE_FREQUENCIES)
 
     @property
     def physical_limits(self) -> PhysicalLimits:

@@ -9,6 +9,7 @@ from flexarm_nodes.models.spec import load_robot_fields
 # model key -> module providing `build(fields, path, seed) -> Plant`
 _BUILDERS = (
     ('assumed_modes', 'flexarm_nodes.models.assumed_modes_plant'),
+    ('elastic_joint', 'flexarm_nodes.models.elastic_joint_plant'),
     ('fem', 'flexarm_nodes.models.fem_plant'),
     ('finite_segment', 'flexarm_nodes.models.finite_segment_plant'),
 )
