@@ -23,6 +23,7 @@ from flexarm_nodes.models.plant import (
     Plant,
     check_plant,
 )
+from flexarm_nodes.models.pose_modes import PoseModes
 from flexarm_nodes.models.registry import build_plant
 from flexarm_nodes.models.sensors import ChannelSpec
 from flexarm_nodes.paths import shipped_robots
@@ -122,7 +123,7 @@ def plant(request) -> Plant:
 
 
 def test_every_shipped_robot_is_tested():
-    assert {'piezo_link', 'fem_link', 'tudora3'} <= set(ROBOTS)
+    assert {'piezo_link', 'fem_link', 'tudora3', 'ind6'} <= set(ROBOTS)
 
 
 def test_robot_facts_have_the_declared_types_and_shapes(plant):
@@ -184,6 +185,15 @@ def _check_capability(plant: Plant, cap: Capability) -> None:
         # the strain the plant starts with at rest there (static equilibrium)
         plant.reset(q)
         assert np.allclose(e, plant.strain(), atol=1e-9)
+    elif cap is Capability.POSE_FREQUENCIES:
+        poses = plant.pose_frequencies()
+        assert isinstance(poses, tuple) and poses
+        assert sum(p.test for p in poses) <= 1
+        for p in poses:
+            assert isinstance(p, PoseModes) and p.q.shape == (n,)
+            for hz in (p.locked, p.free, p.single_locked, p.single_free):
+                assert isinstance(hz, np.ndarray) and hz.ndim == 1 and np.all(hz > 0)
+            assert np.all(np.diff(p.locked) >= 0) and np.all(np.diff(p.free) >= 0)
     else:      # a new Capability needs its check here
         raise AssertionError(f'no interface check for {cap}')
 

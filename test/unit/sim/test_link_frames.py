@@ -17,13 +17,16 @@ from flexarm_nodes.sim.link_frames import (
     static_frames,
 )
 
-TIP = {'tudora3': 'forearm_tip', 'piezo_link': 'link_tip', 'fem_link': 'link_tip'}
+TIP = {'tudora3': 'forearm_tip', 'piezo_link': 'link_tip', 'fem_link': 'link_tip',
+       'ind6': 'flange_tip'}
 
 
 def deflected(robot: str):
     """The plant at a pose away from zero, every elastic coordinate displaced."""
     plant = build_plant(robot)
-    plant.reset(np.array([0.3, -0.7, 1.1])[:plant.n_joints])
+    q = np.zeros(plant.n_joints)
+    q[:3] = [0.3, -0.7, 1.1][:plant.n_joints]
+    plant.reset(q)
     rest = plant.elastic_state()[0] if robot == 'tudora3' else np.zeros(
         len(plant.elastic_names))
     plant.set_elastic_state(rest + 0.02)
