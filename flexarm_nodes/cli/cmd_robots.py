@@ -33,6 +33,25 @@ def print_facts(facts) -> None:
         print(f'  {m.index:4d} {_hz(m.measured_hz):>10s} {_hz(m.linearized_hz):>10s} '
               f'{_hz(ref):>10s} {e}  {m.gauge or "-"}')
     print(f'  [Hz; joints clamped, q = 0; reference: {facts.reference.note}]')
+    if facts.poses:
+        print_poses(facts.poses)
+
+
+def print_poses(poses) -> None:
+    """Per named pose: the coupled modes (motors locked, motors free) and the single-joint
+    closed forms per joint (models/pose_modes.py)."""
+    print('  natural frequencies per pose [Hz] (links at rest under gravity; coupled modes '
+          'ascending, single-joint closed forms in joint order; * = test pose):')
+    rows = (('locked', 'coupled, motors locked'),
+            ('single_locked', 'closed form √(K_j/M_jj), joint j'),
+            ('free', 'coupled, motors free'),
+            ('single_free', 'closed form √(K_j(1/B_j+1/M_jj)), joint j'))
+    for p in poses:
+        q = ', '.join(f'{v:.4g}' for v in p.q)
+        print(f'  {p.name}{"*" if p.test else ""}: q = [{q}] rad')
+        for field, label in rows:
+            hz = ' '.join(f'{v:8.3f}' for v in getattr(p, field))
+            print(f'    {label:42s} {hz}')
 
 
 def run(args: argparse.Namespace) -> int:

@@ -14,7 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from flexarm_nodes.models.plant import Plant
+from flexarm_nodes.models.plant import Capability, Plant
+from flexarm_nodes.models.pose_modes import PoseModes
 from flexarm_nodes.models.registry import build_plant
 from flexarm_nodes.sim.config import SimConfig
 from flexarm_nodes.sim.free_decay import ModeMeasurement, measure_clamped_modes
@@ -36,6 +37,8 @@ class RobotFacts:
     accel_frame: str
     modes: tuple[ModeMeasurement, ...]
     reference: Reference
+    #: natural frequencies at the robot file's named poses (POSE_FREQUENCIES plants)
+    poses: tuple[PoseModes, ...] = ()
 
 
 def free_decay_step(plant: Plant, f_max: float) -> float:
@@ -56,8 +59,10 @@ def robot_facts(robot: str, measure: bool = True) -> RobotFacts:
     else:
         modes = [ModeMeasurement(i + 1, float(f), float('nan'), '') for i, f in
                  enumerate(lin_hz)]
+    poses = plant.pose_frequencies() if Capability.POSE_FREQUENCIES in plant.capabilities \
+        else ()
     return RobotFacts(plant.name, plant.joint_names, plant.gauge_names, plant.pzt_names,
-                      plant.accel_frame, tuple(modes), reference_frequencies(plant, n))
+                      plant.accel_frame, tuple(modes), reference_frequencies(plant, n), poses)
 
 
 def inprocess_speed(robot: str, seconds: float = 2.0, repeats: int = 3,

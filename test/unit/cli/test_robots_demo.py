@@ -42,3 +42,17 @@ def test_demo_without_dds_prints_frequencies_and_rtf(capsys):
 def test_demo_rejects_bad_sim_seconds(capsys):
     assert main(['demo', '--sim-seconds', '0']) == 2
     assert '--sim-seconds' in capsys.readouterr().err
+
+
+def test_robots_ind6_prints_the_modes_per_pose_next_to_the_closed_forms(capsys):
+    assert main(['robots', 'ind6']) == 0
+    out = capsys.readouterr().out
+    assert re.search(r'^  test\*: q = \[0, 1.161, -0.5119, 0, 0.922, 0\] rad', out, re.M)
+    blocks = re.findall(r'^  (\w+)\*?: q = .*\n((?:    .*\n){4})', out, re.M)
+    assert [b[0] for b in blocks] == ['zero', 'p1', 'test']
+    test = {line[4:46].strip(): [float(x) for x in line[46:].split()]
+            for line in blocks[2][1].splitlines()}
+    locked = test['coupled, motors locked']
+    assert len(locked) == 6 and 7.0 < locked[0] < locked[1] < 9.5   # near 8 Hz (docs/ind6.md)
+    # joint 1 (the base yaw) is the lowest mode there: coupled and closed form within 2 %
+    assert test['closed form √(K_j/M_jj), joint j'][0] == pytest.approx(locked[0], rel=0.02)
