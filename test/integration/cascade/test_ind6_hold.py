@@ -1,12 +1,15 @@
 """ind6 (joint-elastic six-axis arm) over DDS: plant_sim + velocity_controller in lockstep
 hold the arm still against gravity from the first step at the test pose (bumpless start,
 docs/safety.md): the motors do not move, the flange IMU does not ring, and the first motor
-command is already the holding torque."""
+command is already the holding torque; the controller's trajectory mode executes a planned
+six-joint trajectory."""
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
+from flexarm_msgs_py import convert as cv
+from flexarm_msgs_py.values import Trajectory
 from flexarm_nodes.models.registry import build_plant
 
 from .conftest import run_until, series, wait_for_plant
@@ -43,3 +46,52 @@ def test_ind6_is_held_still_against_gravity_from_start(procs, probe, extra):
     first = min(probe.msgs['motor_effort'], key=lambda m: (m.header.stamp.sec,
                                                            m.header.stamp.nanosec))
     np.testing.assert_allclose(np.array(first.effort), hold, atol=0.5)
+
+
+def accepted(probe) -> bool:
+    return any(e.name == 'velocity_controller' and e.message.startswith('trajectory accepted')
+               for s in probe.msgs['status'] for e in cv.read_status(s))
+
+
+def quintic6(q0, dq, T: float, n: int = 31) -> Trajectory:
+    """Rest-to-rest quintic q0 → q0 + dq in T on all six joints."""
+    t = np.linspace(0.0, T, n)
+    s = (t / T)[:, None]
+    dq = np.asarray(dq, dtype=float)[None, :]
+    return Trajectory(tuple(f'joint{i + 1}' for i in range(6)), t,
+                      np.asarray(q0)[None, :] + dq * (10 * s**3 - 15 * s**4 + 6 * s**5),
+                      dq * (30 * s**2 - 60 * s**3 + 30 * s**4) / T,
+                      dq * (60 * s - 180 * s**2 + 120 * s**3) / T**2)
+
+
+def test_ind6_executes_a_planned_trajectory(procs, probe, extra):
+    """A six-joint quintic from the test pose, stamped to start at 0.5 s (sim time), sent
+    on trajectory_command until accepted: nothing moves before it starts and the motors
+    end at its goal."""
+    dq = [0.3, -0.2, 0.2, 0.3, 0.3, 0.5]
+    traj = extra.publisher('trajectory_command')
+    # accepted before any plant exists (no race with DDS matching), so before the controller
+    # has heard a joint state (it takes q = 0 until then): a start tolerance covering the
+    # test pose; the plant does start there
+    procs.start_node('vc', 'velocity_controller', params={
+        'robot': 'ind6', 'lockstep': True, 'status_period': 0.1, 'start_tolerance': 1.5})
+    assert probe.spin_until(lambda: traj.get_subscription_count() > 0, 30)
+    msg = cv.make_joint_trajectory(quintic6(TEST_POSE, dq, 1.5), stamp_ns=500_000_000)
+    for _ in range(30):
+        traj.publish(msg)
+        if probe.spin_until(lambda: accepted(probe), 1.0):
+            break
+    assert accepted(probe), 'velocity_controller never reported the trajectory accepted'
+    procs.start_node('plant', 'plant_sim', params={
+        'robot': 'ind6', 'clock_mode': 'lockstep', 'initial_q': TEST_POSE,
+        'marker_rate': 0.0, 'stop_after': 3.0})
+    run_until(probe, 3.0)
+    js = probe.msgs['joint_states']
+    t, _ = series(js, 'position', 0)
+    q = np.stack([series(js, 'position', j)[1] for j in range(6)], 1)
+    assert t[0] == 0.0
+    assert np.max(np.abs(q[t < 0.49] - np.array(TEST_POSE))) < 1e-4
+    goal = np.array(TEST_POSE) + dq
+    err = np.max(np.abs(q[-1] - goal))
+    print(f'ind6 trajectory: final motor error {err:.2e} rad')
+    assert err < 2e-3
