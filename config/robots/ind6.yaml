@@ -26,7 +26,7 @@ joints:
     planner_limits: {velocity: 1.5, acceleration: 3.0}
     actuator: {gear: 147.0, rotor_inertia: 3.0e-4, torque_limit: 500.0}   # kg·m², N·m
     elasticity: {stiffness: 1.2e+5, damping: 240.0}            # N·m/rad, N·m·s/rad
-    friction: {coulomb: [26.457, 70.107], viscous: [123.382, 51.442], stick_speed: 0.01}
+    friction: {coulomb: [26.457, 70.107], viscous: [123.382, 51.442], stick_speed: 0.02}
     link:
       name: turret
       type: rigid
@@ -38,7 +38,7 @@ joints:
     planner_limits: {velocity: 1.5, acceleration: 3.0}
     actuator: {gear: 153.0, rotor_inertia: 3.0e-4, torque_limit: 700.0}
     elasticity: {stiffness: 1.5e+5, damping: 235.0}
-    friction: {coulomb: [32.308, 0.0], viscous: [41.718, 0.0], stick_speed: 0.01}
+    friction: {coulomb: [32.308, 0.0], viscous: [41.718, 0.0], stick_speed: 0.02}
     link:
       name: upper_arm
       type: rigid
@@ -50,7 +50,7 @@ joints:
     planner_limits: {velocity: 1.5, acceleration: 3.0}
     actuator: {gear: 120.0, rotor_inertia: 1.3e-4, torque_limit: 300.0}
     elasticity: {stiffness: 1.0e+5, damping: 102.0}
-    friction: {coulomb: [32.500, 0.0], viscous: [35.108, 0.0], stick_speed: 0.01}
+    friction: {coulomb: [32.500, 0.0], viscous: [35.108, 0.0], stick_speed: 0.02}
     link:
       name: elbow
       type: rigid
@@ -62,7 +62,7 @@ joints:
     planner_limits: {velocity: 3.0, acceleration: 6.0}
     actuator: {gear: 80.0, rotor_inertia: 4.5e-5, torque_limit: 80.0}
     elasticity: {stiffness: 2.0e+4, damping: 8.0}
-    friction: {coulomb: [8.969, 33.791], viscous: [65.267, 24.356], stick_speed: 0.01}
+    friction: {coulomb: [8.969, 33.791], viscous: [65.267, 24.356], stick_speed: 0.02}
     link:
       name: forearm
       type: rigid
@@ -74,7 +74,7 @@ joints:
     planner_limits: {velocity: 3.0, acceleration: 6.0}
     actuator: {gear: 90.0, rotor_inertia: 4.5e-5, torque_limit: 80.0}
     elasticity: {stiffness: 2.0e+4, damping: 9.5}
-    friction: {coulomb: [3.546, 10.961], viscous: [15.213, 2.692], stick_speed: 0.01}
+    friction: {coulomb: [3.546, 10.961], viscous: [15.213, 2.692], stick_speed: 0.02}
     link:
       name: wrist
       type: rigid
@@ -86,7 +86,7 @@ joints:
     planner_limits: {velocity: 4.0, acceleration: 8.0}
     actuator: {gear: 60.0, rotor_inertia: 2.0e-5, torque_limit: 40.0}
     elasticity: {stiffness: 1.0e+4, damping: 2.0}
-    friction: {coulomb: [2.277, 7.442], viscous: [9.032, 1.713], stick_speed: 0.01}
+    friction: {coulomb: [2.277, 7.442], viscous: [9.032, 1.713], stick_speed: 0.02}
     link:
       name: flange
       type: rigid

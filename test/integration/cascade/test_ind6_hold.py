@@ -73,8 +73,11 @@ def test_ind6_executes_a_planned_trajectory(procs, probe, extra):
     # accepted before any plant exists (no race with DDS matching), so before the controller
     # has heard a joint state (it takes q = 0 until then): a start tolerance covering the
     # test pose; the plant does start there
+    # and paced by the probe: the controller waits for damping_velocity(t_k), which the probe
+    # answers (ξ = 0) to every joint_states(t_k), so the probe hears every sample from t_0
     procs.start_node('vc', 'velocity_controller', params={
-        'robot': 'ind6', 'lockstep': True, 'status_period': 0.1, 'start_tolerance': 1.5})
+        'robot': 'ind6', 'lockstep': True, 'status_period': 0.1, 'start_tolerance': 1.5,
+        'wait_for_damping': True})
     assert probe.spin_until(lambda: traj.get_subscription_count() > 0, 30)
     msg = cv.make_joint_trajectory(quintic6(TEST_POSE, dq, 1.5), stamp_ns=500_000_000)
     for _ in range(30):
@@ -82,6 +85,11 @@ def test_ind6_executes_a_planned_trajectory(procs, probe, extra):
         if probe.spin_until(lambda: accepted(probe), 1.0):
             break
     assert accepted(probe), 'velocity_controller never reported the trajectory accepted'
+    damp = extra.publisher('damping_velocity')
+    assert probe.spin_until(lambda: damp.get_subscription_count() > 0, 30)
+    names = build_plant('ind6').joint_names
+    probe.on('joint_states', lambda m: damp.publish(cv.make_joint_state(
+        names, cv.stamp_to_ns(m.header.stamp), velocity=[0.0] * 6)))
     procs.start_node('plant', 'plant_sim', params={
         'robot': 'ind6', 'clock_mode': 'lockstep', 'initial_q': TEST_POSE,
         'marker_rate': 0.0, 'stop_after': 3.0})
@@ -93,5 +101,9 @@ def test_ind6_executes_a_planned_trajectory(procs, probe, extra):
     assert np.max(np.abs(q[t < 0.49] - np.array(TEST_POSE))) < 1e-4
     goal = np.array(TEST_POSE) + dq
     err = np.max(np.abs(q[-1] - goal))
-    print(f'ind6 trajectory: final motor error {err:.2e} rad')
-    assert err < 2e-3
+    err_half = np.max(np.abs(q[np.argmin(np.abs(t - 2.5))] - goal))
+    print(f'ind6 trajectory: motor error {err_half:.2e} rad 0.5 s and {err:.2e} rad 1 s '
+          f'after the end (worst joint {int(np.argmax(np.abs(q[-1] - goal))) + 1})')
+    # the wrist joints creep in against the friction's sticking zone (docs/ind6.md)
+    assert err < 3e-3 and err < 0.6 * err_half
+    assert np.max(np.abs(q[-1, :3] - goal[:3])) < 1e-4       # the main axes are there

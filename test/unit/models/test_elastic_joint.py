@@ -68,7 +68,7 @@ def _rigid_motion(spec, q0, tau, t_end, h=2e-5):
 def test_stiff_joints_tend_to_the_rigid_robot():
     """The same torque (holding torque + a step on every joint) for 0.15 s: the link angles
     of the elastic plant approach the rigid robot's (pinocchio ABA with the rotors as
-    armature) as the stiffness grows, roughly like 1/K (measured: 6.6e-3, 1.3e-4, 1.1e-6 rad at
+    armature) as the stiffness grows, roughly like 1/K (measured: 5.4e-3, 6.0e-5, 5.6e-7 rad at
     K × 1, 100, 10⁴)."""
     base = ind6_spec()
     g = ElasticJointPlant(base).gravity_torque(TEST_POSE)

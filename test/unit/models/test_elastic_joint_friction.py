@@ -83,7 +83,7 @@ def _ind6_with(tmp_path, old: str, new: str) -> str:
      r'bad.yaml: joints\[0\].friction.coulomb = \[26.457, 70.107\]: regime 1 .* must meet'),
     ('coulomb: [26.457, 70.107]', 'coulomb: [-1.0, 70.107]',
      r'joints\[0\].friction.coulomb = \[-1.0, 70.107\]: must be >= 0'),
-    ('stick_speed: 0.01}\n    link:\n      name: turret', 'stick_speed: 0.9}\n    link:\n'
+    ('stick_speed: 0.02}\n    link:\n      name: turret', 'stick_speed: 0.9}\n    link:\n'
      '      name: turret', r'joints\[0\].friction.stick_speed = 0.9: must be < the regime-2'),
     ('stiffness: 1.2e+5', 'stiffness: -1.0', r'joints\[0\].elasticity.stiffness = -1.0'),
     ('rotor_inertia: 3.0e-4, torque_limit: 500.0', 'rotor_inertia: 0.0, torque_limit: 500.0',
