@@ -18,6 +18,9 @@ integration:
   step: 0.0005                      # s, the plant's step (RK4 substeps inside as needed)
 # At q = 0 the upper arm points up, the forearm forward (+x) and the flange along +x.
 # Motor angles reported by the plant are rad at the link side of the gear (θ_m / gear).
+# friction: [Liang2024] eq. 3 on the motor side, Table 3 values (N·m, N·m·s/rad at the
+# joint; regime 2 from where the two lines meet, ≈ 0.6 rad/s; joints 2, 3: one regime);
+# stick_speed 0.02 rad/s is flexarm's sticking zone (docs/ind6.md, Model).
 joints:
   - name: joint1                    # base yaw
     xyz: [0.0, 0.0, 0.20]

@@ -56,3 +56,13 @@ def test_robots_ind6_prints_the_modes_per_pose_next_to_the_closed_forms(capsys):
     assert len(locked) == 6 and 7.0 < locked[0] < locked[1] < 9.5   # near 8 Hz (docs/ind6.md)
     # joint 1 (the base yaw) is the lowest mode there: coupled and closed form within 2 %
     assert test['closed form √(K_j/M_jj), joint j'][0] == pytest.approx(locked[0], rel=0.02)
+
+
+def test_robots_bad_elastic_joint_file_is_exit_2_one_line(tmp_path, capsys):
+    from flexarm_nodes.paths import robot_file
+
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text(robot_file('ind6').read_text().replace('stiffness: 1.2e+5', 'stiffness: 0'))
+    assert main(['robots', str(bad)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and 'joints[0].elasticity.stiffness = 0.0: must be > 0' in err[0]
