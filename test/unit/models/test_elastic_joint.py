@@ -15,6 +15,7 @@ from flexarm_nodes.models.elastic_joint_plant import ElasticJointPlant
 from flexarm_nodes.models.elastic_joint_spec import parse_elastic_joint
 from flexarm_nodes.models.registry import build_plant
 from flexarm_nodes.models.spec import load_robot_fields
+from flexarm_nodes.sim.free_decay import dominant_frequency
 
 TEST_POSE = np.array([0.0, 1.1607, -0.5119, 0.0, 0.922, 0.0])
 
@@ -216,3 +217,29 @@ def test_the_integrator_resolves_the_fastest_rate_and_never_returns_nan():
     p.reset(TEST_POSE)
     p.step_n(5e-4, 200, np.array([500.0, -700.0, 300.0, 80.0, -80.0, 40.0]))  # full torque
     assert np.all(np.isfinite(p.joint_positions())) and np.all(np.isfinite(p.imu()[0]))
+
+
+@pytest.mark.parametrize('mode', [0, 1])
+def test_locked_modes_at_the_test_pose_ring_at_their_linearised_frequency(mode):
+    """Free decay of the full nonlinear plant (gravity on, friction and damping off) with
+    the motors locked (rotor inertia × 1e8) and the holding torque applied, from the test
+    pose with the joints deflected along mode φ_i: the deflection rings at the linearised
+    clamped frequency (7.90 and 8.83 Hz, `flexarm robots ind6`)."""
+    spec = ind6_spec(damping=np.zeros(6), friction=PiecewiseFriction.off(6))
+    p = ElasticJointPlant(spec)
+    lin = p.linearize(TEST_POSE)
+    hz, phi = lin.clamped_modes()
+    p.dyn.B = p.dyn.B * 1e8           # locked motors
+    p.reset(TEST_POSE)
+    rest = p.elastic_rest()
+    shape = phi[:, mode] / np.max(np.abs(phi[:, mode]))
+    p.set_elastic_state(rest + 1e-3 * shape)
+    j = int(np.argmax(np.abs(shape)))
+    hold = p.gravity_torque()
+    dt, rec = 5e-4, []
+    for _ in range(int(round(16 / hz[mode] / dt))):
+        p.step(dt, hold)
+        rec.append(p.link_positions()[j] - p.joint_positions()[j])
+    f = dominant_frequency(rec, dt, f_min=0.5 * hz[mode])
+    print(f'mode {mode + 1}: free decay {f:.4f} Hz, linearised {hz[mode]:.4f} Hz')
+    assert f == pytest.approx(hz[mode], rel=2e-3)
