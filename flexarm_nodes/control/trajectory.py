@@ -60,8 +60,12 @@ class TrajectoryExecutor:
 
     def load(self, traj: Trajectory, t_now: float, q_now, t_start: float | None = None
              ) -> ActiveTrajectory:
-        """Validate and start `traj` at t_start (default t_now). Raises TrajectoryRejected."""
+        """Validate and start `traj` at t_start (default t_now) from the measured q_now (None:
+        not measured yet, rejected). Raises TrajectoryRejected."""
         n = len(self.joint_names)
+        if q_now is None:
+            self._reject('no joint_states received yet: the controller does not know where '
+                         'the joints are')
         if tuple(traj.joint_names) != self.joint_names:
             unknown = [j for j in traj.joint_names if j not in self.joint_names]
             if unknown:

@@ -95,7 +95,7 @@ class VelocityControllerNode(FlexarmNode):
         self.now_ns = 0
         self.prev_ns: int | None = None
         self.pending = None
-        self.q_now = np.zeros(self.n)
+        self.q_now: np.ndarray | None = None     # None until the first joint_states
         self.source = 'none'
         self.steps = 0
         self.pub = self.publisher('motor_effort')

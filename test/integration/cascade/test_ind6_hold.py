@@ -70,29 +70,29 @@ def test_ind6_executes_a_planned_trajectory(procs, probe, extra):
     end at its goal."""
     dq = [0.3, -0.2, 0.2, 0.3, 0.3, 0.5]
     traj = extra.publisher('trajectory_command')
-    # accepted before any plant exists (no race with DDS matching), so before the controller
-    # has heard a joint state (it takes q = 0 until then): a start tolerance covering the
-    # test pose; the plant does start there
-    # and paced by the probe: the controller waits for damping_velocity(t_k), which the probe
-    # answers (ξ = 0) to every joint_states(t_k), so the probe hears every sample from t_0
+    damp = extra.publisher('damping_velocity')
+    # paced by the probe: the controller waits for damping_velocity(t_k), which the probe
+    # answers (ξ = 0) to every joint_states(t_k) once the trajectory is accepted, so the
+    # lockstep graph holds t_0 until then (the plant resends the t_0 set while it waits) and
+    # the probe hears every sample from t_0
     procs.start_node('vc', 'velocity_controller', params={
-        'robot': 'ind6', 'lockstep': True, 'status_period': 0.1, 'start_tolerance': 1.5,
-        'wait_for_damping': True})
-    assert probe.spin_until(lambda: traj.get_subscription_count() > 0, 30)
+        'robot': 'ind6', 'lockstep': True, 'status_period': 0.1, 'wait_for_damping': True})
+    procs.start_node('plant', 'plant_sim', params={
+        'robot': 'ind6', 'clock_mode': 'lockstep', 'initial_q': TEST_POSE,
+        'marker_rate': 0.0, 'stop_after': 3.0})
+    assert probe.spin_until(lambda: traj.get_subscription_count() > 0
+                            and damp.get_subscription_count() > 0, 60)
+    # a trajectory before the controller has heard a joint state is rejected (it does not
+    # know where the arm is): resent until accepted
     msg = cv.make_joint_trajectory(quintic6(TEST_POSE, dq, 1.5), stamp_ns=500_000_000)
-    for _ in range(30):
+    for _ in range(60):
         traj.publish(msg)
         if probe.spin_until(lambda: accepted(probe), 1.0):
             break
     assert accepted(probe), 'velocity_controller never reported the trajectory accepted'
-    damp = extra.publisher('damping_velocity')
-    assert probe.spin_until(lambda: damp.get_subscription_count() > 0, 30)
     names = build_plant('ind6').joint_names
     probe.on('joint_states', lambda m: damp.publish(cv.make_joint_state(
         names, cv.stamp_to_ns(m.header.stamp), velocity=[0.0] * 6)))
-    procs.start_node('plant', 'plant_sim', params={
-        'robot': 'ind6', 'clock_mode': 'lockstep', 'initial_q': TEST_POSE,
-        'marker_rate': 0.0, 'stop_after': 3.0})
     run_until(probe, 3.0)
     js = probe.msgs['joint_states']
     t, _ = series(js, 'position', 0)

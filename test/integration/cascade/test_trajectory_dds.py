@@ -21,18 +21,23 @@ def accepted(probe) -> bool:
 
 
 def test_quintic_trajectory_is_executed(procs, probe):
-    """No race with DDS matching: the trajectory is (re)sent until the controller reports it
-    accepted before any plant exists, and the plant steps only when the probe, too, has
-    answered each sample (its pzt_voltage), so the probe hears every sample from t_0."""
+    """No race with DDS matching: the plant steps only when the probe, too, has answered each
+    sample (its pzt_voltage), so the lockstep graph holds t_0 (the plant resends it) while the
+    trajectory is (re)sent until the controller, which has heard joint_states(t_0), reports it
+    accepted; the probe then hears every sample from t_0. (Before any joint state the
+    controller rejects a trajectory: it does not know where the arm is.)"""
     extra = Extra(probe)
     traj = extra.publisher('trajectory_command')
     procs.start_node('vc', 'velocity_controller', params={
         'robot': 'piezo_link', 'bandwidth_hz': 10.0, 'lockstep': True,
         'status_period': 0.1})
+    procs.start_node('plant', 'plant_sim', params={
+        'robot': 'piezo_link', 'clock_mode': 'lockstep', 'marker_rate': 0.0,
+        'lockstep_inputs': ['motor_effort', 'pzt_voltage'], 'stop_after': 2.0})
     assert probe.spin_until(lambda: traj.get_subscription_count() > 0, 30)
-    # stamped 1.0 s: it starts then (sim time); nothing moves before the plant starts
+    # stamped 1.0 s: it starts then (sim time); nothing moves before
     msg = cv.make_joint_trajectory(quintic('hub'), stamp_ns=1_000_000_000)
-    for _ in range(30):
+    for _ in range(60):
         traj.publish(msg)
         if probe.spin_until(lambda: accepted(probe), 1.0):
             break
@@ -40,9 +45,6 @@ def test_quintic_trajectory_is_executed(procs, probe):
     pzt = build_plant('piezo_link').pzt_names
     probe.on('joint_states', lambda m: probe.pub['pzt_voltage'].publish(cv.make_joint_state(
         pzt, cv.stamp_to_ns(m.header.stamp), effort=np.zeros(len(pzt)))))
-    procs.start_node('plant', 'plant_sim', params={
-        'robot': 'piezo_link', 'clock_mode': 'lockstep', 'marker_rate': 0.0,
-        'lockstep_inputs': ['motor_effort', 'pzt_voltage'], 'stop_after': 2.0})
     run_until(probe, 2.0)
     t, q = series(probe.msgs['joint_states'], 'position', 0)
     assert t[0] == 0.0                                         # every sample from t_0

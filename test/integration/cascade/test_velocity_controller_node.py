@@ -140,3 +140,20 @@ def test_bad_parameter_is_refused_with_reason(procs, probe):
     assert not r.successful and 'out of range' in r.reason
     r = set_double('bandwidth_hz', 12.0)
     assert r.successful
+
+
+def test_a_trajectory_before_any_joint_state_is_rejected(procs, probe, extra):
+    """The controller does not know where the arm is until its first joint_states: a
+    trajectory then would be planned from a guess (its first segment from q = 0)."""
+    procs.start_node('vc', 'velocity_controller', params={'robot': 'tudora3',
+                                                          'status_period': 0.1})
+    traj = extra.publisher('trajectory_command')
+    assert probe.spin_until(lambda: traj.get_subscription_count() > 0, 30)
+    move = Trajectory(NAMES, np.array([0.5, 1.0]), np.array([[0.0, -0.5, 0.5], [0.1, -0.5, 0.5]]))
+    for _ in range(20):         # (re)sent until the controller has heard it
+        traj.publish(cv.make_joint_trajectory(move))
+        if probe.spin_until(lambda: int(vc_status(probe).get('trajectories_rejected', 0)), 1.0):
+            break
+    st = vc_status(probe)
+    assert int(st['trajectories_rejected']) >= 1
+    assert 'no joint_states received yet' in st['trajectory_command_last_rejection']
