@@ -94,10 +94,15 @@ class ExecuteSession:
         self.sent = False
 
     # ---------------------------------------------------------------- callbacks
-    def _on_joint_states(self, msg) -> None:
+    def _on_joint_states(self, data: bytes) -> None:
+        from flexarm_msgs_py.cdr import decode_joint_state
         from flexarm_msgs_py.convert import read_joint_field, stamp_to_ns
         from flexarm_msgs_py.errors import ContractError
 
+        try:
+            msg = decode_joint_state(data, 'joint_states')
+        except ContractError:
+            return
         self.js_names = tuple(msg.name)
         try:
             q = read_joint_field(msg, 'position', self.names, what='joint_states.position')
@@ -108,13 +113,15 @@ class ExecuteSession:
         self.stamp_ns = max(self.stamp_ns, stamp_to_ns(msg.header.stamp))
         self.js_wall = time.monotonic()
 
-    def _on_strain(self, msg) -> None:
+    def _on_strain(self, data: bytes) -> None:
+        from flexarm_msgs_py.cdr import decode_joint_state
         from flexarm_msgs_py.convert import read_joint_field, stamp_to_ns
         from flexarm_msgs_py.errors import ContractError
 
         if self.watch is None:
             return
         try:
+            msg = decode_joint_state(data, 'strain')
             x = read_joint_field(msg, 'position', self.gauges, what='strain')
         except ContractError:
             return
@@ -149,10 +156,14 @@ class ExecuteSession:
         previous = signal.signal(signal.SIGINT, lambda signum, _f: self.stop.append(signum))
         group = None
         try:
-            for key, cb in (('joint_states', self._on_joint_states),
-                            ('strain', self._on_strain), ('status', self._on_status)):
+            # the 500 Hz streams as CDR bytes (flexarm_msgs_py/cdr.py): rclpy's message
+            # objects cost more than one spin per sample and the client fell behind
+            for key, cb, raw in (('joint_states', self._on_joint_states, True),
+                                 ('strain', self._on_strain, True),
+                                 ('status', self._on_status, False)):
                 spec = topic(key)
-                node.create_subscription(spec.msg_class(), spec.name, cb, topic_qos(key))
+                node.create_subscription(spec.msg_class(), spec.name, cb, topic_qos(key),
+                                         raw=raw)
             tc = topic('trajectory_command')
             self.pub = node.create_publisher(tc.msg_class(), tc.name,
                                              topic_qos('trajectory_command'))
