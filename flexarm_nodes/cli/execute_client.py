@@ -215,9 +215,9 @@ class ExecuteSession:
                 raise Outcome(2, f'flexarm execute: joint_states on {ns}/joint_states name '
                                  f'{list(self.js_names)}, the file is for '
                                  f'{self.plan.robot} ({", ".join(self.names)}): nothing sent')
-            return f'joint_states on {ns}/joint_states (is plant_sim running?)'
+            return f'joint_states on {ns}/joint_states'
         if not self.controller_seen or self.pub.get_subscription_count() == 0:
-            return f'a {CONTROLLER} on {ns}/trajectory_command'
+            return f'{CONTROLLER} reading {ns}/trajectory_command'
         if self.opts.record is not None:
             child = self.recorder_group.children[0]
             if child.proc.poll() is not None:
@@ -227,7 +227,7 @@ class ExecuteSession:
                 name = self.node.resolve_topic_name(topic(key).name)
                 if not any(i.node_name == 'recorder'
                            for i in self.node.get_subscriptions_info_by_topic(name)):
-                    return f'the recorder reading {name}'
+                    return f'recorder reading {name}'
         return ''
 
     def _interrupted(self, phase: str) -> None:
@@ -260,8 +260,9 @@ class ExecuteSession:
         while (missing := self._missing()):
             self._interrupted('before')
             if time.monotonic() > deadline:
-                raise Outcome(1, f'flexarm execute: no {missing} after '
-                                 f'{o.discovery_timeout:g} s')
+                raise Outcome(1, f'flexarm execute: no {missing} within '
+                                 f'{o.discovery_timeout:g} s (are plant_sim and '
+                                 f'{CONTROLLER} running, in this ROS_DOMAIN_ID?)')
             self._spin()
         err = np.abs(self.q - self.plan.start)
         if np.any(err > o.start_tolerance):
