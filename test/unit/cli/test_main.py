@@ -13,8 +13,8 @@ def test_every_listed_subcommand_is_registered():
 
 
 @pytest.mark.parametrize('name', ['plan', 'execute'])
-def test_commands_that_do_not_exist_are_not_offered(name):
-    assert name not in cli_main.SUBCOMMANDS
+def test_plan_and_execute_are_offered(name):
+    assert name in cli_main.SUBCOMMANDS
 
 
 def test_a_missing_subcommand_module_is_exit_1_one_line(monkeypatch, capsys):
