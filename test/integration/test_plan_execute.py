@@ -117,3 +117,20 @@ def test_execute_without_a_controller_is_exit_1(procs, probe, tmp_path):
     assert rc == 1, log
     assert 'flexarm execute: no velocity_controller reading /flexarm/trajectory_command ' \
         'within 3 s' in log
+
+
+def test_tudora3_three_joints_planned_and_executed(procs, probe, tmp_path):
+    procs.start_node('plant', 'plant_sim', params={'robot': 'tudora3', 'marker_rate': 0.0})
+    procs.start_node('vc', 'velocity_controller', params={'robot': 'tudora3'})
+    goal = [0.3, -0.2, 0.4]
+    rc, log = finished(procs, probe, cli(procs, 'plan', 'plan', 'shaped', '--robot', 'tudora3',
+                                         '--from', 0, 0, 0, '--to', *goal, '--duration', 1.5,
+                                         '--out', tmp_path / 't.yaml'), 'plan')
+    assert rc == 0 and 'shaper ZVD*ZVD: 9 impulses' in log, log   # modes merged (< 5 %)
+    rc, log = finished(procs, probe, cli(procs, 'ex', 'execute', tmp_path / 't.yaml',
+                                         '--discovery-timeout', 60), 'ex')
+    assert rc == 0, log
+    assert 'settling time ' in log and '< 2.5 µε' in log and 'residual peak' in log
+    final = next(ln for ln in log.splitlines() if ln.startswith('final position: '))
+    errors = [float(part.split('error ')[1].split()[0]) for part in final.split('), ')]
+    assert len(errors) == 3 and max(abs(e) for e in errors) < 2.0       # mrad
