@@ -303,12 +303,15 @@ class ExecuteSession:
         if self.gauges:
             self.watch = SettleWatch(self.gauges, t_end, self.opts.threshold,
                                      self.opts.hold)
+        shown = None
         while self.stamp_ns * 1e-9 < t_end:
             self._interrupted('moving')
             self._stalled()
             t = self.stamp_ns * 1e-9 - t_start
-            bar.update(int(100 * min(max(t / T, 0.0), 1.0)),
-                       f'{max(t, 0.0):.2f} / {T:.2f} s')
+            note = f'{max(t, 0.0):.2f} / {T:.2f} s'
+            if note != shown:            # redraw at most every 10 ms of plant time
+                bar.update(int(100 * min(max(t / T, 0.0), 1.0)), note)
+                shown = note
             self._spin()
         bar.update(100, f'{T:.2f} / {T:.2f} s')
         bar.close()
