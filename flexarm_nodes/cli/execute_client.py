@@ -35,6 +35,7 @@ from flexarm_nodes.offline.trajectory_file import PlannedTrajectory
 SPIN_S = 0.02
 RESEND_S = 0.2          # wall seconds between repeats of an unanswered trajectory
 STALL_S = 5.0           # wall seconds without joint_states that end the watch
+HOLD_ANSWER_S = 2.0     # wall seconds Ctrl-C waits for the controller's answer to the hold
 CONTROLLER = 'velocity_controller'
 
 
@@ -247,8 +248,15 @@ class ExecuteSession:
         n = len(self.names)
         hold = Trajectory(self.names, np.array([tau]), q_stop[None, :], np.zeros((1, n)),
                           np.zeros((1, n)))
+        self.answer, self.listening_since = None, time.monotonic()
         self.pub.publish(make_joint_trajectory(hold))
+        deadline = time.monotonic() + HOLD_ANSWER_S
+        while self.answer is None and time.monotonic() < deadline:
+            self._spin()
         where = ', '.join(f'{j} = {v:.4f}' for j, v in zip(self.names, q_stop))
+        if self.answer is not None and self.answer.startswith('trajectory rejected'):
+            raise Outcome(130, f'flexarm execute: interrupted: the hold at {where} rad was '
+                               f'rejected ({self.answer}); the move goes on')
         raise Outcome(130, f'flexarm execute: interrupted: hold sent, the arm stops at '
                            f'{where} rad')
 
