@@ -52,6 +52,11 @@ def register(sub) -> None:
     p.add_argument('--population', type=int, default=50, metavar='N',
                    help='ga: individuals per generation (default 50)')
     p.add_argument('--seed', type=int, default=0, help='ga: random seed (default 0)')
+    p.add_argument('--pzt', action='store_true',
+                   help='ga: optimise for the loop with the L-type PZT feedback (execute with '
+                   'vibration_damping law:=pzt_velocity pzt_gains:=[-0.02])')
+    p.add_argument('--bandwidth', type=float, default=0.0, metavar='HZ',
+                   help="ga: the velocity_controller's PI bandwidth_hz (default: its default)")
     p.add_argument('--out', required=True, metavar='FILE', help='trajectory file to write')
     p.add_argument('--force', action='store_true', help='overwrite FILE if it exists')
     p.set_defaults(func=run)
@@ -83,10 +88,16 @@ def build_request(args: argparse.Namespace):
         raise ConfigError(f'--out {args.out}: already exists (--force overwrites it)')
     ga = GaSettings(population=args.population, generations=args.generations,
                     seed=args.seed) if args.method == 'ga' else GaSettings()
+    if (args.pzt or args.bandwidth) and args.method != 'ga':
+        raise ConfigError(f'--pzt/--bandwidth: only for method ga, not {args.method}')
+    if args.bandwidth and not (math.isfinite(args.bandwidth) and 0.1 <= args.bandwidth <= 200):
+        raise ConfigError(f'--bandwidth {args.bandwidth:g} Hz: expected a value in [0.1, 200] '
+                          'Hz')
     return PlanRequest(args.method, args.robot, tuple(conv(v) for v in args.q_from),
                        tuple(conv(v) for v in args.q_to), float(args.duration),
                        dt=float(args.dt), shaper=args.shaper.upper(), vtol=float(args.vtol),
-                       modes_doc=_modes_doc(args.modes) if args.modes else None, ga=ga)
+                       modes_doc=_modes_doc(args.modes) if args.modes else None, ga=ga,
+                       ga_pzt=bool(args.pzt), ga_bandwidth_hz=args.bandwidth or None)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -115,6 +126,13 @@ def run(args: argparse.Namespace) -> int:
     a = np.max(np.abs(tr.accelerations), axis=0)
     print(f'{result.method} move for {result.robot}: {len(tr.times)} points, '
           f'{result.duration:.3f} s')
+    if req.method == 'ga':
+        from flexarm_nodes.control.cascade import PiSettings
+
+        bw = req.ga_bandwidth_hz or PiSettings().bandwidth_hz
+        print(f'optimised for: velocity_controller PI {bw:g} Hz, PZT feedback '
+              + ('on (vibration_damping law pzt_velocity, gain -0.02 V·s/µε)' if req.ga_pzt
+                 else 'off'))
     if result.shaper is not None:
         s = result.shaper
         modes = ', '.join(f'{f:.3f} Hz ζ={z:.4f}' for f, z in s.modes)

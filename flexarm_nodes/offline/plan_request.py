@@ -10,8 +10,8 @@ checked against the robot's limits before any work, planned by one of three meth
 
   and the move lies between its end points (positions inside the limits when both are).
 - ga: [OptPZT]'s GA-optimised knot deviations added to the quintic (offline/ga_move.py,
-  optimisers.py: the closed loop with the L-type PZT feedback simulated for each
-  individual); piezo_link only.
+  optimisers.py: the closed loop of velocity_controller's default PI, and optionally the
+  L-type PZT feedback, simulated for each individual); piezo_link only.
 - shaped: the quintic convolved with an input shaper (offline/shapers.py) for the modes of the
   linearisation at the start and goal poses, or of a `flexarm identify` document
   (offline/shaper_modes.py); it lasts T + the shaper's added time and stays inside the
@@ -49,7 +49,10 @@ class PlanRequestError(ConfigError):
 class PlanRequest:
     """What `flexarm plan` was asked for. dt: sample period of the written points [s];
     shaper: ZV, ZVD, EI or 2HUMP_EI; modes_doc: a loaded `flexarm identify` document (None:
-    the linearisation); ga: the GA's settings; n_knots: GA knot deviations."""
+    the linearisation); ga: the GA's settings; n_knots: GA knot deviations; ga_pzt: the GA's
+    simulated loop includes the L-type PZT feedback (run vibration_damping with law
+    pzt_velocity to execute it as planned); ga_bandwidth_hz: its PI bandwidth (None: the
+    velocity_controller's default)."""
 
     method: str
     robot: str
@@ -62,6 +65,8 @@ class PlanRequest:
     modes_doc: object = None
     ga: GaSettings = field(default_factory=GaSettings)
     n_knots: int = 10
+    ga_pzt: bool = False
+    ga_bandwidth_hz: float | None = None
 
 
 def quintic_peaks(h, duration: float) -> tuple[np.ndarray, np.ndarray]:
@@ -179,6 +184,7 @@ def _shaped(req: PlanRequest, plant, base: Trajectory) -> PlannedTrajectory:
 
 
 def _ga(req: PlanRequest, plant, names, on_generation) -> PlannedTrajectory:
+    from flexarm_nodes.control.cascade import PiSettings
     from flexarm_nodes.offline.batch_sim import LoopSpec
     from flexarm_nodes.offline.ga_move import FitnessSpec, MoveProblem
     from flexarm_nodes.offline.knot_move import KnotMove
@@ -187,9 +193,13 @@ def _ga(req: PlanRequest, plant, names, on_generation) -> PlannedTrajectory:
     limits = controller_limits(plant)
     move = KnotMove(float(req.q_from[0]), float(req.q_to[0]), float(req.duration),
                     int(req.n_knots))
+    # the loop the move will run in: velocity_controller's defaults (PI bandwidth, limits)
+    bw = PiSettings().bandwidth_hz if req.ga_bandwidth_hz is None else req.ga_bandwidth_hz
+    loop = LoopSpec(bandwidth_hz=float(bw), velocity_max=float(limits.velocity_max[0]),
+                    acceleration_max=float(limits.acceleration_max[0]), pzt=bool(req.ga_pzt))
     problem = MoveProblem(plant, move,
                           FitnessSpec(acceleration_limit=float(limits.acceleration_max[0])),
-                          LoopSpec(pzt=True))
+                          loop)
     lo, hi = problem.bounds
     result = run_ga(problem.fitness, lo, hi, req.ga, seed_individuals=np.zeros((1, problem.n)),
                     on_generation=on_generation)
