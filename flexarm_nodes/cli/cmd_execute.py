@@ -43,6 +43,11 @@ def register(sub) -> None:
                    help='the strain must stay inside the band this long (default 1 s)')
     p.add_argument('--settle-timeout', type=float, default=30.0, metavar='S',
                    help='give up settling this long after the move (default 30 s)')
+    p.add_argument('--lead', type=float, default=0.5, metavar='S',
+                   help='start the move this long (plant time) after the newest joint state '
+                   '(default 0.5 s; longer for a plant running faster than real time)')
+    p.add_argument('--use-sim-time', action='store_true',
+                   help='--record: log times from /clock (a lockstep or freerun plant)')
     p.set_defaults(func=run)
 
 
@@ -59,6 +64,7 @@ def check_args(args: argparse.Namespace) -> None:
     _positive(args.threshold, '--threshold', 1e4, 'µε', zero_ok=True)
     _positive(args.hold, '--hold', 60.0, 's')
     _positive(args.settle_timeout, '--settle-timeout', 3600.0, 's')
+    _positive(args.lead, '--lead', 60.0, 's')
     if args.record and Path(args.record).exists():
         raise ConfigError(f'--record {args.record}: already exists (bags are never '
                           'overwritten)')
@@ -84,8 +90,9 @@ def run(args: argparse.Namespace) -> int:
     opts = ExecuteOptions(namespace=args.namespace, discovery_timeout=args.discovery_timeout,
                           start_tolerance=args.start_tolerance,
                           threshold=settle_threshold(plant, args.threshold), hold=args.hold,
-                          settle_timeout=args.settle_timeout,
-                          record=Path(args.record) if args.record else None)
+                          settle_timeout=args.settle_timeout, lead=args.lead,
+                          record=Path(args.record) if args.record else None,
+                          record_sim_time=bool(args.use_sim_time))
     print(f'{args.file}: {plan.method} move for {plan.robot}, {len(plan.trajectory.times)} '
           f'points, {plan.duration:.3f} s', flush=True)
     session = ExecuteSession(plan, controller_limits(plant), plant.gauge_names, opts,

@@ -44,7 +44,7 @@ class ExecuteOptions:
     """namespace; discovery_timeout [s wall]; start_tolerance [rad]; lead [s]: plant time
     from the latest joint state to the start; threshold [µε] and hold [s] of the settling
     criterion; settle_timeout [s plant time after the move]; record: a bag directory or
-    None."""
+    None; record_sim_time: the recorder logs /clock time."""
 
     namespace: str = '/flexarm'
     discovery_timeout: float = 10.0
@@ -54,6 +54,7 @@ class ExecuteOptions:
     hold: float = 1.0
     settle_timeout: float = 30.0
     record: Path | None = None
+    record_sim_time: bool = False
 
 
 class Outcome(Exception):
@@ -200,8 +201,8 @@ class ExecuteSession:
 
         out = self.opts.record
         group = ProcessGroup(log_dir=tempfile.mkdtemp(prefix='flexarm_execute_'))
-        child = group.start('recorder', node_argv('recorder', {'out': str(out)},
-                                                  self.opts.namespace))
+        params = {'out': str(out), 'use_sim_time': bool(self.opts.record_sim_time)}
+        child = group.start('recorder', node_argv('recorder', params, self.opts.namespace))
         self.say(f'recording to {out} (recorder pid {child.proc.pid})')
         self.recorder_group = group
         return group
