@@ -119,9 +119,12 @@ class PiezoLinkBatch:
     """Population-wide closed-loop simulator of one LTI single-link plant (module docstring).
 
     Build once per (plant, LoopSpec); `simulate` and `tail_energy` may then be called any
-    number of times. Raises BatchSpecError if the plant has no PZT while spec.pzt is set."""
+    number of times. Raises BatchSpecError if the plant has no PZT while spec.pzt is set.
+    gain_inertia [kg·m²]: the joint inertia the PI gains are tuned for (default: the plant's
+    own; a model-error study passes the nominal model's, offline/plant_mismatch.py)."""
 
-    def __init__(self, plant: LtiSingleLinkPlant, spec: LoopSpec = LoopSpec()) -> None:
+    def __init__(self, plant: LtiSingleLinkPlant, spec: LoopSpec = LoopSpec(), *,
+                 gain_inertia: float | None = None) -> None:
         if not isinstance(plant, LtiSingleLinkPlant):
             raise BatchSpecError(f'plant {type(plant).__name__}: expected an '
                                  'LtiSingleLinkPlant (piezo_link, fem_link)')
@@ -135,7 +138,9 @@ class PiezoLinkBatch:
         self.g_tau = Gam[:, 0].copy()
         self.g_v = Gam[:, 1].copy() if plant.nu > 1 else np.zeros(self.nx)
         self.c_strain = plant.C_strain[0].copy()
-        J = float(np.diag(plant.M)[0])
+        J = float(np.diag(plant.M)[0]) if gain_inertia is None else float(gain_inertia)
+        if not (math.isfinite(J) and J > 0):
+            raise BatchSpecError(f'gain_inertia = {gain_inertia!r}: expected a finite value > 0')
         kp, ki = gains_from_bandwidth(np.array([J]), spec.bandwidth_hz, spec.pi_damping)
         self.kp, self.ki = float(kp[0]), float(ki[0])
         self.k_aw = self.ki / self.kp
