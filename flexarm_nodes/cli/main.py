@@ -17,7 +17,7 @@ from flexarm_nodes.runtime.env import apply_ros_defaults
 # must exist
 SUBCOMMANDS = (
     'demo', 'robots', 'bringup', 'goal', 'record', 'play', 'view', 'bag', 'report', 'identify',
-    'calibrate-shaper', 'tune', 'cascade', 'peers', 'param', 'topic',
+    'calibrate-shaper', 'tune', 'cascade', 'peers', 'param', 'topic', 'sweep',
 )
 
 
