@@ -141,7 +141,7 @@ class DaskRunner:
             futures = client.map(fn, list(tasks), pure=False)
             index = {f.key: i for i, f in enumerate(futures)}
             done_n = 0
-            for fut in as_completed(futures):
+            for fut in as_completed(futures, loop=client.loop):
                 if fut.status == 'error':
                     err = fut.exception()
                     client.cancel(futures)

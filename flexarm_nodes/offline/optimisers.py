@@ -6,9 +6,10 @@ standard deviation that shrinks by `sigma_decay` per generation (children clippe
 box), elitism; the whole offspring population is evaluated in one
 call of f (a batch simulation), never one individual at a time. The initial population is
 uniform in the box plus `seed_individuals` (e.g. δ = 0, the plain quintic), so the GA never
-returns worse than them. DEAP draws from Python's `random`; its state is seeded from
-`GaSettings.seed` and restored afterwards, so runs are reproducible and leave the caller's
-random state alone.
+returns worse than them. DEAP's operators draw from a private `random.Random` seeded from
+`GaSettings.seed` (ga_random.py), so runs are reproducible whatever else in the process
+draws random numbers (a Dask worker's event loop does) and leave the caller's random state
+alone.
 
 Gradient: L-BFGS-B on the same f with forward-difference gradients whose n + 1 points are
 evaluated as one batch.
@@ -16,7 +17,6 @@ evaluated as one batch.
 from __future__ import annotations
 
 import math
-import random
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -25,6 +25,7 @@ import numpy as np
 import scipy.optimize
 from deap import base, tools
 
+from flexarm_nodes.offline.ga_random import private_random
 from flexarm_nodes.offline.knot_move import MoveSpecError
 from flexarm_nodes.parameters import param
 
@@ -128,9 +129,7 @@ def run_ga(f: BatchFitness, lower, upper, settings: GaSettings = GaSettings(), *
     lo, hi = _box(lower, upper)
     s = settings
     n = lo.size
-    state = random.getstate()
     rng = np.random.default_rng(s.seed)
-    random.seed(s.seed)
     t0 = time.perf_counter()
     t_fit = 0.0
 
@@ -144,7 +143,7 @@ def run_ga(f: BatchFitness, lower, upper, settings: GaSettings = GaSettings(), *
             ind.fitness.values = (float(v),)
         return vals
 
-    try:
+    with private_random(s.seed) as rnd:
         X0 = lo + (hi - lo) * rng.random((s.population, n))
         seeds = np.atleast_2d(np.asarray(seed_individuals, dtype=float)) \
             if len(seed_individuals) else np.empty((0, n))
@@ -161,10 +160,10 @@ def run_ga(f: BatchFitness, lower, upper, settings: GaSettings = GaSettings(), *
             chosen = tools.selTournament(pop, s.population - s.elite, tournsize=s.tournament)
             off = [_Individual(ind) for ind in chosen]
             for a, b in zip(off[::2], off[1::2]):
-                if random.random() < s.crossover:
+                if rnd.random() < s.crossover:
                     tools.cxBlend(a, b, s.alpha)
             for ind in off:
-                if random.random() < s.mutation:
+                if rnd.random() < s.mutation:
                     tools.mutGaussian(ind, 0.0, sigma, s.gene_mutation)
             for ind in off:
                 ind[:] = np.clip(ind, lo, hi).tolist()
@@ -180,8 +179,6 @@ def run_ga(f: BatchFitness, lower, upper, settings: GaSettings = GaSettings(), *
             if on_generation is not None:
                 on_generation(g, best_h[-1], mean_h[-1])
         best = tools.selBest(pop, 1)[0]
-    finally:
-        random.setstate(state)
     return OptimResult(np.array(best, dtype=float), float(best.fitness.values[0]),
                        np.array(best_h), np.array(mean_h), evals,
                        time.perf_counter() - t0, t_fit)
