@@ -33,6 +33,9 @@
   <exec_depend>python3-foxglove-sdk-pip</exec_depend>
   <!-- deap (offline GA-optimised moves) -->
   <exec_depend>python3-deap</exec_depend>
+  <!-- dask + distributed (`flexarm sweep --dask`, docs/sweeps.md) -->
+  <exec_depend>python3-dask</exec_depend>
+  <exec_depend>python3-distributed</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>mcap-ros2-support</test_depend>
