@@ -68,6 +68,7 @@ class DelayPointTask:
     duration: float
     settle: float
     feedforward: bool
+    lqr_cost: str = 'delay_free'
 
 
 @dataclass(frozen=True)
@@ -110,8 +111,8 @@ def build_tasks(spec: SweepSpec, ga_move: tuple[float, ...] | None = None) -> li
                               s.settling) for i in range(s.restarts)]
     if isinstance(s, DelayMapSpec):
         grid = [(h, q0, r) for r in s.r for q0 in s.q0 for h in s.delays]
-        return [DelayPointTask(i, base % 2**32, h, q0, r, s.duration, s.settle, s.feedforward)
-                for i, (h, q0, r) in enumerate(grid)]
+        return [DelayPointTask(i, base % 2**32, h, q0, r, s.duration, s.settle, s.feedforward,
+                               s.lqr_cost) for i, (h, q0, r) in enumerate(grid)]
     if not isinstance(s, ModelErrorSpec):
         raise TypeError(f'{type(s).__name__}: not a sweep kind')
     n = KnotMove().n_knots
@@ -159,11 +160,11 @@ def run_delay_point(t: DelayPointTask) -> dict:
     off = run_closed_loop(plant, RunSpec(**base))
     res = run_closed_loop(plant, RunSpec(**base, law=LawSettings(
         law='lqr_hybrid', lqr_q0=t.q0, lqr_r=t.r, lqr_delay_steps=t.delay,
-        feedforward=t.feedforward, estimator=fem_estimator_settings())))
+        lqr_cost=t.lqr_cost, feedforward=t.feedforward, estimator=fem_estimator_settings())))
     m = off.t >= t.settle
     return {'point': t.index, 'seed': t.seed, 'delay': t.delay, 'q0': t.q0, 'r': t.r,
-            'feedforward': t.feedforward, 'rms_ratio': rms_ratio(res.accel[m, 1],
-                                                                 off.accel[m, 1]),
+            'feedforward': t.feedforward, 'lqr_cost': t.lqr_cost,
+            'rms_ratio': rms_ratio(res.accel[m, 1], off.accel[m, 1]),
             'peak_voltage': float(np.max(np.abs(res.pzt)))}
 
 

@@ -35,6 +35,7 @@ class SweepKind(str, Enum):
 
 
 MOVES = ('quintic', 'ga')
+LQR_COSTS = ('delay_free', 'predicted')
 
 
 @dataclass(frozen=True)
@@ -54,8 +55,9 @@ class GaRestartsSpec:
 class DelayMapSpec:
     """The [DelayKF] §5.2–5.3 RMS-ratio map on fem_link: every (delay h [samples], Q0, R) of
     the grid, `duration` s of the two-tone excitation, RMS of the tip acceleration from
-    `settle` s on, the hybrid law with or without the feed-forward. The sensor noise is the
-    same draw (seed s) at every point (common random numbers)."""
+    `settle` s on, the hybrid law with or without the feed-forward, Q0·I on the delay-free
+    state z (lqr_cost delay_free) or on the predicted state x(k+h) (predicted). The sensor
+    noise is the same draw (seed s) at every point (common random numbers)."""
 
     delays: tuple[int, ...]
     q0: tuple[float, ...]
@@ -63,6 +65,7 @@ class DelayMapSpec:
     duration: float = 4.0
     settle: float = 0.5
     feedforward: bool = False
+    lqr_cost: str = 'delay_free'
 
 
 @dataclass(frozen=True)
@@ -110,7 +113,8 @@ def task_rng(base: int, index: int) -> np.random.Generator:
 _COMMON = ('kind', 'seed', 'name', 'description')
 _FIELDS = {
     SweepKind.GA_RESTARTS: ('restarts', 'population', 'generations', 'pzt', 'settling'),
-    SweepKind.DELAY_MAP: ('delays', 'q0', 'r', 'duration', 'settle', 'feedforward'),
+    SweepKind.DELAY_MAP: ('delays', 'q0', 'r', 'duration', 'settle', 'feedforward',
+                          'lqr_cost'),
     SweepKind.MODEL_ERROR: ('draws', 'frequency_pct', 'damping', 'payload', 'moves', 'pzt',
                             'population', 'generations', 'settling'),
 }
@@ -174,7 +178,8 @@ def _delay_map(f: Fields) -> DelayMapSpec:
         _list(f, 'r', integer=False, low=1e-6, high=1e6),
         f.num('duration', 4.0, low=0.1, high=60.0, unit='s'),
         f.num('settle', 0.5, low=0.0, high=60.0, unit='s'),
-        _flag(f, 'feedforward', False))
+        _flag(f, 'feedforward', False),
+        f.text('lqr_cost', 'delay_free', choices=LQR_COSTS))
     if spec.settle >= spec.duration:
         raise SweepSpecError(f'{f.source}: settle = {spec.settle:g}: expected less than '
                              f'duration = {spec.duration:g} [s]')

@@ -40,7 +40,8 @@ def test_defaults_and_grid_size():
     spec = parse_sweep_spec({'kind': 'delay_map', 'delays': [0, 3], 'q0': [1e8, 1e6],
                              'r': [1, 10, 30]}, 'm.yaml')
     assert spec.kind is SweepKind.DELAY_MAP and spec.seed == 0 and spec.name == 'm'
-    assert spec.study == DelayMapSpec((0, 3), (1e8, 1e6), (1.0, 10.0, 30.0), 4.0, 0.5, False)
+    assert spec.study == DelayMapSpec((0, 3), (1e8, 1e6), (1.0, 10.0, 30.0), 4.0, 0.5, False,
+                                      'delay_free')
     assert task_count(spec) == 12
     ga = parse_sweep_spec({'kind': 'ga_restarts', 'restarts': 3, 'seed': 7}).study
     assert ga == GaRestartsSpec(3, 50, 60, True, True)
@@ -72,6 +73,8 @@ def test_defaults_and_grid_size():
       'settle': 0.5}, 'settle = 0.5: expected less than duration = 0.5 [s]'),
     ({'kind': 'delay_map', 'delays': [0], 'q0': [1e8], 'r': [1], 'duration': 100},
      'duration = 100.0: must be <= 60 [s]'),
+    ({'kind': 'delay_map', 'delays': [0], 'q0': [1e8], 'r': [1], 'lqr_cost': 'z'},
+     "lqr_cost = 'z': expected one of delay_free, predicted"),
     ({'kind': 'model_error', 'draws': 3, 'frequency_pct': 60},
      'frequency_pct = 60.0: must be <= 50 [%]'),
     ({'kind': 'model_error', 'draws': 3, 'damping': [2.0, 0.5]},

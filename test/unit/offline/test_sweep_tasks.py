@@ -72,6 +72,8 @@ def test_a_delay_point_is_the_delaykf_study_at_that_point():
     assert row['peak_voltage'] == study.peak_voltage[(2, False)]
     other_noise = run_task(DelayPointTask(0, 1, 2, 1e8, 1.0, 1.0, 0.5, False))
     assert other_noise['rms_ratio'] != row['rms_ratio']
+    predicted = run_task(DelayPointTask(0, 0, 2, 1e8, 1.0, 1.0, 0.5, False, 'predicted'))
+    assert predicted['lqr_cost'] == 'predicted' and predicted['rms_ratio'] != row['rms_ratio']
 
 
 def test_model_error_row_nominal_plant_matches_the_move_problem():
