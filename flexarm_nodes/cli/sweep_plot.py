@@ -1,7 +1,7 @@
 """The `flexarm sweep` PNG per kind (matplotlib, Agg backend), drawn from the result rows:
 
 - ga_restarts: fitness / quintic fitness per restart (and the settling time, if run);
-- delay_map: RMS ratio against the input delay h, one line per (Q0, R);
+- delay_map: RMS ratio over (delay h, Q0) as a coloured grid, one panel per R;
 - model_error: residual vibration energy against the frequency factor per move, and the
   settling times' distribution per move (if run).
 """
@@ -38,18 +38,31 @@ def _ga_restarts(fig, rows: Sequence[dict], title: str) -> None:
 
 
 def _delay_map(fig, rows: Sequence[dict], title: str) -> None:
-    ax = fig.subplots()
-    curves: dict[tuple[float, float], list[tuple[int, float]]] = {}
-    for r in rows:
-        curves.setdefault((r['q0'], r['r']), []).append((r['delay'], r['rms_ratio']))
-    for (q0, rr), pts in curves.items():
-        pts.sort()
-        ax.plot([p[0] for p in pts], [p[1] for p in pts], 'o-', label=f'Q0={q0:g}, R={rr:g}')
-    ax.set_xlabel('input delay h [samples]')
-    ax.set_ylabel('RMS ratio of the tip acceleration (controlled / off)')
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, ncol=2 if len(curves) > 6 else 1)
-    ax.set_title(title or 'delay × Q0 × R map on fem_link (hybrid law)', fontsize=10)
+    delays = sorted({r['delay'] for r in rows})
+    q0s = sorted({r['q0'] for r in rows})
+    rs = sorted({r['r'] for r in rows})
+    cols = min(len(rs), 3)
+    axes = fig.subplots((len(rs) + cols - 1) // cols, cols, squeeze=False).ravel()
+    value = {(r['delay'], r['q0'], r['r']): r['rms_ratio'] for r in rows}
+    top = max(1.0, max(value.values()))
+    for ax, rr in zip(axes, rs):
+        grid = np.array([[value[(h, q0, rr)] for h in delays] for q0 in q0s])
+        im = ax.imshow(grid, origin='lower', aspect='auto', cmap='viridis_r', vmin=0.0,
+                       vmax=top)
+        if grid.size <= 100:
+            for (i, j), v in np.ndenumerate(grid):
+                ax.text(j, i, f'{100 * v:.0f}', ha='center', va='center', fontsize=7,
+                        color='w' if v > 0.5 * top else 'k')
+        ax.set_xticks(range(len(delays)), [str(h) for h in delays])
+        ax.set_yticks(range(len(q0s)), [f'{q:.0e}' for q in q0s])
+        ax.set_xlabel('input delay h [samples]')
+        ax.set_ylabel('Q0')
+        ax.set_title(f'R = {rr:g}', fontsize=9)
+    for ax in axes[len(rs):]:
+        ax.set_visible(False)
+    fig.colorbar(im, ax=list(axes[:len(rs)]), label='RMS ratio of the tip acceleration '
+                 '(controlled / off; cells in %)', shrink=0.9)
+    fig.suptitle(title or 'delay × Q0 × R map on fem_link (hybrid law)', fontsize=10)
 
 
 def _model_error(fig, rows: Sequence[dict], title: str) -> None:
@@ -89,10 +102,11 @@ def write_sweep_png(kind: SweepKind, rows: Sequence[dict], path: Path,
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
 
-    fig = plt.figure(figsize=(9, 4.2))
+    n_r = len({r['r'] for r in rows}) if kind is SweepKind.DELAY_MAP else 1
+    fig = plt.figure(figsize=(11, 4.2 * ((n_r + 2) // 3)) if n_r > 1 else (9, 4.2),
+                     layout='constrained')
     try:
         _DRAW[kind](fig, rows, title)
-        fig.tight_layout()
         fig.savefig(path, dpi=110)
     finally:
         plt.close(fig)
