@@ -36,6 +36,7 @@
   <!-- dask + distributed (`flexarm sweep --dask`, docs/sweeps.md) -->
   <exec_depend>python3-dask</exec_depend>
   <exec_depend>python3-distributed</exec_depend>
+  <exec_depend>python3-threadpoolctl</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>mcap-ros2-support</test_depend>

@@ -2,7 +2,11 @@
 frozen, picklable value; :func:`run_task` turns one into a table row (a dict of scalars,
 the same keys in the same order for every task of a kind). A task is deterministic: its
 numbers follow from its fields alone (seeds from flexarm_nodes.offline.sweep_spec.task_seed),
-so any executor, worker or completion order gives the same row.
+so any executor, worker or completion order gives the same row. A task runs with one BLAS
+thread (threadpoolctl): OpenBLAS's sums differ in the last bits between thread counts (the
+residual energies of a model-error draw did, 1 ulp in 44 of 200 rows, between the local
+pool and Dask workers, whose nanny starts them with OPENBLAS_NUM_THREADS=1), and the
+executor's processes are the parallelism.
 
 - ga_restarts ([OptPZT] §3.3): the GA-optimised 0 → π/2 rad move in 0.5 s on piezo_link
   (flexarm_nodes/offline/ga_move.py) from one GA seed; fitness against the plain quintic.
@@ -21,6 +25,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from flexarm_nodes.control.cascade import LawSettings
 from flexarm_nodes.control.closed_loop import RunSpec, rms_ratio, run_closed_loop, settling_time
@@ -204,4 +209,5 @@ def run_task(task: Task) -> dict:
     run = _RUN.get(type(task))
     if run is None:
         raise TypeError(f'{type(task).__name__}: not a sweep task')
-    return run(task)
+    with threadpool_limits(limits=1):
+        return run(task)

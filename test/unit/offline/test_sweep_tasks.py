@@ -110,3 +110,22 @@ def test_summaries_name_the_best_point():
     lines = summary_lines(SweepKind.DELAY_MAP, rows)
     assert lines[0].startswith('3 points: lowest RMS ratio 0.0400 at h = 3, Q0 = 1e+08, R = 1')
     assert lines[1] == 'lowest RMS ratio per delay: h=0: 0.1000, h=3: 0.0400, h=6: 0.0500'
+
+
+def test_a_row_does_not_depend_on_the_callers_blas_threads():
+    """Draw 2 of config/sweeps/model_error.yaml (with a fixed move) differed in the last bits
+    between one and two OpenBLAS threads on this project's machines (run_model_error called
+    directly); run_task runs every task with one, whatever the caller set."""
+    from threadpoolctl import threadpool_limits
+
+    from flexarm_nodes.offline.sweep_spec import load_sweep_spec
+    from flexarm_nodes.paths import config_dir
+    from flexarm_studies.sweep_tasks import run_model_error
+
+    spec = load_sweep_spec(config_dir() / 'sweeps' / 'model_error.yaml')
+    task = build_tasks(spec, tuple(0.05 * math.sin(k) for k in range(10)))[2]
+    with threadpool_limits(limits=2):
+        two = run_task(task)
+    with threadpool_limits(limits=1):
+        one = run_model_error(task)
+    assert same_tables([two], [one])
