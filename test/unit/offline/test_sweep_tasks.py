@@ -66,8 +66,11 @@ def test_ga_restart_rows_are_deterministic_and_differ_by_seed():
 
 
 def test_a_delay_point_is_the_delaykf_study_at_that_point():
+    from threadpoolctl import threadpool_limits
+
     row = run_task(DelayPointTask(0, 0, 2, 1e8, 1.0, 1.0, 0.5, False))
-    study = fem_rms_ratios(delays=(2,), duration=1.0, q0=1e8, r=1.0)
+    with threadpool_limits(limits=1):         # as run_task runs it (same bits)
+        study = fem_rms_ratios(delays=(2,), duration=1.0, q0=1e8, r=1.0)
     assert row['rms_ratio'] == study.ratios[(2, False)]
     assert row['peak_voltage'] == study.peak_voltage[(2, False)]
     other_noise = run_task(DelayPointTask(0, 1, 2, 1e8, 1.0, 1.0, 0.5, False))
