@@ -18,21 +18,28 @@ from flexarm_studies.sweep_tasks import build_tasks, run_task
 SWEEPS = config_dir() / 'sweeps'
 
 
+def _listening(proc: psutil.Process) -> set[tuple[str, int]]:
+    return {(c.laddr.ip, c.laddr.port) for c in proc.net_connections(kind='inet')
+            if c.status == psutil.CONN_LISTEN}
+
+
+#: TCP sockets this test process listened on before the cluster started (other tests' own)
+_BEFORE: set[tuple[str, int]] = set()
+
+
 @pytest.fixture(scope='module')
 def cluster():
     from distributed import LocalCluster
 
+    _BEFORE.update(_listening(psutil.Process()))
     with LocalCluster(host='127.0.0.1', n_workers=2, threads_per_worker=1, processes=True,
                       dashboard_address=None, scheduler_port=0) as c:
         yield c
 
 
-def _listening(proc: psutil.Process) -> list[str]:
-    return [c.laddr.ip for c in proc.net_connections(kind='inet')
-            if c.status == psutil.CONN_LISTEN]
-
-
 def test_the_cluster_listens_on_loopback_only(cluster):
+    """Scheduler and nannies (in this process) and the workers (its children): every socket
+    they listen on is a loopback one (a `dask scheduler --no-dashboard` listened on 0.0.0.0)."""
     assert cluster.scheduler_address.startswith('tcp://127.0.0.1:')
     info = cluster.scheduler_info
     assert len(info['workers']) == 2
@@ -40,8 +47,11 @@ def test_the_cluster_listens_on_loopback_only(cluster):
         assert address.startswith('tcp://127.0.0.1:')
         assert w['nanny'].startswith('tcp://127.0.0.1:')
     me = psutil.Process()
-    ips = [ip for p in [me, *me.children(recursive=True)] for ip in _listening(p)]
-    assert ips and all(ipaddress.ip_address(ip).is_loopback for ip in ips), ips
+    new = _listening(me) - _BEFORE
+    for child in me.children(recursive=True):
+        new |= _listening(child)
+    assert len(new) >= 5                      # scheduler, 2 nannies, 2 workers
+    assert all(ipaddress.ip_address(ip).is_loopback for ip, _ in new), new
 
 
 @pytest.mark.parametrize('name', ['ga_restarts_small', 'delay_map_small'])
