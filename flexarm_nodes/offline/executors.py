@@ -88,7 +88,8 @@ class ProcessPoolRunner:
             return []
         results: list[Any] = [None] * total
         ctx = multiprocessing.get_context('spawn')
-        with ProcessPoolExecutor(max_workers=min(self.workers, total), mp_context=ctx) as ex:
+        ex = ProcessPoolExecutor(max_workers=min(self.workers, total), mp_context=ctx)
+        try:
             index = {ex.submit(fn, t): i for i, t in enumerate(tasks)}
             pending, done_n = set(index), 0
             while pending:
@@ -96,12 +97,14 @@ class ProcessPoolRunner:
                 for fut in sorted(done, key=index.get):
                     err = fut.exception()
                     if err is not None:
-                        for p in pending:
-                            p.cancel()
                         raise _failed(index[fut], err) from err
                     results[index[fut]] = fut.result()
                     done_n += 1
                     _tick(progress, done_n, total)
+        except BaseException:                 # a failed task, Ctrl-C: drop what has not run
+            ex.shutdown(wait=True, cancel_futures=True)
+            raise
+        ex.shutdown(wait=True)
         return results
 
 
