@@ -104,6 +104,12 @@ class PlantSimSettings(StatusSettings, RobotSettings):
     max_command_lag: int = field(default=1, metadata=param(
         'realtime/freerun, gate_commands: integrate [t_k, t_k+1) only once a motor_effort stamped '
         't_k-L or later has arrived', 'samples', low=0, high=100, read_only=True))
+    max_pzt_lag: int = field(default=0, metadata=param(
+        'realtime/freerun, gate_commands, robots with a PZT: integrate [t_k, t_k+1) only once '
+        'a pzt_voltage stamped t_k-L or later has arrived while that stream is present (an '
+        'L-type PZT feedback answering late turns into excitation: one sample more of delay '
+        'and piezo_link rings at the gauge limit)', 'samples', low=0, high=100,
+        read_only=True))
     max_catchup: int = field(default=20, metadata=param(
         'realtime: most sensor periods simulated per timer tick; a larger backlog is skipped '
         'and counted as an overrun', 'samples', low=1, high=10000, read_only=True))
@@ -191,6 +197,10 @@ class PlantSim(FlexarmNode):
                                     config.command_timeout or GATE_WAIT_S) \
             if p.gate_commands and (self.mode == 'realtime' or (
                 self.mode == 'freerun' and config.command_timeout > 0)) else None
+        # the PZT voltage stream paces the plant the same way (while it is present)
+        self.pzt_gate = CommandGate(config.period_ns, p.max_pzt_lag,
+                                    config.command_timeout or GATE_WAIT_S) \
+            if self.cmd_gate is not None and plant.pzt_names else None
         self._publish_sample(self.loop.sample())
         if self.mode == 'realtime':
             self.pacer.start = time.monotonic()
@@ -275,13 +285,14 @@ class PlantSim(FlexarmNode):
             # a dropped sample is no answer: it never releases a lockstep or realtime step
             self._event(f'{key} dropped: {self._last_drop(key)}')
             return
+        gate = self.cmd_gate if key == 'motor_effort' else self.pzt_gate
         if self.mode == 'realtime':
             self.deadlines.answered(key, stamp, time.monotonic())
-            if key == 'motor_effort' and self.cmd_gate is not None:
-                self.cmd_gate.answered(stamp - self.stamp_base_ns)
+            if gate is not None:
+                gate.answered(stamp - self.stamp_base_ns)
                 self._realtime_catch_up()
-        elif self.mode == 'freerun' and key == 'motor_effort' and self.cmd_gate is not None:
-            self.cmd_gate.answered(stamp - self.stamp_base_ns)
+        elif self.mode == 'freerun' and gate is not None:
+            gate.answered(stamp - self.stamp_base_ns)
             self._freerun_tick()        # run on at once: the answer releases the next periods
         if self.mode == 'lockstep' and self.gate.arrive(key, stamp) and self.gate.ready():
             self._lockstep_step()
@@ -364,20 +375,33 @@ class PlantSim(FlexarmNode):
             self._event(f'realtime overrun at t = {self.loop.t:.3f} s: {self.pacer.skipped} '
                         'samples skipped so far (sim time lags wall time)')
         done = self._realtime_steps(n)
-        if done < n and self.cmd_gate is not None and self.cmd_gate.waiting:
+        if done < n and self._gates_waiting():
             # held for a late motor_effort: these periods are not simulated later (sim time
             # slows) — never integrated in a burst on a command computed from an old state
             self.pacer.hold(n - done - 1)
 
+    def _gates_allow(self) -> bool:
+        """May the plant integrate the next period (every present command stream within its
+        lag)? Both gates are asked, so each keeps its own wait."""
+        now, t_ns = time.monotonic(), self.loop.t_ns
+        ok = True
+        for gate in (self.cmd_gate, self.pzt_gate):
+            if gate is not None and not gate.may_step(t_ns, now):
+                ok = False
+        if ok and self.cmd_gate is not None:
+            # a silent stream is stale now: brake at once, never coast on its last torque
+            self.loop.commands_absent = self.cmd_gate.absent
+        return ok
+
+    def _gates_waiting(self) -> bool:
+        return any(g is not None and g.waiting for g in (self.cmd_gate, self.pzt_gate))
+
     def _realtime_steps(self, n: int) -> int:
-        """Simulate up to n due periods while the command gate allows; returns how many."""
-        gate, done = self.cmd_gate, 0
+        """Simulate up to n due periods while the command gates allow; returns how many."""
+        gated, done = self.cmd_gate is not None, 0
         while done < n and self._running:
-            if gate is not None:
-                if not gate.may_step(self.loop.t_ns, time.monotonic()):
-                    break
-                # a silent stream is stale now: brake at once, never coast on its last torque
-                self.loop.commands_absent = gate.absent
+            if gated and not self._gates_allow():
+                break
             self._advance(self.loop.t)
             self.pacer.advanced(1)
             done += 1
@@ -392,14 +416,12 @@ class PlantSim(FlexarmNode):
         if self._waiting_for_subscribers():
             return
         end = time.monotonic() + FREERUN_BATCH_S
-        cap, gate = self.rtf_cap, self.cmd_gate
+        cap, gated = self.rtf_cap, self.cmd_gate is not None
         while self._running:
-            if gate is not None:
-                # as in realtime: wait for the torque loop (it paces the plant) rather than
-                # integrate on a stale command; a silent stream is braked, and runs free
-                if not gate.may_step(self.loop.t_ns, time.monotonic()):
-                    break
-                self.loop.commands_absent = gate.absent
+            # as in realtime: wait for the torque (and PZT) loop, which paces the plant, rather
+            # than integrate on a stale command; a silent stream is braked, and runs free
+            if gated and not self._gates_allow():
+                break
             if cap is not None:
                 if cap.due(time.monotonic()) == 0:
                     break
@@ -501,11 +523,15 @@ class PlantSim(FlexarmNode):
         if self.mode == 'realtime':
             values.update(overruns=self.pacer.overruns, skipped_samples=self.pacer.skipped,
                           sim_lag_s=f'{self.pacer.lag():.3f}')
-            if self.cmd_gate is not None:
-                g = self.cmd_gate
-                values.update(command_waits=g.waits, command_wait_s=f'{g.waited_s:.3f}',
-                              commands_absent=str(g.absent).lower())
             values.update(self.deadlines.values())
+        if self.cmd_gate is not None:
+            g = self.cmd_gate
+            values.update(command_waits=g.waits, command_wait_s=f'{g.waited_s:.3f}',
+                          commands_absent=str(g.absent).lower())
+        if self.pzt_gate is not None:
+            g = self.pzt_gate
+            values.update(pzt_waits=g.waits, pzt_wait_s=f'{g.waited_s:.3f}',
+                          pzt_absent=str(g.absent).lower())
         waiting = [] if self._started or self.mode == 'lockstep' else self._start_blockers()
         if waiting:
             values['waiting_for'] = ', '.join(waiting)
