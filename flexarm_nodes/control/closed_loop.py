@@ -45,7 +45,12 @@ class RunSpec:
     given the true excitation(t) in place of the estimated disturbance (separates what the
     estimator costs a feed-forward from what the actuator geometry allows); state_oracle:
     the law is given the plant's true modal state (the full state projected on the model's
-    modes, `modal.modal_coordinates`) in place of the estimate (LTI plants with free joints).
+    modes, `modal.modal_coordinates`) in place of the estimate (LTI plants with free joints);
+    excitation_input: where excitation(t) enters (`disturbance_inputs`): 'joint_torque'
+    [N·m] (added to the motor command), 'pzt' [V] (added to the PZT voltage) or 'tip_force'
+    [N] (normal to the link at its tip); with 'pzt' or 'tip_force' the joint loop must be
+    off and the estimator's torque unknown, and the estimator and law model the disturbance
+    where it enters (`disturbance_inputs.design_model`).
     """
 
     duration: float = 5.0
@@ -66,6 +71,7 @@ class RunSpec:
     reference_timeout: float = 0.0
     disturbance_oracle: bool = False
     state_oracle: bool = False
+    excitation_input: str = 'joint_torque'
 
 
 @dataclass(frozen=True)
@@ -88,11 +94,17 @@ def run_closed_loop(plant: Plant, spec: RunSpec) -> RunResult:
     if spec.disturbance_oracle and spec.excitation is None:
         raise ValueError('disturbance_oracle needs an excitation: there is no true '
                          'disturbance to give the law')
+    where = spec.excitation_input
+    tip = where == 'tip_force'
     sim = SimLoop(plant, SimConfig(sensor_rate=spec.sensor_rate, command_timeout=0.0,
-                                   seed=spec.seed))
+                                   seed=spec.seed,
+                                   **({'disturbance_duration': 1.0 / spec.sensor_rate}
+                                      if tip else {})))
     sim.reset(spec.q0, spec.elastic0, spec.elastic_velocity0)
     T = sim.period
     lm = plant.linearize(spec.q0)
+    if where != 'joint_torque':
+        lm = _disturbance_design_model(plant, lm, spec)
     n_gauges = len(plant.gauge_names)
     law = build_law(spec.law, lm, n_gauges, static_strain_model(plant),
                     strain_coupling_model(plant))
@@ -134,22 +146,44 @@ def run_closed_loop(plant: Plant, spec: RunSpec) -> RunResult:
             next_ref += spec.reference_period
         lo = ctl.step(t, T, s.position, s.velocity)
         tau = lo.torque if spec.pi_enabled else np.zeros(nj)
-        if spec.excitation is not None:
-            tau = tau + np.asarray(spec.excitation(t), dtype=float)
         V = out.pzt if law.uses_pzt else np.zeros(npzt)
+        V_plant = V
+        if spec.excitation is not None:
+            d = np.asarray(spec.excitation(t), dtype=float)
+            if where == 'joint_torque':
+                tau = tau + d
+            elif where == 'pzt':
+                V_plant = V + d
+            else:
+                sim.disturb(Wrench(plant.link_name, np.array([0.0, float(d[0]), 0.0]),
+                                   np.zeros(3), frame=plant.link_name), t)
         for key, val in (('t', t), ('q', s.position), ('v', s.velocity), ('torque', tau),
                          ('strain', s.strain), ('accel', s.accel), ('xi', lo.v_cmd),
                          ('pzt', V), ('f', np.zeros(0) if est is None else est.f)):
             rows[key].append(val)
         sim.offer_torque(plant.joint_names, tau, t)
         if npzt:
-            sim.offer_pzt(plant.pzt_names, V, t)
+            sim.offer_pzt(plant.pzt_names, V_plant, t)
         pzt_prev = V
         v_prev = s.velocity.copy()
         s = sim.advance(t)
     arr = {k: np.array(v) for k, v in rows.items()}
     return RunResult(arr['t'], arr['q'], arr['v'], arr['torque'], arr['strain'], arr['accel'],
                      arr['xi'], arr['pzt'], arr['f'])
+
+
+def _disturbance_design_model(plant: Plant, lm, spec: RunSpec):
+    """The estimator's and law's model for a disturbance at spec.excitation_input."""
+    from flexarm_nodes.control.disturbance_inputs import design_model, disturbance_vector
+
+    b = disturbance_vector(plant, lm, spec.excitation_input)    # ValueError for a bad input
+    if spec.law.law != 'lqr_hybrid':
+        return lm                                # no law or estimator uses the model
+    if spec.pi_enabled or spec.law.estimator.torque_input != 'unknown':
+        raise ValueError(f'excitation_input {spec.excitation_input!r} needs pi_enabled=False '
+                         "and the estimator's torque_input 'unknown' (the joint column of "
+                         'the model then carries the disturbance)')
+    return design_model(lm, b)
 
 
 def _state_oracle(plant: Plant, lm, estimator: ModalEstimator | None
