@@ -151,42 +151,54 @@ def run_study(s: DisturbanceStudySettings = DisturbanceStudySettings(),
     plant = build_plant('fem_link')
     freqs = modal_model(plant.linearize()).freqs_hz[:2]
     rows: list[DisturbanceRow] = []
-    done = 0
+    counter = [0]
 
     def tick(note: str) -> None:
-        nonlocal done
-        done += 1
+        counter[0] += 1
         if progress is not None:
-            progress(done, note)
-    base_est = fem_estimator_settings()
+            progress(counter[0], note)
     for where, amp in zip(s.inputs, s.amplitudes):
-        scale = amp / _RATE_REFERENCE    # random-walk intensity in proportion to the size
         for dt in s.sample_times:
-            est = replace(base_est, dt=dt,
-                          disturbance_rate_std=base_est.disturbance_rate_std * scale)
             for shape in SHAPES:
-                exc = excitation(shape, freqs, amp, noise_ratio=s.noise_ratio, dt=dt,
-                                 duration=s.duration, seed=s.seed)
-                base = dict(duration=s.duration, excitation=exc, pi_enabled=False,
-                            sensor_rate=1.0 / dt, excitation_input=where)
-                off = run_closed_loop(plant, RunSpec(**base))
-                tick(f'{where} {1e3 * dt:g} ms {shape} off')
-                m = off.t >= s.settle
+                rows += _case(plant, s, _Case(where, amp, dt, shape), freqs, tick)
+    return rows
 
-                def one(h: int, ff: bool, oracle: bool = False) -> DisturbanceRow:
-                    res = run_closed_loop(plant, RunSpec(
-                        **base, disturbance_oracle=oracle, state_oracle=oracle, law=LawSettings(
-                            law='lqr_hybrid', lqr_q0=s.q0, lqr_r=s.r, lqr_delay_steps=h,
-                            feedforward=ff, estimator=est)))
-                    tick(f'{where} {1e3 * dt:g} ms {shape} h={h}')
-                    return DisturbanceRow(where, dt, shape, h, ff, oracle,
-                                          rms_ratio(res.accel[m, 1], off.accel[m, 1]),
-                                          float(np.max(np.abs(res.pzt))))
-                for h in s.delays:
-                    rows += [one(h, False), one(h, True)]
-                if shape == 'two_tone':
-                    rows += [one(h, ff, oracle=True) for h in sorted({0, _PAPER_DELAY})
-                             for ff in (False, True)]
+
+@dataclass(frozen=True)
+class _Case:
+    where: str
+    amplitude: float
+    dt: float
+    shape: str
+
+
+def _case(plant, s: DisturbanceStudySettings, c: _Case, freqs, tick) -> list[DisturbanceRow]:
+    """The runs of one (input, ΔT, shape): off, then lqr_hybrid over h with and without K_f
+    (+ the oracle runs for two_tone)."""
+    base_est = fem_estimator_settings()
+    est = replace(base_est, dt=c.dt, disturbance_rate_std=base_est.disturbance_rate_std
+                  * c.amplitude / _RATE_REFERENCE)
+    exc = excitation(c.shape, freqs, c.amplitude, noise_ratio=s.noise_ratio, dt=c.dt,
+                     duration=s.duration, seed=s.seed)
+    base = dict(duration=s.duration, excitation=exc, pi_enabled=False,
+                sensor_rate=1.0 / c.dt, excitation_input=c.where)
+    off = run_closed_loop(plant, RunSpec(**base))
+    tag = f'{c.where} {1e3 * c.dt:g} ms {c.shape}'
+    tick(tag + ' off')
+    m = off.t >= s.settle
+    grid = [(h, ff, False) for h in s.delays for ff in (False, True)]
+    if c.shape == 'two_tone':
+        grid += [(h, ff, True) for h in sorted({0, _PAPER_DELAY}) for ff in (False, True)]
+    rows = []
+    for h, ff, oracle in grid:
+        res = run_closed_loop(plant, RunSpec(
+            **base, disturbance_oracle=oracle, state_oracle=oracle, law=LawSettings(
+                law='lqr_hybrid', lqr_q0=s.q0, lqr_r=s.r, lqr_delay_steps=h,
+                feedforward=ff, estimator=est)))
+        tick(f'{tag} h={h}')
+        rows.append(DisturbanceRow(c.where, c.dt, c.shape, h, ff, oracle,
+                                   rms_ratio(res.accel[m, 1], off.accel[m, 1]),
+                                   float(np.max(np.abs(res.pzt)))))
     return rows
 
 
@@ -237,7 +249,7 @@ def study_lines(rows: Sequence[DisturbanceRow], s: DisturbanceStudySettings) -> 
     for where, amp in zip(s.inputs, s.amplitudes):
         unit = DISTURBANCE_UNITS[where]
         for dt in s.sample_times:
-            def series(shape, ff):
+            def series(shape, ff, where=where, dt=dt):
                 return ' / '.join(pct(find(rows, where, dt, shape, h, ff)) for h in s.delays)
             peaks = [r.peak_voltage for r in rows if r.excitation_input == where
                      and abs(r.sample_time - dt) < 1e-12 and not r.oracle]

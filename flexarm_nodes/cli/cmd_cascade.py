@@ -16,10 +16,13 @@ def register(sub) -> None:
                        'predicted state, estimated or true state, at 2 and 5 ms ([DelayKF]), '
                        'tudora3 strain_feedback '
                        'decay over q2 ([EAMPC]); prints each beside the paper figure.')
-    p.add_argument('--only', choices=('piezo', 'fem', 'tudora', 'table3'), action='append',
+    p.add_argument('--only', choices=('piezo', 'fem', 'tudora', 'table3', 'fem-disturbance'),
+                   action='append',
                    help='run only these studies (repeatable); table3 ([OptPZT] Table 3: '
                    'quintic vs GA vs GA + PZT and ZV/ZVD/EI-shaped quintics on the model and '
-                   'on a rig) runs only when named')
+                   'on a rig) and fem-disturbance ([DelayKF] with the disturbance as a hub '
+                   'torque, in the PZT channel or at the tip, delay 0-6 dT at 2 and 5 ms, '
+                   'hybrid vs feedback only; ~80 s) run only when named')
     p.add_argument('--generations', type=int, default=60,
                    help='table3: GA generations (default 60)')
     p.add_argument('--population', type=int, default=50,
@@ -102,7 +105,21 @@ def run(args: argparse.Namespace) -> int:
                   f' strain_feedback {sf:.2f} 1/s')
     if table3 is not None:
         run_table3_text(table3)
+    if 'fem-disturbance' in only:
+        run_disturbance_text(args.lqr_q0)
     return 0
+
+
+def run_disturbance_text(q0: float) -> None:
+    """[DelayKF]'s RMS-ratio study for each disturbance input, with a progress bar (stderr)."""
+    from flexarm_nodes.cli.progress_bar import ProgressBar
+    from flexarm_studies import delaykf_disturbance as dd
+
+    s = dd.DisturbanceStudySettings(q0=q0)
+    bar = ProgressBar(dd.n_runs(s), 'runs')
+    rows = dd.run_study(s, bar.update)
+    bar.close()
+    print('\n'.join(dd.study_lines(rows, s)))
 
 
 def table3_settings(args: argparse.Namespace):
