@@ -202,6 +202,27 @@ def _case(plant, s: DisturbanceStudySettings, c: _Case, freqs, tick) -> list[Dis
     return rows
 
 
+def reach_residuals(s: DisturbanceStudySettings) -> dict[tuple[str, float], float]:
+    """Per (input, ΔT), ‖Γ_f − Γ̄K_f‖ / ‖Γ_f‖ at 0 ΔT delay: the share of the disturbance's
+    modal input that K_f = Γ̄⁺Γ_f cannot cancel through the one PZT."""
+    from flexarm_nodes.control.cascade import build_law
+    from flexarm_nodes.control.disturbance_inputs import design_model, disturbance_vector
+    from flexarm_nodes.control.lqr import feedforward_residual
+
+    plant = build_plant('fem_link')
+    lm = plant.linearize()
+    out = {}
+    for where in s.inputs:
+        for dt in s.sample_times:
+            est = replace(fem_estimator_settings(), dt=dt)
+            law = build_law(LawSettings(law='lqr_hybrid', lqr_q0=s.q0, lqr_r=s.r,
+                                        estimator=est),
+                            design_model(lm, disturbance_vector(plant, lm, where)), 1)
+            out[(where, dt)] = float(feedforward_residual(law.delay.Gamma_bar,
+                                                          law.dm.Gamma_f))
+    return out
+
+
 def find(rows: Sequence[DisturbanceRow], where: str, dt: float, shape: str, h: int,
          ff: bool, oracle: bool = False) -> float:
     """The ratio of one run (nan if the grid did not hold it)."""
@@ -246,6 +267,7 @@ def study_lines(rows: Sequence[DisturbanceRow], s: DisturbanceStudySettings) -> 
              f'  paper: {pct(DELAYKF_FIGURES["delay_0"])} % at 0 dT -> '
              f'{pct(DELAYKF_FIGURES["delay_3"])} % at 3 dT (harmonic + white noise); '
              f'feedback only 10 % -> hybrid {pct(DELAYKF_FIGURES["hybrid"])} % (two-tone)']
+    reach = reach_residuals(s)
     for where, amp in zip(s.inputs, s.amplitudes):
         unit = DISTURBANCE_UNITS[where]
         for dt in s.sample_times:
@@ -254,7 +276,9 @@ def study_lines(rows: Sequence[DisturbanceRow], s: DisturbanceStudySettings) -> 
             peaks = [r.peak_voltage for r in rows if r.excitation_input == where
                      and abs(r.sample_time - dt) < 1e-12 and not r.oracle]
             lines.append(f'  {where} ({amp:g} {unit} per tone), dT = {1e3 * dt:g} ms '
-                         f'(peak {max(peaks, default=float("nan")):.0f} V):')
+                         f'(peak {max(peaks, default=float("nan")):.0f} V; at 0 dT '
+                         f'{100 * reach[(where, dt)]:.2f} % of its modal input is out of '
+                         "the PZT's reach):")
             lines.append(f'    harmonic + noise, hybrid:    {series("two_tone_noise", True)} %')
             lines.append(f'    two-tone, feedback only:     {series("two_tone", False)} %')
             lines.append(f'    two-tone, hybrid:            {series("two_tone", True)} %')
