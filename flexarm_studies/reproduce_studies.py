@@ -234,7 +234,7 @@ def studies() -> tuple[Study, ...]:
             Study(delaykf, 100.0, '[DelayKF]', DELAYKF_TITLE,
                   (('hybrid, delay 0 → 3 ΔT', '10 % → 4 %'),
                    ('feedback only → hybrid', '10 % → 3.8 %'))),
-            Study(eampc, 260.0, '[EAMPC]', EAMPC_TITLE,
+            Study(eampc, 60.0, '[EAMPC]', EAMPC_TITLE,
                   (('experiments 1–4: controllability, joint-2 delay, plane-1 decay',
                     'Figs. 3–7'),)),
             Study(liang2024, 120.0 if importlib.util.find_spec(LIANG_MODULE) else 0.0,
