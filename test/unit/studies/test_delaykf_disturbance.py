@@ -56,3 +56,18 @@ def test_tiny_grid_gives_finite_rows_and_verdicts_for_every_input():
     assert [x.excitation_input for x in v] == ['joint_torque', 'pzt', 'tip_force']
     text = '\n'.join(dd.study_lines(rows, s))
     assert 'pzt (10 V per tone), dT = 5 ms' in text and 'claim' in text
+
+
+def test_the_command_runs_the_study_and_prints_the_verdicts(monkeypatch, capsys):
+    from flexarm_nodes.cli.main import main
+
+    real = dd.DisturbanceStudySettings
+    tiny = dict(delays=(0, 3), sample_times=(0.005,), duration=0.4, settle=0.1)
+    monkeypatch.setattr(dd, 'DisturbanceStudySettings',
+                        lambda **kw: real(**{**tiny, **kw}))
+    assert main(['cascade', '--only', 'fem-disturbance']) == 0
+    cap = capsys.readouterr()
+    assert cap.out.startswith('[DelayKF] / fem_link: RMS(tip accel)')
+    assert cap.out.count('claim') == 2 * 3                           # two claims, 3 inputs
+    assert 'runs [' in cap.err                                       # the progress bar
+    assert main(['cascade', '--only', 'fem-disturbance', '--lqr-q0', '-1']) == 2
