@@ -53,21 +53,28 @@ def optpzt(progress: Progress | None = None) -> Section:
     res = run_table3(Table3Settings())
     a = {(r.move, r.pzt): r for r in res.rows if r.case == 'a'}
     b = {(r.move, r.pzt): r for r in res.rows if r.case == 'b'}
+    notes = {('quintic', False): ('(a) the optimiser\'s model, hub exact: close to the paper; '
+                                  '(b) a rig (f₁ +5 %, damping ×1.5, hub in a 10 Hz PI loop): '
+                                  'the loop damps the first mode (docs/offline_ga.md)'),
+             ('GA', False): 'the GA move optimised with the PZT in the loop, run without it',
+             ('GA', True): ('faster than the paper: its L-type gain is not given; here '
+                            'k = −0.02 V·s/µε takes ζ₁ to ~0.06–0.08 (docs/offline_ga.md)')}
     rows = []
     for key, fig, paper in ((('quintic', False), 'settling to 0.1 V, quintic', 'quintic'),
                             (('GA', False), 'settling, GA-optimal move', 'optimal'),
                             (('GA', True), 'settling, GA-optimal move + PZT', 'optimal+pzt')):
         rows.append(Row(fig, f'{OPTPZT_TABLE3[paper]:.1f} s (experiment)',
-                        f'(a) {_s(a[key].settling)}; (b) {_s(b[key].settling)}',
-                        '(a) the optimiser\'s model, hub exact; (b) a rig: f₁ +5 %, damping '
-                        '×1.5, hub in a 10 Hz PI loop (docs/offline_ga.md)'))
+                        f'(a) {_s(a[key].settling)}; (b) {_s(b[key].settling)}', notes[key]))
     ga = a[('GA', True)], b[('GA', True)]
+    limit = 100 * OPTPZT_TABLE3['residual_fraction_below']
+    met = ['met' if g.residual_percent < limit else
+           f'missed by {g.residual_percent - limit:.1f} points' for g in ga]
     rows.append(Row('residual peak, GA-optimal + PZT (% of the quintic)',
-                    f'{OPTPZT_TABLE3["residual_optimal+pzt_volts"]:.2f} V (< 10 %)',
+                    f'{OPTPZT_TABLE3["residual_optimal+pzt_volts"]:.2f} V (< {limit:.0f} %)',
                     f'(a) {ga[0].residual_peak:.2f} V ({ga[0].residual_percent:.1f} %); '
                     f'(b) {ga[1].residual_peak:.2f} V ({ga[1].residual_percent:.1f} %)',
-                    'the paper\'s rig, gauge amplifier and PZT gain are not given; the L-type '
-                    'gain here is −0.02 V·s/µε'))
+                    f'"< {limit:.0f} %": (a) {met[0]}, (b) {met[1]}; volts differ with the '
+                    'gauge amplifier (0.1 V/µε here, the paper\'s is not given)'))
     zv = a[('ZV', False)], b[('ZV', False)]
     rows.append(Row('ZV-shaped quintic (not in the paper): residual, settling',
                     '—', f'(a) {zv[0].residual_percent:.1f} %, {_s(zv[0].settling)}; '
@@ -103,6 +110,14 @@ def delaykf(progress: Progress | None = None) -> Section:
                        f'(true state and disturbance, 0 ΔT: {pct(v.oracle_feedforward[0])} → '
                        f'{pct(v.oracle_feedforward[1])})',
                        'reproduced' if v.feedforward_reproduced else _ff_note(where)))
+    vs = dd.verdicts(rows_)
+    hits = [f'{v.excitation_input} at {1e3 * v.sample_time:g} ms' for v in vs
+            if v.delay_reproduced or v.feedforward_reproduced]
+    out.append(Row('which disturbance input reproduces either claim (hub torque, PZT '
+                   'channel, tip force; ΔT 2 and 5 ms)', '— (the paper: a torque)',
+                   ', '.join(hits) if hits else 'none',
+                   'criterion: both figures of a claim within ±50 % of the paper\'s '
+                   '(docs/cascade.md#delaykf-where-the-disturbance-enters)'))
     return Section('[DelayKF]', DELAYKF_TITLE, tuple(out), seconds=time.perf_counter() - t0)
 
 
@@ -169,6 +184,15 @@ def eampc(progress: Progress | None = None, duration: float = 12.0) -> Section:
                     'q2 moves later, f₁₁ kept higher longer',
                     f'q2 passes −π/4 {d:.2f} s later; mean f₁₁ {f11(4, 1.5).mean():.3f} '
                     f'({f11(4, 0.0).mean():.3f})', 'Fig. 6–7 (no number in the text)'))
+    solve = np.concatenate([runs[(n, 1.5)].solve_times for n in (1, 2, 3, 4)])
+    iters = np.concatenate([runs[(n, 1.5)].iterations for n in (1, 2, 3, 4)])
+    rows.append(Row('planner solve time per step (aware, experiments 1–4)',
+                    '19 ms average (IPOPT ≤ 25 iterations, i5-6500)',
+                    f'mean {1e3 * np.mean(solve):.1f} ms, max {1e3 * np.max(solve):.1f} ms; '
+                    f'mean {np.mean(iters):.1f} iterations',
+                    'flexarm\'s real-time SQP (the default solver, not IPOPT) on a shared 2-core VM '
+                    '(docs/mpc.md); wall-clock, '
+                    'moves with the load'))
     plant = build_plant('tudora3')
     settle = {}
     for beta in (0.0, 1.5):
@@ -182,8 +206,10 @@ def eampc(progress: Progress | None = None, duration: float = 12.0) -> Section:
                     'conventional → aware', 'decays "noticeably faster" with aware planning',
                     f'{settle[0.0].settling_time:.2f} s → {settle[1.5].settling_time:.2f} s '
                     f'(RMS {settle[0.0].rms:.2f} → {settle[1.5].rms:.2f} µε)',
-                    'modal model of the plant, fixed k₁₁ (vibration_study); over DDS with the '
-                    'full plant the aware run is not faster (docs/results.md, the demo)'))
+                    ('faster with aware planning, as the paper' if settle[1.5].settling_time
+                     < settle[0.0].settling_time else 'not faster')
+                    + ' — on the modal model with a fixed k₁₁ (vibration_study); over DDS with '
+                    'the full plant the aware run is not faster (docs/results.md, the demo)'))
     return Section('[EAMPC]', EAMPC_TITLE, tuple(rows), seconds=time.perf_counter() - t0)
 
 
