@@ -45,6 +45,15 @@ def _s(x: float) -> str:
     return 'never' if math.isinf(x) else f'{x:.2f} s'
 
 
+def _within(value: float, paper: float, tol: float = 0.1) -> bool:
+    """value within ±tol (relative) of the paper's: counted as reproduced."""
+    return bool(math.isfinite(value) and abs(value - paper) <= tol * abs(paper))
+
+
+def _said(ok: bool, text: str) -> str:
+    return ('reproduced; ' if ok else 'not reproduced; ') + text
+
+
 def optpzt(progress: Progress | None = None) -> Section:
     """[OptPZT] Table 3 on the optimiser's model (a) and on the rig (b)."""
     from flexarm_studies.optpzt_table3 import OPTPZT_TABLE3, Table3Settings, run_table3
@@ -63,8 +72,13 @@ def optpzt(progress: Progress | None = None) -> Section:
     for key, fig, paper in ((('quintic', False), 'settling to 0.1 V, quintic', 'quintic'),
                             (('GA', False), 'settling, GA-optimal move', 'optimal'),
                             (('GA', True), 'settling, GA-optimal move + PZT', 'optimal+pzt')):
+        hit = [c for c, r in (('a', a[key]), ('b', b[key]))
+               if _within(r.settling, OPTPZT_TABLE3[paper])]
+        verdict = (f'reproduced (±10 %) on ({", ".join(hit)}); ' if hit
+                   else 'not reproduced (±10 %); ')
         rows.append(Row(fig, f'{OPTPZT_TABLE3[paper]:.1f} s (experiment)',
-                        f'(a) {_s(a[key].settling)}; (b) {_s(b[key].settling)}', notes[key]))
+                        f'(a) {_s(a[key].settling)}; (b) {_s(b[key].settling)}',
+                        verdict + notes[key]))
     ga = a[('GA', True)], b[('GA', True)]
     limit = 100 * OPTPZT_TABLE3['residual_fraction_below']
     met = ['met' if g.residual_percent < limit else
@@ -166,15 +180,19 @@ def eampc(progress: Progress | None = None, duration: float = 12.0) -> Section:
     rows.append(Row('exp. 1 (q2 = 0): controllability f₁₁, aware vs conventional',
                     'at its maximum (1); both the same',
                     f'max f₁₁ {f11(1, 1.5).max():.3f} / {f11(1, 0.0).max():.3f}; '
-                    f'max |Δq| {dq:.1e} rad', 'Fig. 3 (no number in the text)'))
+                    f'max |Δq| {dq:.1e} rad',
+                    _said(dq < 1e-3 and f11(1, 1.5).max() > 0.999, 'Fig. 3 (no number in '
+                          'the text)')))
     rows.append(Row('exp. 2 (q2 = −π/4): peak f₁₁, aware (conventional)',
                     '"almost 1" (stays 0.7)',
-                    f'{f11(2, 1.5).max():.3f} ({f11(2, 0.0).max():.3f})', 'Fig. 3'))
+                    f'{f11(2, 1.5).max():.3f} ({f11(2, 0.0).max():.3f})',
+                    _said(f11(2, 1.5).max() > 0.9 and f11(2, 0.0).max() < 0.75, 'Fig. 3')))
     rows.append(Row('exp. 3 (q2 = −π/2): peak f₁₁, aware (conventional); q2 range',
                     'rises from 0 (stays 0); q2 leaves −π/2 and returns',
                     f'{f11(3, 1.5).max():.3f} ({f11(3, 0.0).max():.3f}); '
                     f'q2 {runs[(3, 1.5)].q[:, 1].min():.2f} … {runs[(3, 1.5)].q[:, 1].max():.2f}'
-                    ' rad', 'Fig. 3–4'))
+                    ' rad', _said(f11(3, 1.5).max() > 0.5 and f11(3, 0.0).max() < 0.05,
+                                  'Fig. 3–4 (no number in the text)')))
 
     def half(n: int, beta: float) -> float:
         q2 = runs[(n, beta)].q[:, 1]
@@ -183,16 +201,17 @@ def eampc(progress: Progress | None = None, duration: float = 12.0) -> Section:
     rows.append(Row('exp. 4 (f₁₁ 1 → 0): joint 2 delayed; mean f₁₁ aware (conventional)',
                     'q2 moves later, f₁₁ kept higher longer',
                     f'q2 passes −π/4 {d:.2f} s later; mean f₁₁ {f11(4, 1.5).mean():.3f} '
-                    f'({f11(4, 0.0).mean():.3f})', 'Fig. 6–7 (no number in the text)'))
+                    f'({f11(4, 0.0).mean():.3f})',
+                    _said(d > 0 and f11(4, 1.5).mean() > f11(4, 0.0).mean(),
+                          'Fig. 6–7 (no number in the text)')))
     solve = np.concatenate([runs[(n, 1.5)].solve_times for n in (1, 2, 3, 4)])
     iters = np.concatenate([runs[(n, 1.5)].iterations for n in (1, 2, 3, 4)])
     rows.append(Row('planner solve time per step (aware, experiments 1–4)',
                     '19 ms average (IPOPT ≤ 25 iterations, i5-6500)',
                     f'mean {1e3 * np.mean(solve):.1f} ms, max {1e3 * np.max(solve):.1f} ms; '
                     f'mean {np.mean(iters):.1f} iterations',
-                    'flexarm\'s real-time SQP (the default solver, not IPOPT) on a shared 2-core VM '
-                    '(docs/mpc.md); wall-clock, '
-                    'moves with the load'))
+                    'flexarm\'s real-time SQP (the default solver, not IPOPT) on a shared '
+                    '2-core VM (docs/mpc.md); wall-clock, moves with the load'))
     plant = build_plant('tudora3')
     settle = {}
     for beta in (0.0, 1.5):
@@ -206,8 +225,8 @@ def eampc(progress: Progress | None = None, duration: float = 12.0) -> Section:
                     'conventional → aware', 'decays "noticeably faster" with aware planning',
                     f'{settle[0.0].settling_time:.2f} s → {settle[1.5].settling_time:.2f} s '
                     f'(RMS {settle[0.0].rms:.2f} → {settle[1.5].rms:.2f} µε)',
-                    ('faster with aware planning, as the paper' if settle[1.5].settling_time
-                     < settle[0.0].settling_time else 'not faster')
+                    ('reproduced: faster with aware planning' if settle[1.5].settling_time
+                     < settle[0.0].settling_time else 'not reproduced: not faster')
                     + ' — on the modal model with a fixed k₁₁ (vibration_study); over DDS with '
                     'the full plant the aware run is not faster (docs/results.md, the demo)'))
     return Section('[EAMPC]', EAMPC_TITLE, tuple(rows), seconds=time.perf_counter() - t0)
