@@ -43,6 +43,7 @@ class RosGoalClient:
         self.result: tuple[int, str] | None = None
         self.restarts = 0
         self.goal_id = ''
+        self._early: list = []   # planner status entries seen between send and the response
 
     def server_ready(self) -> bool:
         return self._client.server_is_ready()
@@ -54,6 +55,7 @@ class RosGoalClient:
         """Send the goal (again: a new goal id; the previous request is forgotten)."""
         token = self._token = object()
         self.response, self._handle, self._progress = None, None, None
+        self._early = []
         future = self._client.send_goal_async(
             self._goal, feedback_callback=lambda msg: self._on_feedback(token, msg))
         future.add_done_callback(lambda f: self._on_response(token, f))
@@ -72,6 +74,9 @@ class RosGoalClient:
         """Planner status entries: a restart without this goal counts in `restarts`."""
         progress = self._progress
         if progress is None:
+            # the planner's 'accepted' event can arrive before the action's response: kept,
+            # and replayed once the response names the goal id
+            self._early.extend(e for e in entries if e.name == 'mpc_planner')
             return
         for entry in entries:
             if entry.name == 'mpc_planner':
@@ -91,6 +96,9 @@ class RosGoalClient:
         self._handle = handle
         self.goal_id = bytes(handle.goal_id.uuid).hex()
         self._progress = GoalProgress(self.goal_id)
+        self._progress.server_accepted()
+        early, self._early = self._early, []
+        self.on_status([e for e in early if e.values.get('goal_id') == self.goal_id])
         handle.get_result_async().add_done_callback(lambda f: self._on_result(token, f))
 
     def _on_feedback(self, token, msg) -> None:

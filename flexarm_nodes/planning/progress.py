@@ -55,6 +55,13 @@ class GoalProgress:
     def done(self) -> bool:
         return self.outcome in ('reached', 'rejected', 'preempted', 'stopped')
 
+    def server_accepted(self) -> None:
+        """The planner accepted the goal through its action (its status may not have named the
+        accepting instance yet: the first status entry that does, or one from a planner without
+        any goal, tells)."""
+        if self.outcome == 'pending':
+            self.outcome = 'accepted'
+
     def on_status(self, values: Mapping[str, str], message: str = '') -> None:
         """Feed one mpc_planner status entry."""
         gid = values.get('goal_id', '')
@@ -71,6 +78,15 @@ class GoalProgress:
                 self.outcome, self.reason = 'preempted', f'preempted by {gid}'
             return
         self.latest = dict(values)
+        if self.outcome == 'accepted' and instance and not self.instance:
+            if gid == self.goal_id:
+                self.instance = instance
+            elif not gid and values.get('state') == 'idle':
+                # accepted, but no status named the instance before this planner without any
+                # goal spoke (the one that accepted died quickly): it lost the goal, resend
+                self.outcome = 'pending'
+                self.restarts += 1
+                return
         if self.outcome == 'accepted' and instance and self.instance and \
                 instance != self.instance and gid != self.goal_id:
             if gid:

@@ -306,3 +306,23 @@ def test_a_bad_measured_q_is_refused_before_the_solver(planner, q):
     planner.set_goal([0.5, -0.7854, 1.5708])
     with pytest.raises(GoalRejected, match='measured q'):
         planner.step(q)
+
+
+def test_an_action_goal_accepted_by_a_planner_that_died_before_its_status_named_it():
+    """`flexarm goal` (the action client) knows its goal was accepted from the response, but
+    the planner was killed before any status named the accepting instance: the first status
+    from a planner without a goal is a restart (resend), one naming the goal sets the
+    instance."""
+    from flexarm_nodes.planning.progress import GoalProgress
+
+    p = GoalProgress('abc')
+    p.server_accepted()
+    assert p.outcome == 'accepted' and p.instance == ''
+    p.on_status({'goal_id': '', 'instance': 'new', 'state': 'idle'})
+    assert p.outcome == 'pending' and p.restarts == 1
+    q = GoalProgress('abc')
+    q.server_accepted()
+    q.on_status({'goal_id': 'abc', 'instance': 'first', 'state': 'moving'})
+    assert q.outcome == 'accepted' and q.instance == 'first'
+    q.on_status({'goal_id': '', 'instance': 'second', 'state': 'idle'})
+    assert q.outcome == 'pending' and q.restarts == 1
