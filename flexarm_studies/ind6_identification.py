@@ -28,10 +28,9 @@ import numpy as np
 
 from flexarm_nodes.identification.excitation import (ExcitationSettings, design_excitation,
                                                       limit_box)
-from flexarm_nodes.identification.identified_model import InverseDynamics
-from flexarm_nodes.identification.pipeline import Identification, Identifier, torque_rms
+from flexarm_nodes.identification.pipeline import Identification, Identifier
 from flexarm_nodes.identification.robot_model import robot_truth
-from flexarm_nodes.identification.signals import FilterSettings, JointSamples, prepare
+from flexarm_nodes.identification.signals import FilterSettings, prepare
 from flexarm_nodes.models.elastic_joint_friction import PiecewiseFriction
 from flexarm_nodes.parameters import param
 
@@ -191,7 +190,8 @@ def run_study(settings: StudySettings = StudySettings(), progress=None) -> Study
     truth = robot_truth(plant)
     start = np.asarray(plant.spec.poses[settings.start_pose], dtype=float)
     idents = {fr: Identifier(truth.model, truth.thresholds, settings.robot, plant.joint_names,
-                             plant.position_limits, friction=fr) for fr in (False, True)}
+                             plant.position_limits, friction=fr, filters=settings.filters)
+              for fr in (False, True)}
     box = limit_box(start, plant.position_limits, plant.planner_velocity_limits,
                     plant.planner_acceleration_limits, settings.excitation.amplitude)
     exc = design_excitation(idents[True].reg, idents[True].base, start, box,
@@ -222,9 +222,7 @@ def run_study(settings: StudySettings = StudySettings(), progress=None) -> Study
             tick(f'{name}: {method}{" + friction" if fr else ""}')
             rms = np.full(n, np.nan)
             if res.model is not None:
-                inv = InverseDynamics(res.model, truth.model)
-                v: JointSamples = data['val']
-                rms = torque_rms(inv(v.q, v.qd, v.qdd), v.tau)
+                rms = idents[fr].validation_rms(res.model, data['val'])
             extra = {}
             if fr and res.model is not None:
                 e = beta_errors(res.model.beta, beta_true)

@@ -14,7 +14,7 @@ from flexarm_nodes.identification.ols import ordinary_least_squares
 from flexarm_nodes.identification.physical import Violation, violations
 from flexarm_nodes.identification.regressor import (BaseParameters, FrictionThresholds,
                                                      RigidRegressor, base_parameters)
-from flexarm_nodes.identification.signals import JointSamples
+from flexarm_nodes.identification.signals import FilterSettings, JointSamples, parallel_filter
 
 
 @dataclass(frozen=True)
@@ -35,8 +35,10 @@ class Identifier:
     """Regressor and base parameters of one robot, built once; `identify` per data set."""
 
     def __init__(self, model, thresholds: FrictionThresholds, robot: str,
-                 joint_names, position_limits, friction: bool = True) -> None:
+                 joint_names, position_limits, friction: bool = True,
+                 filters: FilterSettings = FilterSettings()) -> None:
         self.reg = RigidRegressor(model, thresholds, friction=friction)
+        self.filters = filters
         self.base: BaseParameters = base_parameters(self.reg, position_limits)
         self.robot, self.joint_names = robot, tuple(joint_names)
         self.thresholds, self.friction = thresholds, friction
@@ -47,9 +49,8 @@ class Identifier:
         if method not in METHODS:
             raise IdentificationError(f'method = {method!r}: expected one of '
                                       + ', '.join(METHODS))
-        W = self.reg.stack(data.q, data.qd, data.qdd)
-        Wb = self.base.regressor(W)
-        tau = data.tau.ravel()
+        Wb, tau = self.filtered(data)
+        tau = tau.ravel()
         fit = ordinary_least_squares(Wb, tau)
         n = self.reg.n
         if method == 'ols':
@@ -67,6 +68,17 @@ class Identifier:
                          for k in range(n)), float(np.min(res.delta[10 * n:])))
         model = self._model('consistent', res.beta, res.delta, tau.size, res.residual_rms)
         return Identification('ok', model, fit.condition, bad, worst)
+
+    def filtered(self, data: JointSamples) -> tuple[np.ndarray, np.ndarray]:
+        """(W_b, τ (M, n)) of `data`, parallel-filtered (signals.parallel_filter)."""
+        W = self.reg.stack(data.q, data.qd, data.qdd)
+        Wf, tf = parallel_filter(W, data, self.filters)
+        return self.base.regressor(Wf), tf
+
+    def validation_rms(self, ident: IdentifiedModel, data: JointSamples) -> np.ndarray:
+        """Torque RMS per joint [N·m] of `ident` on other data, filtered alike."""
+        Wb, tf = self.filtered(data)
+        return torque_rms((Wb @ ident.beta).reshape(tf.shape), tf)
 
     def _model(self, method, beta, delta, samples, rms) -> IdentifiedModel:
         return IdentifiedModel(self.robot, method, self.friction, self.joint_names,
