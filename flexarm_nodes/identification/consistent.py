@@ -1,7 +1,7 @@
 """Physically consistent identification: least squares under the pseudo-inertia LMIs
 ([Liang2024] eqs. 6–12, as a semidefinite program solved by cvxpy with Clarabel).
 
-    min_δ  ‖Γ − W_b K δ‖² / N + ε ‖P_N δ‖²
+    min_δ  ‖Γ − W_b K δ‖² / ‖Qᵀ Γ‖² + ε ‖P_N δ‖²
     s.t.   J_k(δ_k) ⪰ 0,  m_k ≥ m_min              (every link k; physical.pseudo_inertia)
            B_j ≥ 0,  F_c1, F_v1, F_c2, F_v2 ≥ 0     (rotors, eq. 3 friction, every joint j)
 
@@ -9,10 +9,10 @@ The variable is the full parameter vector δ, mapped to the base parameters by �
 (regressor.BaseParameters): that is [Liang2024]'s split of the unknowns into the base
 parameters β and the independent remainder δ_d, written with the one-to-one map folded in.
 The squared error is taken through the thin QR of W_b (‖Γ − W_b β‖² = ‖Qᵀ Γ − R β‖² +
-const), so the program's size does not grow with the number of samples N; [Liang2024]
+const), so the program's size does not grow with the number of samples; [Liang2024]
 writes the same objective as a Schur-complement LMI (eq. 9), which a conic solver does for
 us. P_N projects onto the null space of K, the directions the torques cannot see: ε
-(default 1e-6) only picks one δ among the many with the same β and does not bias β.
+(default 1e-10) only picks one δ among the many with the same β and does not bias β.
 
 `feasibility(β)` asks the converse question of an unconstrained β̂: the smallest t such
 that some δ with K δ = β has J_k + t 1 ⪰ 0, B + t ≥ 0 and friction + t ≥ 0. t > 0 means no
@@ -35,7 +35,7 @@ class ConsistentSettings:
 
     min_mass: float = field(default=1e-3, metadata=param(
         'lower bound on every link mass (masses > 0)', 'kg', low=0.0, high=1e3))
-    regularisation: float = field(default=1e-6, metadata=param(
+    regularisation: float = field(default=1e-10, metadata=param(
         'ε on the null-space part of δ: picks one full vector among those with the same '
         'base parameters', '', low=0.0, high=1e-2))
     solver: str = field(default='CLARABEL', metadata=param(
@@ -119,7 +119,8 @@ def consistent_least_squares(Wb: np.ndarray, tau: np.ndarray, base: BaseParamete
     n_params = base.K.shape[1]
     d = cp.Variable(n_params)
     beta = base.K @ d
-    objective = cp.sum_squares(R @ beta - y) / tau.size
+    norm = float(np.linalg.norm(y)) or 1.0         # the data term starts near 1: conditioning
+    objective = cp.sum_squares((R @ beta - y) / norm)
     if settings.regularisation > 0:
         objective = objective + settings.regularisation * cp.sum_squares(_null_projector(base)
                                                                          @ d)

@@ -163,7 +163,15 @@ def design_excitation(reg: RigidRegressor, base: BaseParameters, start, box: Lim
                       settings: ExcitationSettings = ExcitationSettings(),
                       progress=None) -> ExcitationResult:
     """An excitation per the module docstring. `progress(k, total)` is called after each
-    SLSQP iteration."""
+    SLSQP iteration. BLAS runs single-threaded inside: the 10³-row SVDs are 5–100× slower
+    with OpenBLAS's threads on a shared machine (0.6 ms against 3–68 ms, 24 Dec 2026)."""
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=1, user_api='blas'):
+        return _design(reg, base, start, box, settings, progress)
+
+
+def _design(reg, base, start, box, settings, progress) -> ExcitationResult:
     n, L, T = reg.n, settings.harmonics, settings.period
     start = np.asarray(start, dtype=float)
     tg = np.linspace(0.0, T, settings.grid, endpoint=False)

@@ -46,6 +46,14 @@ class Identifier:
     def identify(self, data: JointSamples, method: str,
                  settings: ConsistentSettings = ConsistentSettings(),
                  tol: float = 1e-6) -> Identification:
+        """Identify from `data` by `method` (ols | consistent); BLAS single-threaded
+        (excitation.design_excitation says why)."""
+        from threadpoolctl import threadpool_limits
+
+        with threadpool_limits(limits=1, user_api='blas'):
+            return self._identify(data, method, settings, tol)
+
+    def _identify(self, data, method, settings, tol) -> Identification:
         if method not in METHODS:
             raise IdentificationError(f'method = {method!r}: expected one of '
                                       + ', '.join(METHODS))
