@@ -26,8 +26,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from flexarm_nodes.identification.excitation import (ExcitationSettings, design_excitation,
-                                                      limit_box)
+from flexarm_nodes.identification.excitation import ExcitationSettings, design_excitation, limit_box
 from flexarm_nodes.identification.pipeline import Identification, Identifier
 from flexarm_nodes.identification.robot_model import robot_truth
 from flexarm_nodes.identification.signals import FilterSettings, prepare

@@ -181,15 +181,17 @@ def _design(reg, base, start, box, settings, progress) -> ExcitationResult:
 
     # linear limits: per joint j, rows of Bq/Bv/Ba acting on x[j*m:(j+1)*m]
     rows, ub = [], []
+
+    def block(B, j):
+        M = np.zeros((B.shape[0], n * m))
+        M[:, j * m:(j + 1) * m] = B
+        return M
+
     for j in range(n):
-        def block(B):
-            M = np.zeros((B.shape[0], n * m))
-            M[:, j * m:(j + 1) * m] = B
-            return M
         for B, hi, lo in ((Bq, box.position[j, 1] - start[j], start[j] - box.position[j, 0]),
                           (Bv, box.velocity[j], box.velocity[j]),
                           (Ba, box.acceleration[j], box.acceleration[j])):
-            rows += [block(B), -block(B)]
+            rows += [block(B, j), -block(B, j)]
             ub += [np.full(B.shape[0], hi), np.full(B.shape[0], lo)]
     A, u = np.vstack(rows), np.concatenate(ub)
 

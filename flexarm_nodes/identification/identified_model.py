@@ -163,7 +163,6 @@ def _list(value, field: str, n: int, allow_null: bool = False) -> np.ndarray:
 
 
 def _links(doc, names: tuple[str, ...], friction: bool) -> np.ndarray:
-    n = len(names)
     if not isinstance(doc, dict) or set(doc) != set(names):
         _fail('links', doc if not isinstance(doc, dict) else sorted(doc),
               f'a mapping with one entry per joint {list(names)}')

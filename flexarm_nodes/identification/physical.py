@@ -27,9 +27,9 @@ def inertia_matrix(p: np.ndarray) -> np.ndarray:
 def pseudo_inertia(link: np.ndarray) -> np.ndarray:
     """J_k of one link's 10 parameters (module docstring)."""
     link = np.asarray(link, dtype=float)
-    m, h, I = link[0], link[1:4], inertia_matrix(link[4:10])
+    m, h, inertia = link[0], link[1:4], inertia_matrix(link[4:10])
     J = np.zeros((4, 4))
-    J[:3, :3] = 0.5 * np.trace(I) * np.eye(3) - I
+    J[:3, :3] = 0.5 * np.trace(inertia) * np.eye(3) - inertia
     J[:3, 3] = J[3, :3] = h
     J[3, 3] = m
     return J

@@ -6,14 +6,21 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from flexarm_nodes.identification.consistent import (ConsistentSettings,
-                                                      consistent_least_squares, feasibility)
+from flexarm_nodes.identification.consistent import (
+    ConsistentSettings,
+    consistent_least_squares,
+    feasibility,
+)
 from flexarm_nodes.identification.errors import IdentificationError
 from flexarm_nodes.identification.identified_model import METHODS, IdentifiedModel
 from flexarm_nodes.identification.ols import ordinary_least_squares
 from flexarm_nodes.identification.physical import Violation, violations
-from flexarm_nodes.identification.regressor import (BaseParameters, FrictionThresholds,
-                                                     RigidRegressor, base_parameters)
+from flexarm_nodes.identification.regressor import (
+    BaseParameters,
+    FrictionThresholds,
+    RigidRegressor,
+    base_parameters,
+)
 from flexarm_nodes.identification.signals import FilterSettings, JointSamples, parallel_filter
 
 
@@ -36,22 +43,23 @@ class Identifier:
 
     def __init__(self, model, thresholds: FrictionThresholds, robot: str,
                  joint_names, position_limits, friction: bool = True,
-                 filters: FilterSettings = FilterSettings()) -> None:
+                 filters: FilterSettings | None = None) -> None:
         self.reg = RigidRegressor(model, thresholds, friction=friction)
-        self.filters = filters
+        self.filters = filters if filters is not None else FilterSettings()
         self.base: BaseParameters = base_parameters(self.reg, position_limits)
         self.robot, self.joint_names = robot, tuple(joint_names)
         self.thresholds, self.friction = thresholds, friction
 
     def identify(self, data: JointSamples, method: str,
-                 settings: ConsistentSettings = ConsistentSettings(),
+                 settings: ConsistentSettings | None = None,
                  tol: float = 1e-6) -> Identification:
         """Identify from `data` by `method` (ols | consistent); BLAS single-threaded
         (excitation.design_excitation says why)."""
         from threadpoolctl import threadpool_limits
 
         with threadpool_limits(limits=1, user_api='blas'):
-            return self._identify(data, method, settings, tol)
+            return self._identify(data, method, settings if settings is not None
+                                  else ConsistentSettings(), tol)
 
     def _identify(self, data, method, settings, tol) -> Identification:
         if method not in METHODS:

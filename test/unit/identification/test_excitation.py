@@ -5,8 +5,12 @@ import numpy as np
 import pytest
 
 from flexarm_nodes.identification.errors import IdentificationError
-from flexarm_nodes.identification.excitation import (ExcitationSettings, design_excitation,
-                                                      limit_box, sample)
+from flexarm_nodes.identification.excitation import (
+    ExcitationSettings,
+    design_excitation,
+    limit_box,
+    sample,
+)
 
 
 @pytest.fixture(scope='module')

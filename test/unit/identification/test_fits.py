@@ -7,11 +7,13 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from flexarm_nodes.identification.consistent import (ConsistentSettings,
-                                                      consistent_least_squares, feasibility)
+from flexarm_nodes.identification.consistent import (
+    ConsistentSettings,
+    consistent_least_squares,
+    feasibility,
+)
 from flexarm_nodes.identification.errors import IdentificationError
-from flexarm_nodes.identification.excitation import (ExcitationSettings, design_excitation,
-                                                      limit_box)
+from flexarm_nodes.identification.excitation import ExcitationSettings, design_excitation, limit_box
 from flexarm_nodes.identification.ols import ordinary_least_squares
 from flexarm_nodes.identification.physical import pseudo_inertia, violations
 from flexarm_nodes.identification.regressor import random_states

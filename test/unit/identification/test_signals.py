@@ -5,8 +5,12 @@ import numpy as np
 import pytest
 
 from flexarm_nodes.identification.errors import IdentificationError
-from flexarm_nodes.identification.signals import (FilterSettings, JointSamples,
-                                                   parallel_filter, prepare)
+from flexarm_nodes.identification.signals import (
+    FilterSettings,
+    JointSamples,
+    parallel_filter,
+    prepare,
+)
 
 
 def test_a_sine_is_differentiated_with_zero_phase():
