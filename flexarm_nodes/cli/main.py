@@ -17,6 +17,7 @@ from flexarm_nodes.runtime.env import apply_ros_defaults
 # must exist
 SUBCOMMANDS = (
     'demo', 'robots', 'bringup', 'goal', 'record', 'play', 'view', 'bag', 'report', 'identify',
+    'identify-dynamics',
     'calibrate-shaper', 'plan', 'execute', 'tune', 'cascade', 'peers', 'param', 'topic',
 )
 
