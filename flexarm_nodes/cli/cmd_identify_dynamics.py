@@ -41,6 +41,8 @@ def register(sub) -> None:
                    help='robot name or file (elastic_joint; default ind6)')
     p.add_argument('--validate', metavar='BAG2', default='',
                    help='a second run: torque RMS per joint on it')
+    p.add_argument('--compare-robot', action='store_true',
+                   help='also print the error against the robot file (a simulated arm)')
     p.add_argument('--cutoff', type=float, default=4.0, metavar='HZ',
                    help='zero-phase low-pass of regressor and torque (default 4 Hz)')
     p.add_argument('--excitation-out', metavar='FILE', default='',
@@ -68,15 +70,29 @@ def _fail(msg: str) -> int:
     return 2
 
 
+FLAGS = {'cutoff_hz': '--cutoff', 'period': '--period', 'harmonics': '--harmonics',
+         'periods': '--periods', 'amplitude': '--amplitude', 'iterations': '--iterations',
+         'seed': '--seed'}
+
+
 def run(args: argparse.Namespace) -> int:
+    from flexarm_nodes.identification.errors import IdentificationError
+
     modes = [bool(args.bag), bool(args.excitation_out), bool(args.study)]
     if sum(modes) != 1:
         return _fail('give exactly one of BAG (identify), --excitation-out FILE or --study')
-    if args.study:
-        return _study(args)
-    if args.excitation_out:
-        return _excitation(args)
-    return _identify(args)
+    try:
+        if args.study:
+            return _study(args)
+        if args.excitation_out:
+            return _excitation(args)
+        return _identify(args)
+    except IdentificationError as err:   # a setting's field named as its flag
+        msg = str(err)
+        field = msg.split(' = ', 1)[0]
+        if field in FLAGS:
+            msg = f'{FLAGS[field]} {msg[len(field) + 3:]}'
+        return _fail(msg)
 
 
 # ------------------------------------------------------------------ excitation
@@ -118,6 +134,7 @@ def _excitation(args) -> int:
     bar = ProgressBar(settings.iterations, 'excitation')
     res = design_excitation(reg, base, start, box, settings,
                             progress=lambda k, total: bar.update(k))
+    bar.update(settings.iterations, res.message[:40])
     bar.close()
     t, q, qd, qdd = sample(res.trajectory, settings.periods, 50.0)
     plan = tf.PlannedTrajectory(args.robot, 'excitation',
@@ -184,13 +201,35 @@ def _identify(args) -> int:
         return 1
     im.save(args.out, res.model)
     _print_fit(res, ident, data, vdata, plant.joint_names, args)
+    if args.compare_robot:
+        _print_truth_error(res.model, ident, truth, plant.joint_names)
     return 0
+
+
+def _print_truth_error(model, ident, truth, joint_names) -> None:
+    import numpy as np
+
+    from flexarm_studies.ind6_identification import beta_errors
+
+    e = beta_errors(model.beta, ident.base.of(truth.parameters(ident.friction)))
+    print(f'vs the robot file: base parameters median {100 * np.median(e):.2f} %, max '
+          f'{100 * np.max(e):.1f} % ({model.base_names[int(np.argmax(e))]})')
+    if ident.friction:
+        worst = np.zeros(len(joint_names))
+        for i, name in enumerate(model.base_names):
+            joint, par = name.split('.')
+            if par.startswith('F'):
+                j = joint_names.index(joint)
+                worst[j] = max(worst[j], e[i])
+        print('friction coefficients, worst per joint [%]: '
+              + ' '.join(f'{100 * w:.1f}' for w in worst))
 
 
 def _print_fit(res, ident, data, vdata, joint_names, args) -> None:
     rms = ident.validation_rms(res.model, data)
     print(f'{args.out}: {args.method}{"" if not args.no_friction else " (no friction)"}, '
-          f'{ident.base.rank} base parameters, {res.model.samples} torque samples, '
+          f'{ident.base.rank} base parameters, {res.model.samples // len(joint_names)} '
+          'samples, '
           f'cond(W_b) = {res.condition:.1f}')
     head = 'torque RMS [N·m]  ' + ''.join(f'{j:>10s}' for j in joint_names)
     print(head)

@@ -15,7 +15,7 @@ from flexarm_nodes.parameters import param
 
 PACKAGE = Path(flexarm_nodes.__file__).parent
 CORES = ('models', 'sim', 'control', 'estimation', 'planning', 'bag', 'metrics', 'scenarios',
-         'view', 'offline')
+         'view', 'offline', 'identification')
 ROS_MODULES = ('rclpy', 'rcl_interfaces', 'rosidl_runtime_py')
 # topics that are not contract topics: a bag's recorded topics, discovered ones
 FREE_TOPICS = {('nodes/player.py', '__init__'): "a bag's recorded topic names",
