@@ -27,7 +27,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from flexarm_nodes.identification.excitation import ExcitationSettings, design_excitation, limit_box
-from flexarm_nodes.identification.pipeline import Identification, Identifier
+from flexarm_nodes.identification.pipeline import Identification, Identifier, torque_rms
 from flexarm_nodes.identification.robot_model import robot_truth
 from flexarm_nodes.identification.signals import FilterSettings, prepare
 from flexarm_nodes.models.elastic_joint_friction import PiecewiseFriction
@@ -150,14 +150,21 @@ class VariantResult:
     beta_error_median: float = float('nan')
     beta_error_max: float = float('nan')
     friction_error: np.ndarray | None = None
+    predicted: np.ndarray | None = None       # validation torques (M, n) [N·m]
 
 
 @dataclass(frozen=True)
 class CaseResult:
+    """One case: its variants, cond(W_b) of its data, the excitation's designed cond(W_b),
+    and the validation run's measured torques (M, n) [N·m] on a time grid t (M,) [s]
+    (filtered and decimated like the regressor)."""
+
     name: str
     variants: tuple[VariantResult, ...]
     condition: float
     excitation_condition: float
+    validation_t: np.ndarray | None = None
+    validation_tau: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -219,9 +226,10 @@ def run_study(settings: StudySettings = StudySettings(), progress=None) -> Study
         for method, fr in VARIANTS:
             res = idents[fr].identify(data['exc'], method)
             tick(f'{name}: {method}{" + friction" if fr else ""}')
-            rms = np.full(n, np.nan)
+            rms, predicted = np.full(n, np.nan), None
             if res.model is not None:
-                rms = idents[fr].validation_rms(res.model, data['val'])
+                predicted, measured = idents[fr].predict(res.model, data['val'])
+                rms = torque_rms(predicted, measured)
             extra = {}
             if fr and res.model is not None:
                 e = beta_errors(res.model.beta, beta_true)
@@ -233,8 +241,12 @@ def run_study(settings: StudySettings = StudySettings(), progress=None) -> Study
                     fe[j] = max(fe[j], e[i])
                 extra = {'beta_error_median': float(np.median(e)),
                          'beta_error_max': float(np.max(e)), 'friction_error': fe}
-            variants.append(VariantResult(method, fr, res, rms, **extra))
+            variants.append(VariantResult(method, fr, res, rms, predicted=predicted, **extra))
+        v = data['val']
+        keep = (v.t >= v.t[0] + settings.filters.edge) & (v.t <= v.t[-1] - settings.filters.edge)
+        tv = v.t[np.flatnonzero(keep)[::max(1, int(round(v.fs / settings.filters.rate_hz)))]]
+        _, measured = idents[True].filtered(v)
         cases.append(CaseResult(name, tuple(variants), variants[-1].ident.condition,
-                                exc.condition))
+                                exc.condition, tv - tv[0], measured))
     return StudyResult(tuple(cases), (exc.start_condition, exc.condition),
                        tuple(plant.joint_names))

@@ -62,6 +62,8 @@ def register(sub) -> None:
     p.add_argument('--force', action='store_true', help='overwrite --excitation-out')
     p.add_argument('--study', action='store_true', help='run the ind6 identification study')
     p.add_argument('--quick', action='store_true', help='--study with a short design')
+    p.add_argument('--plot', metavar='PNG', default='',
+                   help='--study: measured vs predicted validation torques as a PNG')
     p.set_defaults(func=run)
 
 
@@ -254,6 +256,8 @@ def _study(args) -> int:
     from flexarm_studies.ind6_identification import StudySettings, run_study
     from flexarm_studies.ind6_identification_text import study_lines
 
+    if args.plot and not Path(args.plot).parent.is_dir():
+        return _fail(f'--plot {args.plot}: folder {Path(args.plot).parent} does not exist')
     settings = StudySettings(excitation=ExcitationSettings(iterations=8, cond_samples=60)) \
         if args.quick else StudySettings()
     bar = ProgressBar(1, 'study')
@@ -265,4 +269,8 @@ def _study(args) -> int:
     result = run_study(settings, progress)
     bar.close()
     print('\n'.join(study_lines(result)))
+    if args.plot:
+        from flexarm_studies.ind6_identification_plot import write_study_png
+
+        print(f'plot: {write_study_png(result, args.plot)}')
     return 0

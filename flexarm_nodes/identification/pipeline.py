@@ -93,8 +93,14 @@ class Identifier:
 
     def validation_rms(self, ident: IdentifiedModel, data: JointSamples) -> np.ndarray:
         """Torque RMS per joint [N·m] of `ident` on other data, filtered alike."""
+        predicted, measured = self.predict(ident, data)
+        return torque_rms(predicted, measured)
+
+    def predict(self, ident: IdentifiedModel, data: JointSamples
+                ) -> tuple[np.ndarray, np.ndarray]:
+        """(predicted, measured) torques (M, n) [N·m] on `data`, both filtered alike."""
         Wb, tf = self.filtered(data)
-        return torque_rms((Wb @ ident.beta).reshape(tf.shape), tf)
+        return (Wb @ ident.beta).reshape(tf.shape), tf
 
     def _model(self, method, beta, delta, samples, rms) -> IdentifiedModel:
         return IdentifiedModel(self.robot, method, self.friction, self.joint_names,
