@@ -10,8 +10,8 @@ filtering, differentiation and parallel filtering of the regressor.
    one of its columns, and the torque, is low-passed by the same zero-phase filter at
    `cutoff_hz`, cut by `edge` seconds at both ends and decimated to `rate_hz`. Because the
    filter is linear, filter(τ) = filter(W) δ holds exactly for the rigid model, friction
-   steps included; filtering θ̇ before the friction's sign would not commute with it
-   (on ind6 that mistake costs 6 N·m RMS on joint 1, docs/identification.md).
+   steps included; filtering θ̇ first and taking the friction's sign of the filtered speed
+   would not commute with the filter (the step is smeared differently in τ and in W).
 """
 from __future__ import annotations
 
