@@ -23,6 +23,7 @@ from pathlib import Path
 from flexarm_nodes.errors import ConfigError
 
 PROG = 'flexarm identify-dynamics'
+ILL_CONDITIONED = 1e8     # cond(W_b) above which the fit line warns
 
 
 def register(sub) -> None:
@@ -233,6 +234,9 @@ def _print_fit(res, ident, data, vdata, joint_names, args) -> None:
           f'{ident.base.rank} base parameters, {res.model.samples // len(joint_names)} '
           'samples, '
           f'cond(W_b) = {res.condition:.1f}')
+    if res.condition > ILL_CONDITIONED:
+        print(f'warning: cond(W_b) = {res.condition:.3g}: the run does not excite every base '
+              'parameter (a friction regime never reached?); those come out arbitrary')
     head = 'torque RMS [N·m]  ' + ''.join(f'{j:>10s}' for j in joint_names)
     print(head)
     print('identification    ' + ''.join(f'{v:10.3f}' for v in rms))
