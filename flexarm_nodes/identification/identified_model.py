@@ -90,6 +90,26 @@ class InverseDynamics:
         return tau[0] if single else tau
 
 
+def physical_model(ident: IdentifiedModel, model=None):
+    """A copy of the robot's pinocchio model carrying the identified link inertias and the
+    rotors as armature (consistent files only: they are physical), so that
+    pin.rnea(m, d, q, q̇, q̈) + friction(q̇) is the identified torque (pinocchio's RNEA adds
+    armature · q̈) and ABA/CRBA work on it too. IdentificationError for an OLS file."""
+    import pinocchio as pin
+
+    if ident.delta is None:
+        raise IdentificationError(f'method {ident.method}: only a consistent file has '
+                                  'physical link parameters (an OLS file has base '
+                                  'parameters only)')
+    base = ident.regressor(model).model
+    m = pin.Model(base)
+    n = m.nv
+    for k in range(n):
+        m.inertias[k + 1] = pin.Inertia.FromDynamicParameters(ident.delta[10 * k:10 * k + 10])
+    m.armature = np.asarray(ident.delta[10 * n:11 * n], dtype=float).copy()
+    return m
+
+
 def inverse_dynamics(path: str | Path):
     """τ(q, q̇, q̈) of the model file at `path` (a callable InverseDynamics)."""
     return InverseDynamics(load(path))

@@ -12,6 +12,7 @@ from flexarm_nodes.identification.identified_model import (
     InverseDynamics,
     inverse_dynamics,
     load,
+    physical_model,
     save,
     to_yaml,
 )
@@ -42,6 +43,22 @@ def test_a_saved_file_loads_back_and_predicts_the_rigid_torques(method, truth, b
     assert np.max(np.abs(tau - rigid_torque(truth, Q, QD, QDD))) < 1e-9
     one = InverseDynamics(back, truth.model)(Q[0], QD[0], QDD[0])
     assert one.shape == (6,) and np.allclose(one, tau[0])
+
+
+def test_a_consistent_file_gives_a_physical_pinocchio_model(truth, base, ind6, tmp_path):
+    import pinocchio as pin
+
+    path = save(tmp_path / 'm.yaml', _truth_model(truth, base, 'consistent'))
+    ident = load(path)
+    m = physical_model(ident, truth.model)
+    d = m.createData()
+    rng = np.random.default_rng(8)
+    Q, QD, QDD = random_states(6, 10, rng, ind6.position_limits)
+    tau = np.array([pin.rnea(m, d, Q[k], QD[k], QDD[k]) + truth.friction.torque(QD[k])
+                    for k in range(10)])   # pinocchio's RNEA adds armature · q̈ itself
+    assert np.max(np.abs(tau - InverseDynamics(ident, truth.model)(Q, QD, QDD))) < 1e-9
+    with pytest.raises(IdentificationError, match='only a consistent file'):
+        physical_model(_truth_model(truth, base, 'ols'), truth.model)
 
 
 @pytest.mark.parametrize(('edit', 'match'), (
