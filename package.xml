@@ -33,6 +33,11 @@
   <exec_depend>python3-foxglove-sdk-pip</exec_depend>
   <!-- deap (offline GA-optimised moves) -->
   <exec_depend>python3-deap</exec_depend>
+  <!-- cvxpy + clarabel (identify-dynamics' pseudo-inertia LMI least squares) and threadpoolctl:
+       rosdep's pip convention, like foxglove-sdk above -->
+  <exec_depend>python3-cvxpy-pip</exec_depend>
+  <exec_depend>python3-clarabel-pip</exec_depend>
+  <exec_depend>python3-threadpoolctl-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>mcap-ros2-support</test_depend>
