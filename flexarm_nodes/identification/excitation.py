@@ -163,8 +163,8 @@ def design_excitation(reg: RigidRegressor, base: BaseParameters, start, box: Lim
                       settings: ExcitationSettings = ExcitationSettings(),
                       progress=None) -> ExcitationResult:
     """An excitation per the module docstring. `progress(k, total)` is called after each
-    SLSQP iteration. BLAS runs single-threaded inside: the 10³-row SVDs are 5–100× slower
-    with OpenBLAS's threads on a shared machine (0.6 ms against 3–68 ms, 24 Dec 2026)."""
+    SLSQP iteration. BLAS runs single-threaded inside: OpenBLAS's threads made the many
+    small SVDs 5–100× slower on a shared machine (docs/identification.md)."""
     from threadpoolctl import threadpool_limits
 
     with threadpool_limits(limits=1, user_api='blas'):
