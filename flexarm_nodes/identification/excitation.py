@@ -164,7 +164,7 @@ def design_excitation(reg: RigidRegressor, base: BaseParameters, start, box: Lim
                       progress=None) -> ExcitationResult:
     """An excitation per the module docstring. `progress(k, total)` is called after each
     SLSQP iteration. BLAS runs single-threaded inside: OpenBLAS's threads made the many
-    small SVDs 5–100× slower on a shared machine (docs/identification.md)."""
+    small SVDs about 7× slower on a shared machine (docs/identification.md)."""
     from threadpoolctl import threadpool_limits
 
     with threadpool_limits(limits=1, user_api='blas'):
