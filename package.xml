@@ -37,6 +37,10 @@
   <exec_depend>python3-dask</exec_depend>
   <exec_depend>python3-distributed</exec_depend>
   <exec_depend>python3-threadpoolctl</exec_depend>
+  <!-- cvxpy + clarabel (identify-dynamics' pseudo-inertia LMI least squares):
+       rosdep's pip convention, like foxglove-sdk above -->
+  <exec_depend>python3-cvxpy-pip</exec_depend>
+  <exec_depend>python3-clarabel-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>mcap-ros2-support</test_depend>
