@@ -24,6 +24,7 @@ from flexarm_nodes.control.cascade import (
 )
 from flexarm_nodes.control.configuration_model import static_strain_model, strain_coupling_model
 from flexarm_nodes.control.damping import DampingInput
+from flexarm_nodes.control.gravity import GravityFeedForward
 from flexarm_nodes.estimation.estimator import ModalEstimator
 from flexarm_nodes.estimation.modal import modal_coordinates
 from flexarm_nodes.models.plant import Capability, Plant
@@ -38,6 +39,8 @@ class RunSpec:
 
     duration [s]; sensor_rate [Hz]; q0 [rad]; elastic0 / elastic_velocity0: initial elastic
     state (model order); reference(t) → μ [rad/s] (called every `reference_period` s);
+    planner(t, q, v) → μ [rad/s]: a reference computed from the measured joint positions and
+    velocities (an MPC in the loop, called every `reference_period` s in place of reference);
     trajectory: executed from t = 0; excitation(t) → extra joint torque [N·m] added to the
     motor command (unknown to the estimator when its torque_input is 'unknown');
     pulses: (start [s], Wrench) disturbance pulses; pi_enabled False: the motor torque is only
@@ -45,7 +48,9 @@ class RunSpec:
     given the true excitation(t) in place of the estimated disturbance (separates what the
     estimator costs a feed-forward from what the actuator geometry allows); state_oracle:
     the law is given the plant's true modal state (the full state projected on the model's
-    modes, `modal.modal_coordinates`) in place of the estimate (LTI plants with free joints).
+    modes, `modal.modal_coordinates`) in place of the estimate (LTI plants with free joints);
+    gravity_feedforward: the velocity loop adds the plant's holding torque g(q), as the
+    velocity_controller node does (plants with the GRAVITY_TORQUE capability).
     """
 
     duration: float = 5.0
@@ -54,6 +59,7 @@ class RunSpec:
     elastic0: tuple[float, ...] | None = None
     elastic_velocity0: tuple[float, ...] | None = None
     reference: Callable[[float], np.ndarray] | None = None
+    planner: Callable[[float, np.ndarray, np.ndarray], np.ndarray] | None = None
     reference_period: float = 0.05
     trajectory: Trajectory | None = None
     excitation: Callable[[float], np.ndarray] | None = None
@@ -66,6 +72,7 @@ class RunSpec:
     reference_timeout: float = 0.0
     disturbance_oracle: bool = False
     state_oracle: bool = False
+    gravity_feedforward: bool = False
 
 
 @dataclass(frozen=True)
@@ -102,6 +109,8 @@ def run_closed_loop(plant: Plant, spec: RunSpec) -> RunResult:
     true_state = _state_oracle(plant, lm, estimator) if spec.state_oracle else None
     ctl = build_controller(plant.joint_names, joint_inertia(plant), torque_limits(plant),
                            spec.pi, spec.limits, reference_timeout=spec.reference_timeout)
+    if spec.gravity_feedforward and Capability.GRAVITY_TORQUE in plant.capabilities:
+        ctl.gravity = GravityFeedForward(plant.gravity_torque, plant.n_joints)
     s = sim.sample()
     if spec.trajectory is not None:
         ctl.load_trajectory(spec.trajectory, 0.0, s.position)
@@ -129,8 +138,11 @@ def run_closed_loop(plant: Plant, spec: RunSpec) -> RunResult:
                                           disturbance=dist, joints=s.position))
         if law.uses_xi:
             ctl.set_damping(t, out.xi)
-        if spec.reference is not None and t >= next_ref - 1e-9:
-            ctl.set_reference(t, spec.reference(t))
+        if (spec.reference is not None or spec.planner is not None) \
+                and t >= next_ref - 1e-9:
+            mu = spec.planner(t, s.position, s.velocity) if spec.planner is not None \
+                else spec.reference(t)
+            ctl.set_reference(t, mu)
             next_ref += spec.reference_period
         lo = ctl.step(t, T, s.position, s.velocity)
         tau = lo.torque if spec.pi_enabled else np.zeros(nj)
