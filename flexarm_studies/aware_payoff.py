@@ -20,8 +20,9 @@ elbow angle q3 and with tip payload m:
 The decay window W is one period of the lowest clamped mode at the start configuration.
 
 Varied: q3, payload, the strain-feedback gains (`GAINS`: [EAMPC] Table 1 with the gain
-schedule, Table 1 fixed, off), the metric (geometric |cos q2|, [EAMPC] eq. 20, or the
-model-based coupling, planning/model_metric.py) and β. β = 0 is the conventional planner.
+schedule, Table 1 fixed, the ideal-loop study's weaker k_11 alone, off), the metric
+(geometric |cos q2|, [EAMPC] eq. 20, or the model-based coupling, planning/model_metric.py)
+and β. β = 0 is the conventional planner.
 """
 from __future__ import annotations
 
@@ -39,6 +40,9 @@ from flexarm_nodes.planning.mpc import MpcPlanner
 from flexarm_nodes.planning.settings import MpcSettings
 
 TABLE1_GAINS = (0.0022, 0.0, 0.0, 0.0, 0.0, -0.0075)   # k_11, k_32 [rad/s/µε], [EAMPC] Table 1
+#: k_11 alone as bench/mpc_metric_study.py's ideal-inner-loop model uses it: 10 % added damping
+#: of the plane-1 mode at q2 = 0 (vibration_study.tune_k11(tudora3, (−π/2, 0, π/2), 0.1))
+IDEAL_STUDY_K11 = 3.88e-4
 
 
 @dataclass(frozen=True)
@@ -58,6 +62,8 @@ class Gains:
 
 GAINS = {'scheduled': Gains('Table 1, scheduled', TABLE1_GAINS, True),
          'fixed': Gains('Table 1, fixed', TABLE1_GAINS, False),
+         'ideal_k11': Gains('k_11 of the ideal-loop study, fixed', (IDEAL_STUDY_K11,) +
+                            (0.0,) * 5, False),
          'off': Gains('no strain feedback', (0.0,) * 6, False)}
 
 

@@ -9,7 +9,8 @@ moment the hit's oscillation has died out:
 
 - a₀ = max |d| over the first window [t_hit, t_hit + W) (W about one period of the mode);
 - decay time T_f = t* − t_hit, t* the first sample time after which |d| < f·a₀ for a whole
-  window W (for d = a e^{−σt} sin ωt, T_f ≈ ln(1/f)/σ, to within half a period);
+  window W (for d = a e^{−σt} sin ωt, whose first peak a₀ is at a quarter period T/4,
+  T_f ≈ T/4 + ln(1/f)/σ, to within half a period);
 - decay rate σ [1/s]: least-squares slope of log(window envelope) over the windows before
   the first one below f·a₀ (`control.closed_loop.decay_rate`); T_f and σ agree when the
   envelope is exponential.
