@@ -4,14 +4,18 @@
    linearised, joints clamped) next to their closed-form/reference values, the in-process
    real-time factor of the simulation loop, and a short run of the plant_sim node over DDS
    (freerun, its own process). `--quick` stops here.
-2. [EAMPC] experiment 3 (scenario `tudora_exp3`) over real DDS, twice: the conventional
-   planner (β = 0) and the elasticity-aware one (β = 1.5). Each run starts plant_sim (lockstep),
-   vibration_damping (strain feedback, Table 1 gains), velocity_controller, mpc_planner and a
-   recorder as separate processes (cli/scenario_run.py, as `flexarm bringup --record
-   --until-reached`), waits until the planner reports the goal reached (or the timeout) and
-   stops everything. Then `flexarm report` writes the Markdown report and PNG plots of both
-   bags, and the demo prints time to reach, f11 peak and the plane-1 strain settling time and
-   RMS ratio aware / conventional (scenarios/comparison.py).
+2. [EAMPC] experiment 3 (scenario `tudora_exp3`) over real DDS: the conventional planner
+   (β = 0), the elasticity-aware one (β = 1.5) with the model-based metric (the better choice
+   on tudora3: docs/aware_payoff.md) and the paper's geometric metric beside it, each with the
+   plane-1 hit and (unless --no-isolate) again without it. Each run starts plant_sim
+   (lockstep), vibration_damping (strain feedback, Table 1 gains), velocity_controller,
+   mpc_planner and a recorder as separate processes (cli/scenario_run.py, as `flexarm bringup
+   --record --until-reached`), waits until the planner reports the goal reached (or the
+   timeout) and stops everything. Then `flexarm report` writes the Markdown report and PNG
+   plots of the conventional and aware bags, and the demo prints time to reach, f11 peak and
+   the plane-1 strain settling time and RMS ratio aware / conventional, and last the isolated
+   plane-1 decay (hit run − quiet run, first passage to 10 % of the hit), aware vs
+   conventional (scenarios/comparison.py).
 
 Exit 0 when everything worked, 1 when a run failed (a node failed, a goal was not reached in
 time), 2 for bad options.
@@ -28,6 +32,11 @@ from pathlib import Path
 
 EXPERIMENT = 'tudora_exp3'
 THRESHOLD_UE = 5.0
+AWARE_BETA = 1.5
+AWARE_METRIC = 'model'      # docs/aware_payoff.md: the better choice on tudora3
+#: (label, β, metric) of the hit runs; each has a '<label>_quiet' twin unless --no-isolate
+RUNS = (('conventional', 0.0, 'geometric'), ('aware', AWARE_BETA, AWARE_METRIC),
+        ('aware_geometric', AWARE_BETA, 'geometric'))
 
 
 def register(sub) -> None:
@@ -42,9 +51,11 @@ def register(sub) -> None:
     p.add_argument('--timeout', type=float, default=240.0, metavar='S',
                    help='wall seconds each experiment run may take to reach its goal '
                    '(default 240)')
-    p.add_argument('--isolate', action='store_true',
-                   help='also run both planners without the plane-1 hit and print the '
-                   "disturbance's own response (hit run − quiet run; doubles part 2)")
+    p.add_argument('--isolate', action='store_true', default=True,
+                   help="the default: also run every planner without the plane-1 hit and "
+                   "print the disturbance's own decay (hit run − quiet run)")
+    p.add_argument('--no-isolate', dest='isolate', action='store_false',
+                   help='skip the runs without the hit (halves part 2; no isolated decay)')
     p.add_argument('--robot', action='append', metavar='NAME',
                    help='part 1: only this robot (repeatable; default: every shipped robot)')
     p.add_argument('--sim-seconds', type=float, default=2.0, metavar='S',
@@ -114,11 +125,11 @@ def experiment(out: Path, timeout: float, isolate: bool = False) -> int:
     print(f'  processes: recorder, {", ".join(e.name for e in base.nodes)} (lockstep, '
           f'ROS_DOMAIN_ID={os.environ["ROS_DOMAIN_ID"]}); output in {out}')
     bags = {}
-    runs = [('conventional', 0.0, True), ('aware', 1.5, True)]
+    runs = [(label, beta, metric, True) for label, beta, metric in RUNS]
     if isolate:
-        runs += [('conventional_quiet', 0.0, False), ('aware_quiet', 1.5, False)]
-    for label, beta, hit in runs:
-        sc = apply_overrides(base, [f'mpc_planner.beta={beta}'])
+        runs += [(f'{label}_quiet', beta, metric, False) for label, beta, metric in RUNS]
+    for label, beta, metric, hit in runs:
+        sc = apply_overrides(base, [f'mpc_planner.beta={beta}', f'mpc_planner.metric={metric}'])
         if not hit:  # the same run without the plane-1 hit: static equilibrium at start
             sc = dataclasses.replace(sc, start_elastic=())
         log: list[str] = []
@@ -130,11 +141,11 @@ def experiment(out: Path, timeout: float, isolate: bool = False) -> int:
             print(f'flexarm demo: interrupted; logs in {out / label}/logs', file=sys.stderr)
             return 130
         if res.code or not res.reached:
-            print(f'  {label} (β = {beta:g}): FAILED: {res.reason}; logs in {out / label}'
-                  f'/logs', file=sys.stderr)
+            print(f'  {label} (β = {beta:g}, {metric}): FAILED: {res.reason}; logs in '
+                  f'{out / label}/logs', file=sys.stderr)
             return 1
-        print(f'  {label:18s} (β = {beta:g}): goal reached, {time.monotonic() - t0:.1f} s '
-              f'wall; bag {res.bag}', flush=True)
+        print(f'  {label:24s} (β = {beta:g}, {metric:9s}): goal reached, '
+              f'{time.monotonic() - t0:.1f} s wall; bag {res.bag}', flush=True)
         bags[label] = res.bag
     from flexarm_nodes.cli import cmd_report
     from flexarm_nodes.cli.bag_series import load_run
@@ -149,34 +160,49 @@ def experiment(out: Path, timeout: float, isolate: bool = False) -> int:
     if code:
         print(f'flexarm demo: the report failed: {text.getvalue().strip()}', file=sys.stderr)
         return 1
-    figs = {k: goal_run_figures(load_run(v), 'gauge1', THRESHOLD_UE) for k, v in bags.items()}
-    print('\n  comparison (sim time; plane-1 strain = gauge1 about its final offset, from the '
-          'hit at t = 0):')
-    for line in comparison_lines(figs['conventional'], figs['aware'], THRESHOLD_UE):
-        print(line)
-    if isolate:
-        from flexarm_nodes.scenarios.comparison import (
-            disturbance_response,
-            response_figures,
-            response_lines,
-        )
-
-        resp = {k: response_figures(*disturbance_response(
-            load_run(bags[k]), load_run(bags[f'{k}_quiet'])), THRESHOLD_UE)
+    figs = {k: goal_run_figures(load_run(bags[k]), 'gauge1', THRESHOLD_UE)
             for k in ('conventional', 'aware')}
-        for line in response_lines(resp['conventional'], resp['aware'], THRESHOLD_UE):
-            print(line)
-    else:
-        print('  (the strain includes what the motion itself induces; --isolate also runs '
-              'both without the hit and prints the disturbance response alone)')
     pngs = sorted(p.name for p in report_dir.glob('*.png'))
     print(f'\n  bags: {", ".join(str(b) for b in bags.values())}')
-    print(f'  report: {report_dir / "report.md"}; plots ({len(pngs)}): {", ".join(pngs)}')
+    print(f'  report (conventional vs aware): {report_dir / "report.md"}; plots ({len(pngs)}): '
+          f'{", ".join(pngs)}')
+    print(f'\n  comparison (sim time; plane-1 strain = gauge1 about its final offset, from the '
+          f'hit at t = 0; aware = β {AWARE_BETA:g}, {AWARE_METRIC} metric):')
+    for line in comparison_lines(figs['conventional'], figs['aware'], THRESHOLD_UE):
+        print(line)
     rr = figs['aware'].rms / figs['conventional'].rms if figs['conventional'].rms else math.nan
-    print(f'experiment3: conventional_reach_s={_v(figs["conventional"].time_to_reach_s)} '
-          f'aware_reach_s={_v(figs["aware"].time_to_reach_s)} '
-          f'aware_f11_peak={figs["aware"].f11_peak:.3f} rms_ratio={rr:.3f}')
+    summary = (f'experiment3: conventional_reach_s={_v(figs["conventional"].time_to_reach_s)} '
+               f'aware_reach_s={_v(figs["aware"].time_to_reach_s)} '
+               f'aware_f11_peak={figs["aware"].f11_peak:.3f} rms_ratio={rr:.3f}')
+    if isolate:
+        summary += ' ' + _isolated(bags, base)
+    else:
+        print('  (the strain includes what the motion itself induces; without --no-isolate the '
+              "demo also runs each planner without the hit and prints the hit's own decay)")
+    print(summary)
     return 0
+
+
+def _isolated(bags: dict, base) -> str:
+    """Print the isolated plane-1 decay table (the demo's last lines); the summary fields."""
+    from flexarm_nodes.cli.bag_series import load_run
+    from flexarm_nodes.models.registry import build_plant
+    from flexarm_nodes.scenarios.comparison import decay_lines, isolated_plane1_decay
+
+    # one period of the lowest clamped mode at the start pose (plane 1, ≈ 4 Hz on tudora3)
+    window = 1.0 / float(build_plant(base.robot).natural_frequencies(base.start_q)[0])
+    labels = {label: f'{label.split("_")[0]} ({"β=0" if beta == 0 else metric})'
+              for label, beta, metric in RUNS}
+    decays = {k: isolated_plane1_decay(load_run(bags[k]), load_run(bags[f'{k}_quiet']),
+                                       window) for k in labels}
+    print()
+    for line in decay_lines(decays, labels):
+        print(line)
+    conv = decays['conventional'].decay_time_s
+    return ' '.join(f'{k}_decay_s={_v(d.decay_time_s if math.isfinite(d.decay_time_s) else None)}'
+                    for k, d in decays.items()) + ' ' + ' '.join(
+        f'{k}_decay_ratio={d.decay_time_s / conv:.3f}' for k, d in decays.items()
+        if k != 'conventional' and math.isfinite(conv) and conv > 0)
 
 
 def _v(x: float | None) -> str:

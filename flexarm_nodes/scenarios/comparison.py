@@ -148,12 +148,41 @@ def response_figures(t: np.ndarray, d: np.ndarray, threshold: float) -> Response
                            rms_after(t, d, float(t[0]), 0.0), float(np.max(np.abs(d))))
 
 
-def response_lines(conv: ResponseFigures, aware: ResponseFigures, threshold: float,
-                   gauge: str = 'gauge1') -> list[str]:
-    rows = [(f'settling to {threshold:g} µε', _num(conv.settling_s), _num(aware.settling_s)),
-            ('peak', f'{conv.peak:.1f} µε', f'{aware.peak:.1f} µε'),
-            ('RMS', f'{conv.rms:.2f} µε', f'{aware.rms:.2f} µε')]
-    lines = [f'  {gauge} disturbance response (hit run − quiet run):']
-    lines += [f'  {a:28s} {b:>20s} {c:>20s}' for a, b, c in rows]
-    lines.append(_ratio_line(conv, aware, 'response RMS'))
+def isolated_plane1_decay(hit, quiet, window: float, gauge: str = 'gauge1',
+                          fraction: float = 0.1):
+    """First-passage decay (metrics/decay.py) of the disturbance's own response
+    d = δ_hit − δ_quiet (:func:`disturbance_response`), from the hit at the first sample:
+    how fast the plane-1 hit dies out, the quantity [EAMPC] Fig. 5 compares and
+    bench/mpc_metric_study.py reports for the ideal inner loop."""
+    from flexarm_nodes.metrics.decay import isolated_decay
+
+    t, d = disturbance_response(hit, quiet, gauge)
+    if t.size < 2:
+        raise ValueError('the hit and quiet runs do not overlap in time')
+    return isolated_decay(t, d, float(t[0]), fraction, window)
+
+
+def decay_lines(decays: dict, labels: dict, reference: str = 'conventional') -> list[str]:
+    """The demo's last table: T_f and σ of each run's isolated response, and each aware run's
+    decay-time ratio to `reference`. `decays` maps run → IsolatedDecay, `labels` run → column
+    heading (same keys, in column order)."""
+    keys = list(labels)
+    frac = next(iter(decays.values())).fraction
+    lines = [f'  isolated plane-1 decay (hit run − quiet run; first passage to '
+             f'{100 * frac:g} % of the hit):',
+             f'  {"":28s}' + ''.join(f' {labels[k]:>22s}' for k in keys)]
+    rows = [('hit peak a0', [f'{decays[k].peak:.1f} µε' for k in keys]),
+            (f'decay time T{100 * frac:g}', [_num(None if math.isinf(decays[k].decay_time_s)
+                                                 else decays[k].decay_time_s) for k in keys]),
+            ('decay rate σ', [f'{decays[k].decay_rate:.2f} 1/s' for k in keys])]
+    lines += [f'  {a:28s}' + ''.join(f' {c:>22s}' for c in cells) for a, cells in rows]
+    ref = decays[reference].decay_time_s
+    parts = []
+    for k in keys:
+        if k == reference:
+            continue
+        r = decays[k].decay_time_s / ref if math.isfinite(ref) and ref > 0 else math.nan
+        parts.append(f'{r:.2f} ({labels[k]})')
+    lines.append('  aware / conventional: plane-1 decay-time ratio ' + ', '.join(parts) +
+                 ' (< 1: the hit dies out faster)')
     return lines

@@ -113,3 +113,32 @@ def test_disturbance_response_removes_the_motion_induced_strain():
     r = response_figures(t, d, 5.0)
     assert r.settling_s == pytest.approx(np.log(10) / 2 - 0.15, abs=0.003)
     assert r.peak == pytest.approx(50 * np.exp(-2 * t[0]), rel=1e-6)
+
+
+def _ringing_run(accepted: float, hit: float, sigma: float) -> RunData:
+    """gauge1 = motion-induced 10 sin(t − t_acc) after the goal + hit·e^{−σt} sin(2π·4 t)."""
+    t = np.arange(0.0, 6.0, 0.002)
+    x = np.where(t >= accepted, 10 * np.sin(t - accepted), 0.0) + \
+        hit * np.exp(-sigma * t) * np.sin(8 * np.pi * t)
+    strain = Series.from_rows(list(t), [[a, 0.0] for a in x], ('gauge1', 'gauge2'))
+    st = [StatusEntry('mpc_planner', Level.OK, '', 'tudora3', {'event': 'accepted',
+                                                               'goal_id': 'g'})]
+    return RunData(strain=strain, status=[(accepted, st)])
+
+
+def test_isolated_plane1_decay_of_two_planners_and_the_demo_lines():
+    from flexarm_nodes.scenarios.comparison import decay_lines, isolated_plane1_decay
+
+    decays = {k: isolated_plane1_decay(_ringing_run(0.0, 50.0, sigma),
+                                       _ringing_run(0.0, 0.0, sigma), window=0.25)
+              for k, sigma in (('conventional', 2.0), ('aware', 4.0))}
+    for k, sigma in (('conventional', 2.0), ('aware', 4.0)):
+        # first peak at a quarter period (1/16 s), then ln(10)/σ, last crossing ≤ T/2 earlier
+        expected = 1 / 16 + np.log(10) / sigma
+        assert expected - 0.125 <= decays[k].decay_time_s <= expected + 0.002
+        assert decays[k].decay_rate == pytest.approx(sigma, rel=0.15)
+    lines = decay_lines(decays, {'conventional': 'conventional (β=0)', 'aware': 'aware (model)'})
+    ratio = decays['aware'].decay_time_s / decays['conventional'].decay_time_s
+    assert lines[-1].startswith('  aware / conventional: plane-1 decay-time ratio '
+                                f'{ratio:.2f} (aware (model))')
+    assert 'decay time T10' in lines[3] and ratio < 0.7
