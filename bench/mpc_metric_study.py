@@ -84,7 +84,9 @@ def full_cascade(duration: float) -> None:
     q0, goal = experiment(3)
     hit0 = ap.plane1_hit(plant, q0)
     window = 1.0 / float(plant.natural_frequencies(q0)[0])
-    for gains in ('ideal_k11', 'fixed', 'scheduled'):
+    names = {'ideal_k11': 'k11 tuned 10 % (fixed)', 'fixed': 'Table 1 (fixed)',
+             'scheduled': 'Table 1 (scheduled)'}
+    for gains, label in names.items():
         for planner in (ap.CONVENTIONAL, ap.Planner('geometric', 1.5),
                         ap.Planner('model', 1.5)):
             mpc = ap.build_planner(plant, plant.kinematics(), planner)
@@ -96,7 +98,7 @@ def full_cascade(duration: float) -> None:
             settle = float(hit.t[above[-1]]) if above.size else 0.0
             rms = float(np.sqrt(np.mean(d ** 2)))
             name = 'conventional' if planner.beta == 0 else planner.metric
-            _line(3, f'full cascade, {ap.GAINS[gains].label}', name, dec.decay_time_s,
+            _line(3, f'cascade, {label}', name, dec.decay_time_s,
                   dec.decay_rate, settle, rms, hit.q[:, 1].min(), hit.q[:, 1].max())
 
 
