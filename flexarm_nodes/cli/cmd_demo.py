@@ -198,11 +198,18 @@ def _isolated(bags: dict, base) -> str:
     print()
     for line in decay_lines(decays, labels):
         print(line)
-    conv = decays['conventional'].decay_time_s
-    return ' '.join(f'{k}_decay_s={_v(d.decay_time_s if math.isfinite(d.decay_time_s) else None)}'
-                    for k, d in decays.items()) + ' ' + ' '.join(
-        f'{k}_decay_ratio={d.decay_time_s / conv:.3f}' for k, d in decays.items()
-        if k != 'conventional' and math.isfinite(conv) and conv > 0)
+    conv = decays['conventional']
+    fields = [f'{k}_decay_s={_v(d.decay_time_s if math.isfinite(d.decay_time_s) else None)}'
+              for k, d in decays.items()]
+    for k, d in decays.items():
+        if k != 'conventional':
+            fields.append(f'{k}_decay_ratio={_ratio(d.decay_time_s, conv.decay_time_s):.3f}')
+            fields.append(f'{k}_rate_ratio={_ratio(d.decay_rate, conv.decay_rate):.3f}')
+    return ' '.join(fields)
+
+
+def _ratio(a: float, b: float) -> float:
+    return a / b if math.isfinite(b) and b > 0 else math.nan
 
 
 def _v(x: float | None) -> str:

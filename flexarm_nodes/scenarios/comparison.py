@@ -126,17 +126,24 @@ def _accepted_at(run) -> float:
     return float(run.strain.t[0])
 
 
-def disturbance_response(hit, quiet, gauge: str = 'gauge1') -> tuple[np.ndarray, np.ndarray]:
+def disturbance_response(hit, quiet, gauge: str = 'gauge1', from_hit: bool = False
+                         ) -> tuple[np.ndarray, np.ndarray]:
     """(t, d) with d(t) = δ_hit(t) − δ_quiet(t − Δ), Δ = t_acc,hit − t_acc,quiet: the same
     scenario run with and without the initial disturbance, aligned on the goal's acceptance
     so that both motions coincide (the mpc study's 'run with the hit minus the run without
-    it', docs/mpc.md); t from the hit run's first sample, where d is defined."""
+    it', docs/mpc.md); t from the first sample where both runs are recorded. `from_hit`: t
+    from the hit run's first sample, where the hit acts, taking the quiet run before its own
+    first aligned sample at that sample's value (it is at rest until its goal is accepted;
+    without this a quiet run whose goal came Δ > 0 earlier cuts the hit's first Δ seconds,
+    where its peak is)."""
     shift = _accepted_at(hit) - _accepted_at(quiet)
     th = hit.strain.t
     xh = hit.strain.values[:, list(hit.strain.names).index(gauge)]
     tq = quiet.strain.t + shift
     xq = quiet.strain.values[:, list(quiet.strain.names).index(gauge)]
-    keep = (th >= tq[0]) & (th <= tq[-1])
+    keep = th <= tq[-1]
+    if not from_hit:
+        keep &= th >= tq[0]
     return th[keep], xh[keep] - np.interp(th[keep], tq, xq)
 
 
@@ -151,12 +158,13 @@ def response_figures(t: np.ndarray, d: np.ndarray, threshold: float) -> Response
 def isolated_plane1_decay(hit, quiet, window: float, gauge: str = 'gauge1',
                           fraction: float = 0.1):
     """First-passage decay (metrics/decay.py) of the disturbance's own response
-    d = δ_hit − δ_quiet (:func:`disturbance_response`), from the hit at the first sample:
+    d = δ_hit − δ_quiet (:func:`disturbance_response`, `from_hit`), from the hit at the hit
+    run's first sample:
     how fast the plane-1 hit dies out, the quantity [EAMPC] Fig. 5 compares and
     bench/mpc_metric_study.py reports for the ideal inner loop."""
     from flexarm_nodes.metrics.decay import isolated_decay
 
-    t, d = disturbance_response(hit, quiet, gauge)
+    t, d = disturbance_response(hit, quiet, gauge, from_hit=True)
     if t.size < 2:
         raise ValueError('the hit and quiet runs do not overlap in time')
     return isolated_decay(t, d, float(t[0]), fraction, window)
@@ -176,13 +184,14 @@ def decay_lines(decays: dict, labels: dict, reference: str = 'conventional') -> 
                                                  else decays[k].decay_time_s) for k in keys]),
             ('decay rate σ', [f'{decays[k].decay_rate:.2f} 1/s' for k in keys])]
     lines += [f'  {a:28s}' + ''.join(f' {c:>22s}' for c in cells) for a, cells in rows]
-    ref = decays[reference].decay_time_s
-    parts = []
+    ref, ref_rate = decays[reference].decay_time_s, decays[reference].decay_rate
     for k in keys:
         if k == reference:
             continue
         r = decays[k].decay_time_s / ref if math.isfinite(ref) and ref > 0 else math.nan
-        parts.append(f'{r:.2f} ({labels[k]})')
-    lines.append('  aware / conventional: plane-1 decay-time ratio ' + ', '.join(parts) +
-                 ' (< 1: the hit dies out faster)')
+        rr = decays[k].decay_rate / ref_rate if ref_rate > 0 else math.nan
+        lines.append(f'  {labels[k]} / conventional: plane-1 decay-time ratio {r:.2f}, '
+                     f'decay-rate ratio {rr:.2f}')
+    lines.append('  (decay-time ratio < 1 and decay-rate ratio > 1: the hit dies out faster '
+                 'with the aware planner; T is resolved to half a period of the mode)')
     return lines

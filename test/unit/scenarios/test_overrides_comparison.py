@@ -139,6 +139,17 @@ def test_isolated_plane1_decay_of_two_planners_and_the_demo_lines():
         assert decays[k].decay_rate == pytest.approx(sigma, rel=0.15)
     lines = decay_lines(decays, {'conventional': 'conventional (β=0)', 'aware': 'aware (model)'})
     ratio = decays['aware'].decay_time_s / decays['conventional'].decay_time_s
-    assert lines[-1].startswith('  aware / conventional: plane-1 decay-time ratio '
-                                f'{ratio:.2f} (aware (model))')
+    assert lines[-2].startswith('  aware (model) / conventional: plane-1 decay-time ratio '
+                                f'{ratio:.2f}, decay-rate ratio 2.0')
     assert 'decay time T10' in lines[3] and ratio < 0.7
+
+
+def test_the_isolated_decay_counts_the_hit_from_its_start_when_the_quiet_goal_came_earlier():
+    from flexarm_nodes.scenarios.comparison import disturbance_response, isolated_plane1_decay
+
+    hit, quiet = _ringing_run(0.2, 50.0, 2.0), _ringing_run(0.05, 0.0, 2.0)
+    t, d = disturbance_response(hit, quiet, from_hit=True)
+    assert t[0] == 0.0
+    np.testing.assert_allclose(d, 50.0 * np.exp(-2 * t) * np.sin(8 * np.pi * t), atol=1e-6)
+    r = isolated_plane1_decay(hit, quiet, window=0.25)
+    assert r.peak == pytest.approx(50.0 * np.exp(-2 / 16), rel=0.01)   # the first peak kept
