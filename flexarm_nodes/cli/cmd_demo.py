@@ -33,6 +33,7 @@ from pathlib import Path
 EXPERIMENT = 'tudora_exp3'
 THRESHOLD_UE = 5.0
 AWARE_BETA = 1.5
+LATE_GOAL_S = 0.1   # a goal accepted later than this after the hit: runs not comparable
 AWARE_METRIC = 'model'      # docs/aware_payoff.md: the better choice on tudora3
 #: (label, β, metric) of the hit runs; each has a '<label>_quiet' twin unless --no-isolate
 RUNS = (('conventional', 0.0, 'geometric'), ('aware', AWARE_BETA, AWARE_METRIC),
@@ -187,17 +188,27 @@ def _isolated(bags: dict, base) -> str:
     """Print the isolated plane-1 decay table (the demo's last lines); the summary fields."""
     from flexarm_nodes.cli.bag_series import load_run
     from flexarm_nodes.models.registry import build_plant
-    from flexarm_nodes.scenarios.comparison import decay_lines, isolated_plane1_decay
+    from flexarm_nodes.scenarios.comparison import (
+        accepted_after_start,
+        decay_lines,
+        isolated_plane1_decay,
+    )
 
     # one period of the lowest clamped mode at the start pose (plane 1, ≈ 4 Hz on tudora3)
     window = 1.0 / float(build_plant(base.robot).natural_frequencies(base.start_q)[0])
     labels = {label: f'{label.split("_")[0]} ({"β=0" if beta == 0 else metric})'
               for label, beta, metric in RUNS}
-    decays = {k: isolated_plane1_decay(load_run(bags[k]), load_run(bags[f'{k}_quiet']),
-                                       window) for k in labels}
+    runs = {k: (load_run(bags[k]), load_run(bags[f'{k}_quiet'])) for k in labels}
+    decays = {k: isolated_plane1_decay(hit, quiet, window) for k, (hit, quiet) in runs.items()}
     print()
     for line in decay_lines(decays, labels):
         print(line)
+    late = {k: t for k, (hit, _) in runs.items()
+            if (t := accepted_after_start(hit)) > LATE_GOAL_S}
+    if late:  # the hit decayed (partly) with the arm still at rest: another experiment
+        print('  (not comparable: the goal was accepted ' + ', '.join(
+            f'{t:.2f} s after the hit in the {k} run' for k, t in late.items()) +
+            f', later than {LATE_GOAL_S:g} s: the hit decayed with the arm at rest; run again)')
     conv = decays['conventional']
     fields = [f'{k}_decay_s={_v(d.decay_time_s if math.isfinite(d.decay_time_s) else None)}'
               for k, d in decays.items()]

@@ -126,6 +126,11 @@ def _accepted_at(run) -> float:
     return float(run.strain.t[0])
 
 
+def accepted_after_start(run) -> float:
+    """Time from the run's first strain sample (the hit) to the goal's acceptance [s]."""
+    return _accepted_at(run) - float(run.strain.t[0])
+
+
 def disturbance_response(hit, quiet, gauge: str = 'gauge1', from_hit: bool = False
                          ) -> tuple[np.ndarray, np.ndarray]:
     """(t, d) with d(t) = δ_hit(t) − δ_quiet(t − Δ), Δ = t_acc,hit − t_acc,quiet: the same
