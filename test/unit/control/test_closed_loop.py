@@ -84,3 +84,29 @@ def test_delay_effect_is_the_weighting_of_the_delay_free_state():
 def test_state_oracle_needs_the_estimated_law():
     with pytest.raises(ValueError, match='state_oracle'):
         run_closed_loop(build_plant('fem_link'), RunSpec(duration=0.1, state_oracle=True))
+
+
+def test_a_planner_in_the_loop_is_given_the_measured_state_every_reference_period():
+    plant = build_plant('piezo_link')
+    calls = []
+
+    def planner(t, q, v):
+        calls.append((t, float(q[0]), float(v[0])))
+        return np.array([0.5 if t < 0.5 else 0.0])      # 0.5 rad/s for 0.5 s, then stop
+
+    r = run_closed_loop(plant, RunSpec(duration=1.5, q0=(0.0,), planner=planner,
+                                       reference_period=0.05))
+    assert [round(t, 3) for t, _, _ in calls[:3]] == [0.0, 0.05, 0.1]
+    assert len(calls) == 31
+    i = int(np.argmin(np.abs(r.t - calls[10][0])))     # what it was given is what was measured
+    assert calls[10][1] == pytest.approx(r.q[i, 0]) and calls[10][2] == pytest.approx(r.v[i, 0])
+    assert r.q[-1, 0] == pytest.approx(0.25, abs=0.02)   # ∫ μ dt through the velocity loop
+
+
+def test_gravity_feedforward_holds_tudora3_from_the_first_cycle():
+    plant = build_plant('tudora3')
+    q0 = (0.0, -0.5, 0.5)
+    held = run_closed_loop(plant, RunSpec(duration=0.3, q0=q0, gravity_feedforward=True))
+    sag = run_closed_loop(plant, RunSpec(duration=0.3, q0=q0))
+    drift = [float(np.max(np.abs(r.q - np.array(q0)))) for r in (held, sag)]
+    assert drift[0] < 0.2 * drift[1]
