@@ -178,8 +178,8 @@ def experiment(out: Path, timeout: float, isolate: bool = False) -> int:
     if isolate:
         summary += ' ' + _isolated(bags, base)
     else:
-        print('  (the strain includes what the motion itself induces; without --no-isolate the '
-              "demo also runs each planner without the hit and prints the hit's own decay)")
+        print('  (the strain includes what the motion itself induces; run without --no-isolate '
+              "to also run each planner without the hit and print the hit's own decay)")
     print(summary)
     return 0
 
@@ -199,7 +199,12 @@ def _isolated(bags: dict, base) -> str:
     labels = {label: f'{label.split("_")[0]} ({"β=0" if beta == 0 else metric})'
               for label, beta, metric in RUNS}
     runs = {k: (load_run(bags[k]), load_run(bags[f'{k}_quiet'])) for k in labels}
-    decays = {k: isolated_plane1_decay(hit, quiet, window) for k, (hit, quiet) in runs.items()}
+    try:
+        decays = {k: isolated_plane1_decay(hit, quiet, window)
+                  for k, (hit, quiet) in runs.items()}
+    except ValueError as err:   # e.g. a bag without gauge1 or runs that do not overlap
+        print(f'\n  isolated plane-1 decay: not computed: {err}')
+        return 'isolated=failed'
     print()
     for line in decay_lines(decays, labels):
         print(line)
