@@ -24,6 +24,7 @@ from dataclasses import replace
 import numpy as np
 
 from flexarm_nodes.models.linear import LinearModel
+from flexarm_nodes.models.lti_plant import LtiSingleLinkPlant
 
 DISTURBANCE_INPUTS = ('joint_torque', 'pzt', 'tip_force')
 DISTURBANCE_UNITS = {'joint_torque': 'N·m', 'pzt': 'V', 'tip_force': 'N'}
@@ -44,7 +45,8 @@ def disturbance_vector(plant, lm: LinearModel, where: str) -> np.ndarray:
         if lm.B.shape[1] < 2:
             raise ValueError("excitation_input 'pzt': this robot has no PZT actuator")
         return lm.B[:, 1].copy()
-    rows = getattr(plant, 'wrench_rows', {}).get(getattr(plant, 'link_name', ''))
+    rows = plant.wrench_rows.get(plant.link_name) \
+        if isinstance(plant, LtiSingleLinkPlant) else None
     if rows is None or np.size(rows[0]) != lm.M.shape[0]:
         raise ValueError("excitation_input 'tip_force': the plant gives no tip-force row "
                          'over its linear coordinates (LTI single-link plants only)')

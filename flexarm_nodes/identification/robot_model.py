@@ -10,6 +10,7 @@ import numpy as np
 
 from flexarm_nodes.identification.errors import IdentificationError
 from flexarm_nodes.identification.regressor import FrictionThresholds, true_parameters
+from flexarm_nodes.models.elastic_joint_plant import ElasticJointPlant
 
 
 @dataclass(frozen=True)
@@ -29,11 +30,11 @@ class RobotTruth:
 
 def robot_truth(plant) -> RobotTruth:
     """RobotTruth of a built plant; IdentificationError for a plant without rigid links."""
-    dyn = getattr(plant, 'dyn', None)
-    if dyn is None or not hasattr(dyn, 'friction'):
+    if not isinstance(plant, ElasticJointPlant):
         raise IdentificationError(f'robot {plant.name!r}: identify-dynamics needs a '
                                   'rigid-link robot with rotors (model: elastic_joint, e.g. '
                                   'ind6)')
+    dyn = plant.dyn
     f = dyn.friction
     return RobotTruth(dyn.model, np.asarray(dyn.B, dtype=float), f,
                       FrictionThresholds(np.asarray(f.stick_speed, dtype=float),
