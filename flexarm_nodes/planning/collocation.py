@@ -283,7 +283,8 @@ def optimise(original: Trajectory, dynamics, model, limits: NodeLimits,
 def _path_constraints(opti, Q, original: Trajectory, model, settings: CollocationSettings,
                       tf: float) -> None:
     """|p(q̂(t_m)) − P(t_m)| ≤ tol and |ω| ≤ tol_R element by element, with ω the small
-    rotation vector of R_pᵀ R (vee of its skew part), at the check times t_m, q̂(t_m) = Σ_j l_j(t_m) q_j (eq. 19, linear in the node values).
+    rotation vector of R_pᵀ R (vee of its skew part; only with an orientation tolerance),
+    at the check times t_m, q̂(t_m) = Σ_j l_j(t_m) q_j (eq. 19, linear in the node values).
     Boxes rather than norms: a squared norm has no gradient at zero deviation, which IPOPT
     handles badly."""
     import pinocchio as pin
