@@ -16,10 +16,18 @@ def register(sub) -> None:
                        'predicted state, estimated or true state, at 2 and 5 ms ([DelayKF]), '
                        'tudora3 strain_feedback '
                        'decay over q2 ([EAMPC]); prints each beside the paper figure.')
-    p.add_argument('--only', choices=('piezo', 'fem', 'tudora', 'table3'), action='append',
+    p.add_argument('--only', choices=('piezo', 'fem', 'tudora', 'table3', 'liang2024'),
+                   action='append',
                    help='run only these studies (repeatable); table3 ([OptPZT] Table 3: '
                    'quintic vs GA vs GA + PZT and ZV/ZVD/EI-shaped quintics on the model and '
-                   'on a rig) runs only when named')
+                   'on a rig) and liang2024 ([Liang2024] on ind6: line original vs '
+                   'collocation vs ZV) run only when named')
+    p.add_argument('--liang-ramp', type=float, default=0.3, metavar='S',
+                   help='liang2024: speed-ramp time of the line [s] (default 0.3)')
+    p.add_argument('--liang-n', type=int, default=12, metavar='N',
+                   help='liang2024: collocation intervals N (default 12)')
+    p.add_argument('--liang-tolerance', type=float, default=2.0, metavar='MM',
+                   help='liang2024: collocation path tolerance [mm] (default 2)')
     p.add_argument('--generations', type=int, default=60,
                    help='table3: GA generations (default 60)')
     p.add_argument('--population', type=int, default=50,
@@ -48,6 +56,7 @@ def run(args: argparse.Namespace) -> int:
         print('flexarm cascade: --lqr-q0 must be > 0')
         return 2
     table3 = table3_settings(args) if 'table3' in only else None   # bad values: exit 2 first
+    liang = liang_settings(args) if 'liang2024' in only else None
     if 'piezo' in only:
         print('[OptPZT] / piezo_link: quintic 0 -> pi/2 rad in 0.5 s, settling of the root '
               'strain to 1 µε (0.1 V)')
@@ -102,7 +111,31 @@ def run(args: argparse.Namespace) -> int:
                   f' strain_feedback {sf:.2f} 1/s')
     if table3 is not None:
         run_table3_text(table3)
+    if liang is not None:
+        from flexarm_studies.liang2024_experiment import run_liang2024
+        from flexarm_studies.liang2024_text import liang2024_lines
+
+        print('\n'.join(liang2024_lines(run_liang2024(liang))))
     return 0
+
+
+def liang_settings(args: argparse.Namespace):
+    """The [Liang2024] study's settings; ConfigError (exit 2) naming the bad flag."""
+    from flexarm_nodes.errors import ConfigError
+    from flexarm_studies.liang2024_experiment import LiangSettings
+
+    tol = args.liang_tolerance
+    if not (np.isfinite(tol) and 1e-3 <= tol <= 1000.0):
+        raise ConfigError(f'--liang-tolerance {tol:g} mm: expected a value in [0.001, 1000] mm')
+    try:
+        return LiangSettings(ramp=args.liang_ramp, n_intervals=args.liang_n,
+                             path_tolerance=tol * 1e-3)
+    except ConfigError as err:
+        msg = str(err)
+        for key, flag in (('ramp', '--liang-ramp'), ('N =', '--liang-n')):
+            if msg.startswith(key):
+                msg = flag + msg[len(key):]
+        raise ConfigError(msg) from None
 
 
 def table3_settings(args: argparse.Namespace):
