@@ -72,9 +72,9 @@ class LiangSettings:
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.ramp) and 0.05 <= self.ramp <= 1.5):
-            raise ConfigError(f'ramp {self.ramp!r} s: expected a value in [0.05, 1.5] s')
+            raise ConfigError(f'ramp {self.ramp:g} s: expected a value in [0.05, 1.5] s')
         if not (math.isfinite(self.settle_window) and 1.0 <= self.settle_window <= 10.0):
-            raise ConfigError(f'settle_window {self.settle_window!r} s: expected a value in '
+            raise ConfigError(f'settle_window {self.settle_window:g} s: expected a value in '
                               '[1, 10] s')
         CollocationSettings(n_intervals=self.n_intervals, path_tolerance=self.path_tolerance)
 
