@@ -63,7 +63,7 @@ class LiangSettings:
     [s] (1 .. 10); sensor_rate [Hz]; dt: sample time of the planned moves [s]."""
 
     robot: str = 'ind6'
-    ramp: float = 0.3
+    ramp: float = 0.5
     n_intervals: int = 12
     path_tolerance: float = 2e-3
     settle_window: float = 2.5
@@ -93,14 +93,28 @@ class LiangRow:
 
 
 @dataclass(frozen=True)
+class LiangTrace:
+    """One move's signal: times [s] and the smoothed vertical residual [m/s²]."""
+
+    name: str
+    t: np.ndarray
+    accel: np.ndarray
+
+
+@dataclass(frozen=True)
 class LiangResult:
+    """The rows, the traces (same order), the threshold [m/s²], the own ZV's mode, the
+    collocation solve's status/iterations/time [s], the original's stop time t_f [s]."""
+
     rows: tuple[LiangRow, ...]
+    traces: tuple[LiangTrace, ...]
     threshold: float
     own_frequency: float
     own_damping: float
     collocation_status: str
     collocation_iterations: int
     collocation_time: float
+    stop_time: float
     settings: LiangSettings
 
 
@@ -115,13 +129,14 @@ def vertical_residual(t: np.ndarray, accel: np.ndarray, rotation: np.ndarray,
     return np.convolve(az, np.ones(w) / w, mode='same')
 
 
-def dominant_frequency(t: np.ndarray, x: np.ndarray) -> float:
-    """Frequency [Hz] of the largest spectral peak of x (Hann window, mean removed)."""
+def dominant_frequency(t: np.ndarray, x: np.ndarray, low: float = 5.0) -> float:
+    """Frequency [Hz] of the largest spectral peak of x above `low` Hz (Hann window, mean
+    removed; ind6's elastic modes start at 7.9 Hz, the servo's settling lies below)."""
     x = (x - np.mean(x)) * np.hanning(x.size)
     n = 8 * x.size
     spec = np.abs(np.fft.rfft(x, n))
     f = np.fft.rfftfreq(n, float(np.median(np.diff(t))))
-    spec[f < 1.0] = 0.0
+    spec[f < low] = 0.0
     return float(f[int(np.argmax(spec))])
 
 
@@ -167,14 +182,15 @@ def run_liang2024(settings: LiangSettings = LiangSettings()) -> LiangResult:
               shapers.apply(shapers.zv(f_own, z_own), orig, dt=settings.dt))]
     peak0 = float(np.max(np.abs(a_orig[after])))
     thr = max(THRESHOLD_FRACTION * peak0, NOISE_FLOOR)
-    rows = []
+    rows, traces = [], []
     for name, traj in moves:
         tt, a = (t, a_orig) if name == 'original' else run(traj)
+        traces.append(LiangTrace(name, tt, a))
         m = tt >= tf
         T = float(traj.times[-1])
         rows.append(LiangRow(name, T, T - tf, float(np.max(np.abs(a[m]))),
                              settling_time(tt, a, thr, tf),
                              _deviation(plant.model, frame, orig.times, orig.positions,
                                         np.asarray(traj.times), np.asarray(traj.positions))))
-    return LiangResult(tuple(rows), thr, f_own, z_own, col.status, col.iterations,
-                       col.solve_time, settings)
+    return LiangResult(tuple(rows), tuple(traces), thr, f_own, z_own, col.status,
+                       col.iterations, col.solve_time, tf, settings)

@@ -22,12 +22,16 @@ def register(sub) -> None:
                    'quintic vs GA vs GA + PZT and ZV/ZVD/EI-shaped quintics on the model and '
                    'on a rig) and liang2024 ([Liang2024] on ind6: line original vs '
                    'collocation vs ZV) run only when named')
-    p.add_argument('--liang-ramp', type=float, default=0.3, metavar='S',
-                   help='liang2024: speed-ramp time of the line [s] (default 0.3)')
-    p.add_argument('--liang-n', type=int, default=12, metavar='N',
-                   help='liang2024: collocation intervals N (default 12)')
+    p.add_argument('--liang-ramp', type=float, default=None, metavar='S',
+                   help='liang2024: speed-ramp time of the line [s]; with --liang-n one '
+                   'case (default: two cases, ramps 0.5 s with N = 12 and 0.1 s with N = 20)')
+    p.add_argument('--liang-n', type=int, default=None, metavar='N',
+                   help='liang2024: collocation intervals N (see --liang-ramp)')
     p.add_argument('--liang-tolerance', type=float, default=2.0, metavar='MM',
                    help='liang2024: collocation path tolerance [mm] (default 2)')
+    p.add_argument('--liang-plot', default='', metavar='PNG',
+                   help='liang2024: write the residual traces of each case to this PNG '
+                   '(case k > 1 as NAME-k.png)')
     p.add_argument('--generations', type=int, default=60,
                    help='table3: GA generations (default 60)')
     p.add_argument('--population', type=int, default=50,
@@ -112,24 +116,49 @@ def run(args: argparse.Namespace) -> int:
     if table3 is not None:
         run_table3_text(table3)
     if liang is not None:
-        from flexarm_studies.liang2024_experiment import run_liang2024
-        from flexarm_studies.liang2024_text import liang2024_lines
-
-        print('\n'.join(liang2024_lines(run_liang2024(liang))))
+        run_liang_text(liang, args.liang_plot)
     return 0
 
 
+def run_liang_text(cases, plot: str = '') -> None:
+    """Run each [Liang2024] case, print its table (and write its PNG)."""
+    from pathlib import Path
+
+    from flexarm_studies.liang2024_experiment import run_liang2024
+    from flexarm_studies.liang2024_plot import write_liang2024_png
+    from flexarm_studies.liang2024_text import liang2024_lines
+
+    for k, settings in enumerate(cases):
+        res = run_liang2024(settings)
+        print('\n'.join(liang2024_lines(res)))
+        if plot:
+            path = Path(plot) if k == 0 else Path(plot).with_name(
+                f'{Path(plot).stem}-{k + 1}{Path(plot).suffix}')
+            print(f'  plot: {write_liang2024_png(res, path)}')
+
+
+LIANG_CASES = ((0.5, 12), (0.1, 20))   # (ramp [s], N): the paper's N; a sharp stop
+
+
 def liang_settings(args: argparse.Namespace):
-    """The [Liang2024] study's settings; ConfigError (exit 2) naming the bad flag."""
+    """The [Liang2024] study's cases (LiangSettings each); ConfigError (exit 2) naming the
+    bad flag."""
     from flexarm_nodes.errors import ConfigError
     from flexarm_studies.liang2024_experiment import LiangSettings
 
     tol = args.liang_tolerance
     if not (np.isfinite(tol) and 1e-3 <= tol <= 1000.0):
         raise ConfigError(f'--liang-tolerance {tol:g} mm: expected a value in [0.001, 1000] mm')
+    if args.liang_plot and not args.liang_plot.endswith('.png'):
+        raise ConfigError(f'--liang-plot {args.liang_plot}: expected a file name ending in '
+                          '.png')
+    cases = LIANG_CASES
+    if args.liang_ramp is not None or args.liang_n is not None:
+        ramp = LIANG_CASES[0][0] if args.liang_ramp is None else args.liang_ramp
+        cases = ((ramp, LIANG_CASES[0][1] if args.liang_n is None else args.liang_n),)
     try:
-        return LiangSettings(ramp=args.liang_ramp, n_intervals=args.liang_n,
-                             path_tolerance=tol * 1e-3)
+        return [LiangSettings(ramp=r, n_intervals=n, path_tolerance=tol * 1e-3)
+                for r, n in cases]
     except ConfigError as err:
         msg = str(err)
         for key, flag in (('ramp', '--liang-ramp'), ('N =', '--liang-n')):

@@ -4,7 +4,9 @@ A given joint trajectory q_p(t), 0 ≤ t ≤ t_f (e.g. a Cartesian line through 
 kinematics, offline/cartesian_line.py) is re-planned with the same duration:
 
 1. **Discretisation** (eq. 14): the N + 1 Chebyshev–Gauss–Lobatto nodes T_k over [0, t_f]
-   (planning/chebyshev.py); the initial guess is q_p(T_k).
+   (planning/chebyshev.py). The initial guess is the rest-to-rest least-squares polynomial
+   fit of the original (:func:`rest_to_rest_fit`; the plain interpolant of q_p(T_k) does
+   not rest at the ends).
 2. **NLP** (eqs. 15–18), solved by IPOPT through casadi. Decision variables at the nodes:
    the state x_k = (q_k, q̇_k) and the control u_k = τ_k. With the CGL differentiation
    matrix D and d/dt = (2 / t_f) D (eq. 15):
@@ -14,14 +16,15 @@ kinematics, offline/cartesian_line.py) is re-planned with the same duration:
        J = Σ_{k=1..N} u̇_kᵀ W u̇_k,   u̇ = (2/t_f) D u        (eq. 17)
 
    subject to q_0, q_N fixed, q̇_0 = q̇_N = 0, position, velocity and acceleration limits at
-   every node. Two constraints the paper does not list are added (docs/collocation.md):
-   q̈_0 = q̈_N = 0, because a trajectory file starts and ends at rest; and, unless
-   `path_tolerance` is None, the flange position at each interior node within
-   `path_tolerance` of the original path's point at that time, ‖FK(q_k) − P(T_k)‖ ≤ tol
-   (the paper's "consistency with the original trajectory": without it the cheapest torque
-   rate leaves the line by centimetres; the measured deviations are in the docs), checked
-   at `checks_per_interval` points per CGL interval; a joint the original holds still is
-   held still (otherwise the light wrist joints, almost free in J, swing between nodes).
+   every node. Added to the paper's list (docs/collocation.md):
+   - q̈_0 = q̈_N = 0: a trajectory file starts and ends at rest;
+   - unless `path_tolerance` is None, the flange within a box of ±`path_tolerance` around
+     the original's point at the same time, P(t_m), and (unless `orientation_tolerance` is
+     None) its rotation within ±`orientation_tolerance` about each axis, at
+     `checks_per_interval` points per CGL interval (the paper's "consistency with the
+     original trajectory"; without it the cheapest torque rate leaves the line by 0.2 m);
+   - a joint the original holds still is held still (otherwise the light wrist joints,
+     almost free in J, swing between the nodes).
    W = diag(B_j + M_jj(q_0)) / max_j(·): the joint inertias at the start pose, as the paper
    asks ("the greater the inertia, the greater the weight"), normalised; J is divided by its
    value at the initial guess so that IPOPT sees O(1) numbers.
@@ -70,10 +73,11 @@ class CollocationSettings:
     max_iter: IPOPT iteration limit (the paper stops at 10; 1 .. 3000).
     tol: IPOPT convergence tolerance (1e-12 .. 1e-2).
     orientation_tolerance: largest flange rotation from the original's [rad] at the same
-        points, about each axis (small angles), 1e-6 .. 1 rad; None: free. Position and
-        orientation both tight pin a six-joint arm to the original at every check point,
-        which a degree-N polynomial resting at both ends cannot meet (IPOPT reports the
-        problem infeasible; docs/collocation.md).
+        points, about each axis (small angles), 1e-6 .. 1 rad; None: free (then the
+        cheapest torque rate tilts the tool by up to 1.5 rad on the [Liang2024] line,
+        docs/collocation.md). Position and orientation both tight pin a six-joint arm to
+        the original at every check point; a low N cannot follow then (IPOPT reports the
+        problem infeasible; the status says so).
     checks_per_interval: the path constraints hold at this many times per CGL interval,
         at equal fractions of it (1: at the interior nodes, where the paper puts its zero
         error; more: also between them, the interpolant being linear in the node values),
@@ -85,7 +89,7 @@ class CollocationSettings:
     path_tolerance: float | None = 2e-3
     max_iter: int = 500
     tol: float = 1e-8
-    orientation_tolerance: float | None = None
+    orientation_tolerance: float | None = 1e-2
     checks_per_interval: int = 4
     frame: str = 'flange_tip'
 
@@ -183,6 +187,29 @@ def _sample(traj: Trajectory, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return q, v
 
 
+def rest_to_rest_fit(original: Trajectory, n_intervals: int) -> np.ndarray:
+    """Node values (N + 1, n) of the degree-N polynomial closest to the original's
+    positions at all its samples (least squares) with the original's end positions and
+    q̇ = q̈ = 0 at both ends: the NLP's initial guess, which meets every equality constraint
+    (the plain interpolant of the original does not rest at the ends). Solved from the KKT
+    system of the equality-constrained least-squares problem."""
+    t = np.asarray(original.times, dtype=float)
+    P = np.asarray(original.positions, dtype=float)
+    N, tf = int(n_intervals), float(t[-1])
+    L = barycentric(cgl_nodes(N), cgl_weights(N), np.eye(N + 1), 2.0 * t / tf - 1.0)
+    D = differentiation_matrix(N) * (2.0 / tf)
+    D2 = D @ D
+    e = np.eye(N + 1)
+    A = np.vstack([e[0], e[N], D[0], D[N], D2[0], D2[N]])
+    K = np.block([[2 * L.T @ L, A.T], [A, np.zeros((6, 6))]])
+    out = np.zeros((N + 1, P.shape[1]))
+    for j in range(P.shape[1]):
+        b = np.array([P[0, j], P[-1, j], 0.0, 0.0, 0.0, 0.0])
+        out[:, j] = np.linalg.lstsq(K, np.concatenate([2 * L.T @ P[:, j], b]),
+                                    rcond=None)[0][:N + 1]
+    return out
+
+
 def optimise(original: Trajectory, dynamics, model, limits: NodeLimits,
              settings: CollocationSettings = CollocationSettings(),
              weights: np.ndarray | None = None) -> CollocationResult:
@@ -201,7 +228,8 @@ def optimise(original: Trajectory, dynamics, model, limits: NodeLimits,
     N = settings.n_intervals
     Tk = cgl_times(N, tf)
     D = differentiation_matrix(N) * (2.0 / tf)
-    q_guess, v_guess = _sample(original, Tk)
+    q_guess = rest_to_rest_fit(original, N)
+    v_guess = D @ q_guess
     W = inertia_weights(model, P0[0]) if weights is None else np.asarray(weights, float)
     path_orig = flange_path(model, settings.frame, P0)
 

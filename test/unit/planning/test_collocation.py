@@ -73,7 +73,7 @@ def test_the_nlp_of_a_double_integrator_hits_its_known_optimum():
 def line_result():
     p = build_plant('ind6')
     line = plan_line(p.model, p.joint_names, 'flange_tip', p.spec.poses['p1'],
-                     [1.317, 0.0, 0.294], 0.2, 0.3, 0.01)
+                     [1.317, 0.0, 0.294], 0.2, 0.5, 0.01)
     L = controller_limits(p)
     lim = NodeLimits(p.position_limits, L.velocity_max, L.acceleration_max)
     return p, line, lim, optimise(line.trajectory, RigidDynamics(p.model, p.dyn.B), p.model,
@@ -93,6 +93,23 @@ def test_the_optimised_line_keeps_the_end_points_the_duration_and_the_limits(lin
     validate(tr, p.joint_names, controller_limits(p))        # executable as a file
     # the flange stays within the 2 mm box at the check points: ≤ 2·√3 mm anywhere measured
     assert 0.0 < res.max_deviation < 2e-3 * np.sqrt(3) + 1e-4
+    # the tool pitch (q2 + q3 + q5 in the x-z plane) within the 0.01 rad box, joints 1, 4, 6
+    # held
+    pitch = tr.positions[:, [1, 2, 4]].sum(1) - orig.positions[:, [1, 2, 4]].sum(1)
+    assert np.max(np.abs(pitch)) < 0.011
+    np.testing.assert_allclose(tr.positions[:, [0, 3, 5]], 0.0, atol=1e-9)
+
+
+def test_an_infeasible_problem_is_a_status_and_keeps_the_original(line_result):
+    """Ramps of 0.3 s: a degree-12 polynomial cannot stay within 2 mm and 0.01 rad."""
+    p, _, lim, _ = line_result
+    line = plan_line(p.model, p.joint_names, 'flange_tip', p.spec.poses['p1'],
+                     [1.317, 0.0, 0.294], 0.2, 0.3, 0.01)
+    res = optimise(line.trajectory, RigidDynamics(p.model, p.dyn.B), p.model, lim,
+                   CollocationSettings(max_iter=60))
+    assert res.status in ('failed', 'max_iter') and res.message
+    if res.status == 'failed':
+        assert res.trajectory is line.trajectory and res.max_deviation == 0.0
 
 
 def test_bad_collocation_settings_are_one_line_with_the_range():
