@@ -1,6 +1,8 @@
 """`flexarm plan {quintic,ga,shaped} --robot R --from Q… --to Q… --duration T --out FILE`:
 plan a rest-to-rest move offline and write it as a trajectory file for `flexarm execute`
-(docs/offline.md, "flexarm plan and flexarm execute").
+(docs/offline.md, "flexarm plan and flexarm execute"). `flexarm plan line --robot R --from
+Q… --to-point X Y Z` (a straight flange line through IK) and `flexarm plan collocation
+--robot R --original FILE` (its Chebyshev-collocation re-plan) are in docs/collocation.md.
 
 The request is checked before any work (joint counts, positions inside the limits, a duration
 long enough for the velocity and acceleration limits: the shortest that works is named), the
@@ -31,12 +33,33 @@ def register(sub) -> None:
                        'the modes at the start and goal poses (linearisation, or --modes).')
     p.add_argument('method', choices=METHODS, help='how to plan the move')
     p.add_argument('--robot', required=True, help='robot name or robot YAML file')
-    p.add_argument('--from', dest='q_from', nargs='+', type=float, required=True,
+    p.add_argument('--from', dest='q_from', nargs='+', type=float, default=None,
                    metavar='Q', help='start joint positions [rad] (or deg with --deg)')
-    p.add_argument('--to', dest='q_to', nargs='+', type=float, required=True, metavar='Q',
+    p.add_argument('--to', dest='q_to', nargs='+', type=float, default=None, metavar='Q',
                    help='goal joint positions [rad] (or deg with --deg)')
-    p.add_argument('--duration', type=float, required=True, metavar='T',
+    p.add_argument('--duration', type=float, default=None, metavar='T',
                    help='move time [s] (shaped: of the quintic, the shaper adds its time)')
+    p.add_argument('--to-point', nargs=3, type=float, default=None, metavar=('X', 'Y', 'Z'),
+                   help='line: end point of the flange line, world frame [mm]')
+    p.add_argument('--speed', type=float, default=200.0, metavar='MM/S',
+                   help='line: cruise speed [mm/s] (default 200, [Liang2024])')
+    p.add_argument('--ramp', type=float, default=0.5, metavar='S',
+                   help='line: cosine speed-ramp time [s] (default 0.5)')
+    p.add_argument('--frame', default='flange_tip',
+                   help='line/collocation: the frame that follows the line (default '
+                   'flange_tip)')
+    p.add_argument('--original', metavar='FILE', default='',
+                   help='collocation: the trajectory file to re-plan (e.g. from `plan line`)')
+    p.add_argument('--nodes', type=int, default=12, metavar='N',
+                   help='collocation: CGL intervals N, N + 1 nodes (default 12, 4 .. 40)')
+    p.add_argument('--path-tolerance', type=float, default=2.0, metavar='MM',
+                   help='collocation: flange box around the original path [mm] (default 2; '
+                   '0 = no path constraint)')
+    p.add_argument('--orientation-tolerance', type=float, default=10.0, metavar='MRAD',
+                   help='collocation: flange rotation box [mrad] (default 10; 0 = free)')
+    p.add_argument('--model', metavar='ROBOT.yaml', default='',
+                   help="collocation: dynamics from this robot file's rigid link model "
+                   '(same joints; default: the robot\'s own)')
     p.add_argument('--deg', action='store_true', help='--from/--to in degrees')
     p.add_argument('--shaper', default='zvd', choices=SHAPER_KINDS,
                    help='input shaper of method shaped (default zvd)')
@@ -100,7 +123,26 @@ def build_request(args: argparse.Namespace):
                        ga_pzt=bool(args.pzt), ga_bandwidth_hz=args.bandwidth or None)
 
 
+def _need(args: argparse.Namespace) -> None:
+    """--from, --to and --duration are required by quintic, ga and shaped (ConfigError)."""
+    from flexarm_nodes.errors import ConfigError
+
+    for flag, value in (('--from', args.q_from), ('--to', args.q_to),
+                        ('--duration', args.duration)):
+        if value is None:
+            raise ConfigError(f'{flag}: required for method {args.method}')
+
+
 def run(args: argparse.Namespace) -> int:
+    if args.method in ('line', 'collocation'):
+        from flexarm_nodes.cli.cmd_plan_collocation import run_cartesian
+
+        return run_cartesian(args)
+    _need(args)
+    return _run_request(args)
+
+
+def _run_request(args: argparse.Namespace) -> int:
     from flexarm_nodes.cli.progress_bar import ProgressBar
     from flexarm_nodes.models.registry import build_plant
     from flexarm_nodes.offline.plan_request import check_request, plan

@@ -30,13 +30,15 @@ from flexarm_nodes.control.limits import JointLimits
 from flexarm_nodes.errors import ConfigError
 from flexarm_nodes.offline.optimisers import GaSettings
 from flexarm_nodes.offline.trajectory_file import (
-    METHODS,
     PlannedTrajectory,
     ShaperInfo,
     controller_limits,
 )
 
 GA_ROBOTS = ('piezo_link',)
+#: the methods planned here from --from/--to/--duration (line and collocation:
+#: offline/plan_collocation.py)
+REQUEST_METHODS = ('quintic', 'ga', 'shaped')
 MAX_DURATION = 600.0     # s, KnotMove's bound
 
 
@@ -97,8 +99,9 @@ def quintic(names: Sequence[str], q_from, q_to, duration: float, dt: float) -> T
 
 def check_request(req: PlanRequest, plant) -> JointLimits:
     """Raise PlanRequestError unless `req` is possible for `plant`; returns the limits."""
-    if req.method not in METHODS:
-        raise PlanRequestError(f'method {req.method!r}: expected one of ' + ', '.join(METHODS))
+    if req.method not in REQUEST_METHODS:
+        raise PlanRequestError(f'method {req.method!r}: expected one of '
+                               + ', '.join(REQUEST_METHODS))
     names = tuple(plant.joint_names)
     n = len(names)
     limits = controller_limits(plant)

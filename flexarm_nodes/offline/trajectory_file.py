@@ -6,7 +6,7 @@ A file is YAML, SI units (rad, rad/s, rad/s², s):
     format: flexarm-trajectory
     version: 1
     robot: piezo_link            # a shipped robot name or a robot YAML path
-    method: quintic              # quintic | ga | shaped
+    method: quintic              # quintic | ga | shaped | line | collocation
     duration: 0.5                # s: time_from_start of the last point
     shaper: null                 # method shaped: {kind, modes: [{frequency_hz, damping_ratio}],
                                  #                 added_time [s], impulses}
@@ -40,7 +40,7 @@ from flexarm_nodes.errors import ConfigError
 
 FORMAT = 'flexarm-trajectory'
 VERSIONS = (1,)
-METHODS = ('quintic', 'ga', 'shaped')
+METHODS = ('quintic', 'ga', 'shaped', 'line', 'collocation')
 REST_TOLERANCE = 1e-6     # |q̇|, |q̈| at the first and last point that count as rest
 LIMIT_SLACK = 1e-9        # relative: a point exactly at a limit is inside it
 MAX_POINTS = 100_000
