@@ -26,6 +26,7 @@ class RunData:
     strain: Series | None = None         # gauge names, µε
     velocity_reference: Series | None = None
     pzt_voltage: Series | None = None
+    tip_accel: Series | None = None      # tip_accel.x/.y/.z, specific force [m/s²]
     status: list[tuple[float, list]] = field(default_factory=list)  # (t, [StatusEntry])
     topics: dict[str, int] = field(default_factory=dict)
     time_base: str = 'header stamps'     # or 'receive time' (no usable stamps)
@@ -44,7 +45,8 @@ def load_run(path: str | Path) -> RunData:
     from flexarm_nodes.nodes.bag_qos import message_class
 
     reader = BagReader(path)
-    keys = ('joint_states', 'strain', 'velocity_reference', 'pzt_voltage', 'status')
+    keys = ('joint_states', 'strain', 'velocity_reference', 'pzt_voltage', 'tip_accel',
+            'status')
     chosen = {}
     for info in reader.topics:
         for key in keys:
@@ -74,6 +76,9 @@ def load_run(path: str | Path) -> RunData:
             cols, row = tuple(msg.name), list(msg.position)
         elif key == 'velocity_reference':
             cols, row = tuple(msg.name), list(msg.velocity)
+        elif key == 'tip_accel':
+            a = msg.linear_acceleration
+            cols, row = ('tip_accel.x', 'tip_accel.y', 'tip_accel.z'), [a.x, a.y, a.z]
         else:
             cols, row = tuple(msg.name), list(msg.effort)
         if not names:
@@ -100,7 +105,7 @@ def load_run(path: str | Path) -> RunData:
                                             rows['joint_states'][0]), run.status)]
         else:
             run.status = [(t, e) for t, (_s, e) in zip(status_log, run.status)]
-    for key in ('joint_states', 'strain', 'velocity_reference', 'pzt_voltage'):
+    for key in ('joint_states', 'strain', 'velocity_reference', 'pzt_voltage', 'tip_accel'):
         ts, vals, names = rows[key]
         if ts:
             setattr(run, 'joints' if key == 'joint_states' else key,

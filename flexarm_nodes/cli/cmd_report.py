@@ -20,6 +20,9 @@ def register(sub) -> None:
                    help='where report.md and the PNGs go (default <BAG>_report, without .mcap)')
     p.add_argument('--threshold', type=float, default=1.0, metavar='UE',
                    help='settling threshold in strain units (default 1 µε = 0.1 V)')
+    p.add_argument('--accel-threshold', type=float, default=0.1, metavar='M/S2',
+                   help='settling threshold of the tip accelerometer channels [m/s²] '
+                   '(default 0.1: 5 noise standard deviations of ind6\'s flange IMU)')
     p.set_defaults(func=run)
 
 
@@ -72,6 +75,10 @@ def run(args: argparse.Namespace) -> int:
     if not (args.threshold > 0 and math.isfinite(args.threshold)):
         print(f'flexarm report: --threshold {args.threshold}: must be > 0', file=sys.stderr)
         return 2
+    if not (args.accel_threshold > 0 and math.isfinite(args.accel_threshold)):
+        print(f'flexarm report: --accel-threshold {args.accel_threshold}: must be > 0 m/s²',
+              file=sys.stderr)
+        return 2
     try:
         runs = [(Path(args.bag).name, load_run(args.bag))]
         if args.compare:
@@ -82,7 +89,8 @@ def run(args: argparse.Namespace) -> int:
     if len(runs) == 2 and runs[0][0] == runs[1][0]:
         runs[1] = (runs[1][0] + ' (2)', runs[1][1])
     metrics = [run_metrics(d.strain, d.joints, d.velocity_reference, d.status,
-                           args.threshold) for _l, d in runs]
+                           args.threshold, d.tip_accel, args.accel_threshold)
+               for _l, d in runs]
     bag = Path(str(args.bag).rstrip('/'))
     stem = bag.with_suffix('') if bag.suffix == '.mcap' and bag.is_file() else bag
     out = Path(args.out) if args.out else Path(str(stem) + '_report')
@@ -95,7 +103,8 @@ def run(args: argparse.Namespace) -> int:
         print(f'flexarm report: --out {out}: {err.strerror or err}', file=sys.stderr)
         return 2
     md = [f'# flexarm report: {runs[0][0]}' + (f' vs {runs[1][0]}' if len(runs) > 1 else ''),
-          '', f'settling threshold {args.threshold:g} µε', '']
+          '', f'settling threshold {args.threshold:g} µε (strain), '
+          f'{args.accel_threshold:g} m/s² (tip_accel)', '']
     md += report_lines(runs[0][0], metrics[0], metrics[1] if len(runs) > 1 else None,
                        runs[1][0] if len(runs) > 1 else '')
     if len(runs) > 1:

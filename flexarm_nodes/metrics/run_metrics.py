@@ -8,6 +8,9 @@
   RMS ratio between two runs: RMS_B / RMS_A per channel.
 - controllability over time ([EAMPC] §2): f(t) = |cos q₂(t)| — the share of joint-1 torque
   that reaches vibration plane 1 of a yaw-pitch arm (1 for one-joint robots).
+- the tip accelerometer (robots with one, e.g. ind6's flange IMU), per axis: the same
+  settling time, residual peak and RMS after the motion of its specific force [m/s²]
+  (offset: gravity and the bias), to `accel_threshold` [m/s²].
 - solve-time statistics: every positive status value whose key contains 'solve' and 'time'
   (ms; 0 means no solve that tick).
 - events: status entries at level WARN/ERROR, or mentioning reject/watchdog/timeout/stale.
@@ -131,8 +134,10 @@ def status_events(status: list[tuple[float, list]], limit: int = 50) -> list[str
 
 def run_metrics(strain: Series | None, joints: Series | None,
                 reference: Series | None, status: list[tuple[float, list]],
-                threshold: float = 1.0) -> RunMetrics:
-    """All metrics of one run (module docstring); threshold in the strain unit (µε)."""
+                threshold: float = 1.0, accel: Series | None = None,
+                accel_threshold: float = 0.1) -> RunMetrics:
+    """All metrics of one run (module docstring); threshold in the strain unit (µε),
+    accel_threshold in m/s² for the tip accelerometer's channels."""
     if reference is not None and len(reference):
         t_end = motion_end(reference.t, reference.values)
     elif joints is not None and len(joints):
@@ -144,13 +149,16 @@ def run_metrics(strain: Series | None, joints: Series | None,
     t0 = float(min(t[0] for t in t_all)) if t_all else 0.0
     duration = float(max(t[-1] for t in t_all)) - t0 if t_all else 0.0
     m = RunMetrics(t_end - t0, duration)  # motion end relative to the record start
-    if strain is not None:
-        for i, name in enumerate(strain.names):
-            x = strain.values[:, i]
+    for series, thr in ((strain, threshold), (accel, accel_threshold)):
+        if series is None:
+            continue
+        for i, name in enumerate(series.names):
+            x = series.values[:, i]
             off = static_offset(x)
             m.channels.append(ChannelMetrics(
-                name, settling_time(strain.t, x, threshold, t_end, off),
-                residual_peak(strain.t, x, t_end, off), rms_after(strain.t, x, t_end, off), off))
+                name, settling_time(series.t, x, thr, t_end, off),
+                residual_peak(series.t, x, t_end, off), rms_after(series.t, x, t_end, off),
+                off))
     if joints is not None and len(joints):
         _t, f = controllability(joints)
         m.controllability_mean, m.controllability_min = float(f.mean()), float(f.min())
