@@ -117,3 +117,21 @@ def test_bad_collocation_settings_are_one_line_with_the_range():
         CollocationSettings(n_intervals=2)
     with pytest.raises(CollocationError, match=r'path tolerance -1 m'):
         CollocationSettings(path_tolerance=-1)
+
+
+def test_a_numeric_dynamics_source_reaches_the_same_optimum():
+    """An identified model plugs in as a numeric function (finite-difference derivatives)."""
+    from flexarm_nodes.planning.casadi_dynamics import NumericDynamics
+
+    n, tf = 6, 2.0
+    t = np.linspace(0.0, tf, 101)
+    s = t / tf
+    q = 10 * s**3 - 15 * s**4 + 6 * s**5
+    qd = (30 * s**2 - 60 * s**3 + 30 * s**4) / tf
+    orig = Trajectory(('j',), t, q[:, None], qd[:, None], np.zeros((t.size, 1)))
+    wide = NodeLimits(np.array([[-10.0, 10.0]]), np.array([100.0]), np.array([100.0]))
+    res = optimise(orig, NumericDynamics(lambda q, qd, qdd: qdd, 1), _one_joint_model(),
+                   wide, CollocationSettings(n_intervals=n, path_tolerance=None,
+                                             frame='tip', tol=1e-10))
+    assert res.status == 'ok'
+    np.testing.assert_allclose(res.q[:, 0], _kkt_optimum(n, tf), atol=1e-5)
