@@ -30,7 +30,10 @@ def register(sub) -> None:
                        'docs/offline.md) for `flexarm execute`. quintic: the fifth-order '
                        'polynomial; ga: [OptPZT]\'s GA-optimised knot deviations '
                        '(piezo_link); shaped: the quintic convolved with an input shaper for '
-                       'the modes at the start and goal poses (linearisation, or --modes).')
+                       'the modes at the start and goal poses (linearisation, or --modes); '
+                       'line: a straight flange line from --from to --to-point at --speed '
+                       'through IK; collocation: [Liang2024]\'s Chebyshev-collocation '
+                       're-plan of --original, same duration (docs/collocation.md).')
     p.add_argument('method', choices=METHODS, help='how to plan the move')
     p.add_argument('--robot', required=True, help='robot name or robot YAML file')
     p.add_argument('--from', dest='q_from', nargs='+', type=float, default=None,
