@@ -194,3 +194,54 @@ def run_liang2024(settings: LiangSettings = LiangSettings()) -> LiangResult:
                                         np.asarray(traj.times), np.asarray(traj.positions))))
     return LiangResult(tuple(rows), tuple(traces), thr, f_own, z_own, col.status,
                        col.iterations, col.solve_time, tf, settings)
+
+
+#: the cases `flexarm cascade --only liang2024` and bench/reproduce.py run: (ramp [s], N) —
+#: the paper's N = 12 with the shortest ramps it can follow, and a sharp stop
+COMPARISON_CASES = ((0.5, 12), (0.1, 20))
+
+
+def _change(x: float, ref: float) -> str:
+    if not (math.isfinite(x) and math.isfinite(ref)) or ref == 0:
+        return 'n/a'
+    return f'{100.0 * (x - ref) / ref:+.1f} %'
+
+
+def run_comparison() -> list[dict[str, str]]:
+    """bench/reproduce.py's rows (figure, paper, flexarm, note) from COMPARISON_CASES."""
+    results = [run_liang2024(LiangSettings(ramp=r, n_intervals=n))
+               for r, n in COMPARISON_CASES]
+
+    def cases(fmt) -> str:
+        return '; '.join(f'({"ab"[k]}) N = {res.settings.n_intervals}, ramps '
+                         f'{res.settings.ramp:g} s: {fmt(res)}' for k, res in enumerate(results))
+
+    def peak(res) -> str:
+        o, c = res.rows[0], res.rows[1]
+        return f'{_change(c.peak, o.peak)} ({o.peak:.3f} → {c.peak:.3f} m/s²)'
+
+    def duration(res) -> str:
+        o, c = res.rows[0], res.rows[1]
+        return (f'{_change(c.settle, o.settle)} ({o.settle:.2f} → {c.settle:.2f} s to < '
+                f'{res.threshold:.3f} m/s²)')
+
+    def zv(res) -> str:
+        o, z = res.rows[0], res.rows[2]
+        return (f'peak {_change(z.peak, o.peak)}, duration {_change(z.settle, o.settle)}, '
+                f'{z.added_time:+.3f} s')
+
+    note = ('ind6 barely rings after the stop (its transient dies in ≈ 0.1 s), so (a) is at '
+            'the IMU noise; the path tolerance is 2 mm, not the paper\'s 0.5 mm '
+            '(docs/collocation.md)')
+    return [
+        {'figure': 'max residual acceleration, optimised vs original',
+         'paper': '−61.62 % (2.71 → 1.04)', 'flexarm': cases(peak), 'note': note},
+        {'figure': 'residual vibration duration, optimised vs original',
+         'paper': '−70.89 % (1.58 → 0.46 s to < 0.3)', 'flexarm': cases(duration),
+         'note': 'threshold 11.1 % of the original peak (the paper\'s 0.3 of 2.71), at least '
+                 f'{NOISE_FLOOR} m/s²'},
+        {'figure': 'ZV 8 Hz ζ 0.4 vs original: peak, duration, added time',
+         'paper': '1.15 (−57.6 %), 0.69 s (−56.3 %), delayed ≈ 0.4 s', 'flexarm': cases(zv),
+         'note': 'the ZV adds its half period of the damped 8 Hz mode (0.068 s); the paper '
+                 'reports ≈ 0.4 s of delay'},
+    ]

@@ -154,13 +154,11 @@ def run_liang_text(cases, plot: str = '') -> None:
             print(f'  plot: {write_liang2024_png(res, path)}')
 
 
-LIANG_CASES = ((0.5, 12), (0.1, 20))   # (ramp [s], N): the paper's N; a sharp stop
-
-
 def liang_settings(args: argparse.Namespace):
     """The [Liang2024] study's cases (LiangSettings each); ConfigError (exit 2) naming the
     bad flag."""
     from flexarm_nodes.errors import ConfigError
+    from flexarm_studies.liang2024_experiment import COMPARISON_CASES as LIANG_CASES
     from flexarm_studies.liang2024_experiment import LiangSettings
 
     tol = args.liang_tolerance
