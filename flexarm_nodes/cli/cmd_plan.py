@@ -60,9 +60,10 @@ def register(sub) -> None:
                    '0 = no path constraint)')
     p.add_argument('--orientation-tolerance', type=float, default=10.0, metavar='MRAD',
                    help='collocation: flange rotation box [mrad] (default 10; 0 = free)')
-    p.add_argument('--model', metavar='ROBOT.yaml', default='',
-                   help="collocation: dynamics from this robot file's rigid link model "
-                   '(same joints; default: the robot\'s own)')
+    p.add_argument('--model', metavar='FILE', default='',
+                   help='collocation: dynamics from this identified model file (`flexarm '
+                   "identify-dynamics --out`) or this robot file's rigid link model (same "
+                   "joints; default: the robot's own)")
     p.add_argument('--deg', action='store_true', help='--from/--to in degrees')
     p.add_argument('--shaper', default='zvd', choices=SHAPER_KINDS,
                    help='input shaper of method shaped (default zvd)')

@@ -12,6 +12,7 @@ parameters were identified.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from pathlib import Path
 
 import numpy as np
 
@@ -30,8 +31,9 @@ DEFAULT_FRAME = 'flange_tip'
 
 
 def _require_model(plant) -> None:
-    model = getattr(plant, 'model', None)
-    if model is None or not hasattr(model, 'existFrame'):
+    from flexarm_nodes.models.elastic_joint_plant import ElasticJointPlant
+
+    if not isinstance(plant, ElasticJointPlant):
         raise ConfigError(f'robot {plant.name}: no rigid link model for IK/collocation (only '
                           'elastic-joint serial arms such as ind6)')
 
@@ -60,8 +62,13 @@ def plan_line_move(plant, robot: str, q_start: Sequence[float], point_mm: Sequen
 
 
 def dynamics_source(plant, model_path: str = ''):
-    """The NLP's dynamics: `plant`'s rigid link model with its rotor inertias as armature,
-    or those of the robot file `model_path` (same joint names)."""
+    """The NLP's dynamics: `plant`'s rigid link model with its rotor inertias as armature; or,
+    with `model_path`, an identified model file (`flexarm identify-dynamics`: a consistent
+    one as its physical link inertias and rotors, friction left out; an OLS one as its
+    base-parameter torques, friction included, through a numeric callback) or the rigid model
+    of another robot file with the same joints."""
+    if model_path and _is_identified(model_path):
+        return _identified_source(plant, model_path)
     src = plant
     if model_path:
         from flexarm_nodes.models.registry import build_plant
@@ -74,8 +81,44 @@ def dynamics_source(plant, model_path: str = ''):
             raise ConfigError(f'--model {model_path}: joints {list(src.joint_names)}, '
                               f'expected {list(plant.joint_names)}')
     _require_model(src)
-    armature = getattr(getattr(src, 'dyn', None), 'B', None)
-    return RigidDynamics(src.model, armature, name=f'rigid ({src.name})')
+    return RigidDynamics(src.model, _rotors(src), name=f'rigid ({src.name})')
+
+
+def _rotors(plant):
+    from flexarm_nodes.models.elastic_joint_plant import ElasticJointPlant
+
+    return plant.dyn.B if isinstance(plant, ElasticJointPlant) else None
+
+
+def _is_identified(path: str) -> bool:
+    """Is `path` an identified-dynamics file (its `format` key), not a robot file?"""
+    import yaml
+
+    from flexarm_nodes.identification.identified_model import FORMAT
+
+    try:
+        doc = yaml.safe_load(Path(path).read_text())
+    except (OSError, yaml.YAMLError):
+        return False                    # a robot name, or reported by the robot loader
+    return isinstance(doc, dict) and doc.get('format') == FORMAT
+
+
+def _identified_source(plant, path: str):
+    from flexarm_nodes.identification import identified_model as im
+    from flexarm_nodes.planning.casadi_dynamics import NumericDynamics
+
+    try:
+        ident = im.load(path)
+    except ConfigError as err:
+        raise ConfigError(f'--model {path}: {err}') from None
+    if tuple(ident.joint_names) != tuple(plant.joint_names):
+        raise ConfigError(f'--model {path}: joints {list(ident.joint_names)}, expected '
+                          f'{list(plant.joint_names)}')
+    if ident.delta is not None:
+        m = im.physical_model(ident)
+        return RigidDynamics(m, m.armature, name=f'identified {ident.method} ({path})')
+    return NumericDynamics(im.InverseDynamics(ident), plant.n_joints,
+                           name=f'identified {ident.method} ({path})')
 
 
 def plan_collocation_move(plant, original: PlannedTrajectory,
