@@ -227,8 +227,9 @@ def eampc(progress: Progress | None = None, duration: float = 12.0) -> Section:
                     f'(RMS {settle[0.0].rms:.2f} → {settle[1.5].rms:.2f} µε)',
                     ('reproduced: faster with aware planning' if settle[1.5].settling_time
                      < settle[0.0].settling_time else 'not reproduced: not faster')
-                    + ' — on the modal model with a fixed k₁₁ (vibration_study); over DDS with '
-                    'the full plant the aware run is not faster (docs/results.md, the demo)'))
+                    + ' — on the modal model with a fixed k₁₁ (vibration_study); the full '
+                    'cascade in-process and `flexarm demo` over DDS agree in sign (the hit\'s '
+                    'own decay, docs/aware_payoff.md)'))
     return Section('[EAMPC]', EAMPC_TITLE, tuple(rows), seconds=time.perf_counter() - t0)
 
 
