@@ -89,6 +89,7 @@ class ExecuteSession:
         self.js_wall = -math.inf
         self.js_names: tuple[str, ...] = ()
         self.controller_seen = False
+        self.controller_heard_plant = False
         self.answer: str | None = None
         self.listening_since = math.inf
         self.watch: SettleWatch | None = None
@@ -130,12 +131,16 @@ class ExecuteSession:
         self.watch.add(stamp_to_ns(msg.header.stamp) * 1e-9, x)
 
     def _on_status(self, msg) -> None:
-        from flexarm_msgs_py.convert import read_status
+        from flexarm_msgs_py.convert import read_status, stamp_to_ns
 
         for e in read_status(msg):
             if e.name != CONTROLLER:
                 continue
             self.controller_seen = True
+            # stamped with the newest joint state it heard (0 before any: it would reject a
+            # trajectory, not knowing where the arm is)
+            if stamp_to_ns(msg.header.stamp) > 0:
+                self.controller_heard_plant = True
             if time.monotonic() >= self.listening_since and self.answer is None and (
                     e.message.startswith('trajectory accepted')
                     or e.message.startswith('trajectory rejected')):
@@ -220,6 +225,8 @@ class ExecuteSession:
             return f'joint_states on {ns}/joint_states'
         if not self.controller_seen or self.pub.get_subscription_count() == 0:
             return f'{CONTROLLER} reading {ns}/trajectory_command'
+        if not self.controller_heard_plant:
+            return f'{CONTROLLER} hearing {ns}/joint_states'
         if self.opts.record is not None:
             child = self.recorder_group.children[0]
             if child.proc.poll() is not None:
