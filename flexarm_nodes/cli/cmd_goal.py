@@ -37,6 +37,9 @@ from collections.abc import Callable
 from flexarm_nodes.errors import ConfigError
 
 GOAL_RESEND_S = 0.5   # resend period until the planner has answered the goal [s]
+SILENT_RESEND_S = 3.0  # an accepted goal the planner said nothing of for this long is sent
+                       # again (its feedback and status lost: a planner killed and
+                       # restarted while its status never reached this client) [s]
 LINE_PERIOD_S = (0.1, 1.0)   # progress line interval on a terminal / otherwise [s]
 
 
@@ -258,6 +261,13 @@ def follow_action(client, now: Callable[[], float], *, timeout: float, wait: boo
         if client.restarts != restarts:
             restarts = client.restarts
             emit('flexarm goal: the planner restarted without the goal: resending it')
+            client.send()
+            sent = t
+        elif client.response and not client.superseded and \
+                t - max(sent, client.last_heard) >= SILENT_RESEND_S:
+            # (never over another goal the planner follows now: that one preempted this)
+            emit(f'flexarm goal: no word from the planner on the goal for '
+                 f'{SILENT_RESEND_S:g} s: resending it')
             client.send()
             sent = t
         elif client.response is None and t - sent >= GOAL_RESEND_S:

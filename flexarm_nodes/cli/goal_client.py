@@ -22,7 +22,8 @@ CANCEL_WAIT = 5.0   # how long Ctrl-C / a timeout waits for the planner's cancel
 class RosGoalClient:
     """One goal through the ``move_to_goal`` action (attributes as cmd_goal.follow_action
     reads them: response None/True/False, feedback (distance, solve_time, controllability),
-    result (error_code, message), restarts, goal_id)."""
+    result (error_code, message), restarts, goal_id, last_heard: the monotonic time of the
+    last response, feedback or status naming the goal)."""
 
     def __init__(self, node, executor, names, goal, cancel_wait: float) -> None:
         from rclpy.action import ActionClient
@@ -44,6 +45,9 @@ class RosGoalClient:
         self.restarts = 0
         self.goal_id = ''
         self._early: list = []   # planner status entries seen between send and the response
+        self.last_heard = -float('inf')   # monotonic time of the last word on this goal
+        self.superseded = False   # a planner status named another goal since the response
+        self._instances: set[str] = set()   # planner instances seen on status
 
     def server_ready(self) -> bool:
         return self._client.server_is_ready()
@@ -72,6 +76,9 @@ class RosGoalClient:
 
     def on_status(self, entries) -> None:
         """Planner status entries: a restart without this goal counts in `restarts`."""
+        self._instances.update(e.values.get('instance', '') for e in entries
+                               if e.name == 'mpc_planner')
+        self._instances.discard('')
         progress = self._progress
         if progress is None:
             # the planner's 'accepted' event can arrive before the action's response: kept,
@@ -80,6 +87,11 @@ class RosGoalClient:
             return
         for entry in entries:
             if entry.name == 'mpc_planner':
+                gid = entry.values.get('goal_id', '')
+                if gid == self.goal_id:
+                    self.last_heard = time.monotonic()
+                elif gid:
+                    self.superseded = True
                 before = progress.restarts
                 progress.on_status(entry.values, entry.message)
                 if progress.restarts > before:
@@ -91,18 +103,21 @@ class RosGoalClient:
             return
         handle = future.result()
         self.response = bool(handle.accepted)
+        self.last_heard = time.monotonic()
         if not handle.accepted:
             return
         self._handle = handle
         self.goal_id = bytes(handle.goal_id.uuid).hex()
         self._progress = GoalProgress(self.goal_id)
-        self._progress.server_accepted()
+        self._progress.server_accepted(frozenset(self._instances))
+        self.superseded = False
         early, self._early = self._early, []
         self.on_status([e for e in early if e.values.get('goal_id') == self.goal_id])
         handle.get_result_async().add_done_callback(lambda f: self._on_result(token, f))
 
     def _on_feedback(self, token, msg) -> None:
         if token is self._token:
+            self.last_heard = time.monotonic()
             fb = msg.feedback
             self.feedback = (fb.distance_to_goal, fb.solve_time, tuple(fb.controllability))
 

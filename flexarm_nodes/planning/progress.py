@@ -50,17 +50,20 @@ class GoalProgress:
         self.latest: dict[str, str] = {}
         self.instance = ''      # the planner instance that acknowledged the goal
         self.restarts = 0
+        self._known: frozenset = frozenset()   # instances seen before an action's response
 
     @property
     def done(self) -> bool:
         return self.outcome in ('reached', 'rejected', 'preempted', 'stopped')
 
-    def server_accepted(self) -> None:
-        """The planner accepted the goal through its action (its status may not have named the
-        accepting instance yet: the first status entry that does, or one from a planner without
-        any goal, tells)."""
+    def server_accepted(self, known_instances=frozenset()) -> None:
+        """The planner accepted the goal through its action. Its status may not have named
+        the accepting instance yet: the planner instances seen on status before the response
+        (`known_instances`) are taken for it; a status from another instance without any goal
+        is a restarted planner (with none seen, the first instance to speak is taken)."""
         if self.outcome == 'pending':
             self.outcome = 'accepted'
+        self._known = frozenset(known_instances)
 
     def on_status(self, values: Mapping[str, str], message: str = '') -> None:
         """Feed one mpc_planner status entry."""
@@ -79,11 +82,12 @@ class GoalProgress:
             return
         self.latest = dict(values)
         if self.outcome == 'accepted' and instance and not self.instance:
-            if gid == self.goal_id:
-                self.instance = instance
+            known = self._known
+            if gid == self.goal_id or instance in known or not known:
+                self.instance = instance        # the planner that accepted the goal
             elif not gid and values.get('state') == 'idle':
-                # accepted, but no status named the instance before this planner without any
-                # goal spoke (the one that accepted died quickly): it lost the goal, resend
+                # a planner not seen before, without any goal: the one that accepted died
+                # before its status named it, and this one lost the goal: resend
                 self.outcome = 'pending'
                 self.restarts += 1
                 return

@@ -81,12 +81,14 @@ def test_invalid_action_goal_is_aborted_with_its_reason_and_nothing_moves(stack)
 
 def test_newest_goal_wins_between_action_and_topic(stack, procs):
     """Goal A (CLI 1), then goal B (CLI 2) preempts it, then a topic goal C preempts B;
-    C is reached."""
+    C is reached. A is a long move (2.8 rad of joint 1, ≈ 6 s of sim time) and B may take a
+    minute to find the action server: on a loaded host a new process's discovery took more
+    than the default 10 s, and A had finished before B arrived."""
     probe, goal_pub, planner, events = stack
-    a, b, c = [1.5, -0.3, 0.4], [-1.0, -0.3, 0.4], [0.2, -0.4, 0.5]
+    a, b, c = [2.8, -0.3, 0.4], [-1.0, -0.3, 0.4], [0.2, -0.4, 0.5]
     first = cli(procs, 'cli_a', *a, '--wait', '--timeout', WALL_S)
     assert probe.spin_until(lambda: accepted(events, a), 90), procs.log_text('cli_a')
-    second = cli(procs, 'cli_b', *b, '--wait', '--timeout', WALL_S)
+    second = cli(procs, 'cli_b', *b, '--wait', '--timeout', WALL_S, '--discovery-timeout', 60)
     assert probe.spin_until(lambda: first.proc.poll() is not None, 120), 'A not preempted'
     assert first.proc.returncode == 1
     assert 'preempted by goal' in procs.log_text('cli_a')

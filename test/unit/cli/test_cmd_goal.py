@@ -118,6 +118,9 @@ class FakeActionClient:
         self.restarts = 0
         self.goal_id = 'abcdef0123'
         self._since = 0
+        self.last_heard = -float('inf')
+        self.superseded = False
+        self.silent_after = None      # spins after which the planner says nothing more
 
     def send(self) -> None:
         self.sent.append(self.t)
@@ -133,8 +136,9 @@ class FakeActionClient:
         self._since += 1
         if self._since >= self.answer_after and self.sent:
             self.response = True
-        if self.response:
+        if self.response and (self.silent_after is None or self.spins < self.silent_after):
             self.feedback = (1.0 / self._since, 0.002, (0.9, 1.0))
+            self.last_heard = self.t
         if self.restart_at is not None and self.spins == self.restart_at:
             self.restarts += 1
         if self.response and self._since >= self.result_after:
@@ -229,3 +233,24 @@ def test_timeout_without_feedback_names_the_likely_cause(capsys):
     client.spin_once = spin
     assert client.follow(wait=False, timeout=1.0) == 1
     assert 'no feedback: is the planner receiving joint_states?' in capsys.readouterr().err
+
+
+def test_an_accepted_goal_the_planner_stops_talking_about_is_resent(capsys):
+    """Feedback and status lost (a planner killed and restarted while nothing reached this
+    client): after SILENT_RESEND_S without a word on the goal it is sent again."""
+    client = FakeActionClient(result_after=10_000)
+    client.silent_after = 20
+    assert client.follow(timeout=6.0) == 1            # no result: times out in the end
+    assert len(client.sent) >= 2
+    assert client.sent[1] - 20 * 0.05 >= cmd_goal.SILENT_RESEND_S - 0.1
+    assert 'no word from the planner' in capsys.readouterr().out
+
+
+def test_a_goal_another_one_superseded_is_never_resent():
+    """The planner's status names another goal: this one was preempted (its result may be
+    late); resending it would take the arm back from the newer goal."""
+    client = FakeActionClient(result_after=10_000)
+    client.silent_after = 20
+    client.superseded = True
+    assert client.follow(timeout=6.0) == 1
+    assert len(client.sent) == 1

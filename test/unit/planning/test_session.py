@@ -310,19 +310,23 @@ def test_a_bad_measured_q_is_refused_before_the_solver(planner, q):
 
 def test_an_action_goal_accepted_by_a_planner_that_died_before_its_status_named_it():
     """`flexarm goal` (the action client) knows its goal was accepted from the response, but
-    the planner was killed before any status named the accepting instance: the first status
-    from a planner without a goal is a restart (resend), one naming the goal sets the
-    instance."""
+    no status named the accepting instance yet: a status from an instance seen before the
+    response is that planner (an idle one published before it accepted); one from an unseen
+    instance without a goal is a restarted planner (resend)."""
     from flexarm_nodes.planning.progress import GoalProgress
 
     p = GoalProgress('abc')
-    p.server_accepted()
+    p.server_accepted(frozenset({'first'}))
     assert p.outcome == 'accepted' and p.instance == ''
-    p.on_status({'goal_id': '', 'instance': 'new', 'state': 'idle'})
+    p.on_status({'goal_id': '', 'instance': 'first', 'state': 'idle'})   # stale, same planner
+    assert p.outcome == 'accepted' and p.instance == 'first'
+    p.on_status({'goal_id': '', 'instance': 'second', 'state': 'idle'})
     assert p.outcome == 'pending' and p.restarts == 1
     q = GoalProgress('abc')
-    q.server_accepted()
-    q.on_status({'goal_id': 'abc', 'instance': 'first', 'state': 'moving'})
-    assert q.outcome == 'accepted' and q.instance == 'first'
-    q.on_status({'goal_id': '', 'instance': 'second', 'state': 'idle'})
+    q.server_accepted(frozenset({'first'}))
+    q.on_status({'goal_id': '', 'instance': 'second', 'state': 'idle'})  # first died unheard
     assert q.outcome == 'pending' and q.restarts == 1
+    r = GoalProgress('abc')
+    r.server_accepted()                       # nothing seen before: the first to speak
+    r.on_status({'goal_id': '', 'instance': 'x', 'state': 'idle'})
+    assert r.outcome == 'accepted' and r.instance == 'x'
