@@ -14,8 +14,13 @@ users; the newest goal from either path wins (the action goal it replaces ends S
 
 A goal outlives a planner restart while ``--wait`` follows it: a restarted planner reports
 a new ``instance`` without a goal on ``status``, and the goal is sent again to the new
-planner, which continues from the measured joint state. A goal request that gets no answer
-(the new server's reader not matched yet) is sent again after GOAL_RESEND_S. The goal topic
+planner, which continues from the measured joint state; planner instances seen on status
+before the action's response are taken for the accepting one (a planner killed before its
+status named it is still told from a new one). A goal request that gets no answer (the new
+server's reader not matched yet) is sent again after GOAL_RESEND_S, and an accepted goal the
+planner says nothing of for SILENT_RESEND_S (no feedback, no status naming it: both lost
+around a restart) is sent again — never while the planner's status names another goal,
+which preempted this one. The goal topic
 stays VOLATILE on purpose: a latched (TRANSIENT_LOCAL) goal would replay an old command to
 every restarted planner, even one cancelled since, and a TRANSIENT_LOCAL subscription does
 not match a VOLATILE publisher, so plain publishers such as ``ros2 topic pub`` would go
