@@ -210,7 +210,10 @@ def test_goal_survives_a_killed_planner_and_is_reached(procs, ros_context):
         us.append(arm.step(timeout=120))                   # the new planner's first tick
         assert arm.spin_until(lambda: any(st['instance'] != old for st in arm.status), 30)
         new = [st for st in arm.status if st['instance'] != old]
-        assert new[0]['goal_id'] == '' and new[0]['state'] == 'idle'
+        # the restarted planner has lost the goal: its first status names no goal, or the
+        # CLI's resend already (a new id: the CLI resends on the restart or on 3 s of silence)
+        first_id = next(e['goal_id'] for e in arm.events if e['event'] == 'accepted')
+        assert new[0]['goal_id'] != first_id, new[0]
         assert arm.spin_until(lambda: any(e['event'] == 'accepted'
                                           for e in arm.events[n_events:]), 60), \
             'the CLI did not resend its goal'
