@@ -206,6 +206,28 @@ def field_range(cls: type, name: str) -> tuple[float, float]:
             math.inf if meta.high is None else meta.high)
 
 
+def check_ranges(obj, error: type[Exception] = ConfigError) -> None:
+    """Validate every scalar number field of the settings dataclass `obj` against the range
+    its parameter metadata declares (an int default asks for an integer), so a core's
+    __post_init__ need not repeat the ranges; raises `error` with a one-line reason."""
+    for f in dataclasses.fields(obj):
+        meta = f.metadata.get(META_KEY)
+        default = _default(f)
+        if meta is None or (meta.low is None and meta.high is None) or \
+                isinstance(default, bool) or not isinstance(default, (int, float)):
+            continue
+        v = getattr(obj, f.name)
+        integer = isinstance(default, int)
+        lo = -math.inf if meta.low is None else meta.low
+        hi = math.inf if meta.high is None else meta.high
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or \
+                (integer and not isinstance(v, int)) or not math.isfinite(v) or \
+                not lo <= v <= hi:
+            unit = f' {meta.unit}' if meta.unit else ''
+            raise error(f'{f.name} = {v!r}: expected {"an integer" if integer else "a number"}'
+                        f' in [{lo:g}, {hi:g}]{unit}')
+
+
 # ---------------------------------------------------------------- named validators
 def nonempty(value) -> str | None:
     """A list parameter that needs at least one entry (e.g. one per joint)."""

@@ -27,7 +27,7 @@ import scipy.optimize
 
 from flexarm_nodes.identification.errors import IdentificationError
 from flexarm_nodes.identification.regressor import BaseParameters, RigidRegressor
-from flexarm_nodes.parameters import param
+from flexarm_nodes.parameters import check_ranges, param
 
 
 @dataclass(frozen=True)
@@ -54,21 +54,7 @@ class ExcitationSettings:
         'seed of the random start', '', low=0, high=2**31 - 1))
 
     def __post_init__(self) -> None:
-        checks = (('period', 1.0, 120.0, 's'), ('harmonics', 2, 20, ''), ('periods', 1, 20, ''),
-                  ('amplitude', 0.05, 3.2, 'rad'), ('cond_samples', 10, 2000, ''),
-                  ('grid', 50, 20000, ''), ('iterations', 0, 1000, ''),
-                  ('seed', 0, 2**31 - 1, ''))
-        for name, lo, hi, unit in checks:
-            v = getattr(self, name)
-            integer = isinstance(lo, int) and name != 'period' and name != 'amplitude'
-            bad = isinstance(v, bool) or not isinstance(v, (int, float)) or \
-                (integer and not isinstance(v, int)) or not math.isfinite(v) or \
-                not lo <= v <= hi
-            if bad:
-                u = f' {unit}' if unit else ''
-                kind = 'an integer' if integer else 'a number'
-                raise IdentificationError(f'{name} = {v!r}: expected {kind} in [{lo:g}, '
-                                          f'{hi:g}]{u}')
+        check_ranges(self, IdentificationError)   # the ranges declared above
 
 
 @dataclass(frozen=True)

@@ -21,7 +21,7 @@ import numpy as np
 import scipy.signal
 
 from flexarm_nodes.identification.errors import IdentificationError
-from flexarm_nodes.parameters import param
+from flexarm_nodes.parameters import check_ranges, param
 
 
 @dataclass(frozen=True)
@@ -43,17 +43,7 @@ class FilterSettings:
         'time cut at each end (filter transients)', 's', low=0.0, high=60.0))
 
     def __post_init__(self) -> None:
-        for name, lo, hi, unit in (('state_cutoff_hz', 0.1, 1e3, ' Hz'),
-                                   ('regressor_rate_hz', 1.0, 1e4, ' Hz'),
-                                   ('cutoff_hz', 0.1, 1e3, ' Hz'), ('rate_hz', 1.0, 1e4, ' Hz'),
-                                   ('edge', 0.0, 60.0, ' s')):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not lo <= v <= hi:
-                raise IdentificationError(f'{name} = {v!r}: expected a number in '
-                                          f'[{lo:g}, {hi:g}]{unit}')
-        if isinstance(self.order, bool) or not isinstance(self.order, int) or \
-                not 1 <= self.order <= 10:
-            raise IdentificationError(f'order = {self.order!r}: expected an integer in [1, 10]')
+        check_ranges(self, IdentificationError)   # the ranges declared above
         if self.cutoff_hz >= 0.5 * self.regressor_rate_hz:
             raise IdentificationError(f'cutoff_hz = {self.cutoff_hz:g}: expected below half '
                                       f'the regressor rate, {0.5 * self.regressor_rate_hz:g} Hz')

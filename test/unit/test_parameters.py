@@ -57,3 +57,26 @@ def test_a_uniform_field_needs_equal_default_entries():
 def test_field_range_is_the_declared_range():
     assert field_range(Demo, 'rate') == (1.0, 5000.0)
     assert field_range(Demo, 'damping') == (float('-inf'), float('inf'))
+
+
+def test_check_ranges_reads_the_declared_ranges():
+    """parameters.check_ranges: a core validates its settings against the metadata's ranges
+    (one place for a range), integers where the default is one, a one-line reason."""
+    from dataclasses import dataclass, field
+
+    import pytest as _pytest
+
+    from flexarm_nodes.errors import ConfigError
+    from flexarm_nodes.parameters import check_ranges, param
+
+    @dataclass(frozen=True)
+    class S:
+        rate: float = field(default=10.0, metadata=param('a rate', 'Hz', low=1.0, high=100.0))
+        n: int = field(default=3, metadata=param('a count', '', low=1, high=5))
+
+    check_ranges(S())
+    for kw, why in ((dict(rate=0.5), 'rate = 0.5: expected a number in [1, 100] Hz'),
+                    (dict(n=2.5), 'n = 2.5: expected an integer in [1, 5]'),
+                    (dict(rate=True), 'rate = True'), (dict(rate=float('inf')), 'rate = inf')):
+        with _pytest.raises(ConfigError, match=why.replace('[', r'\[').replace(']', r'\]')):
+            check_ranges(S(**kw))
